@@ -1,0 +1,1 @@
+"""Analyses: each returns a value (a trace, a :class:`~fsmcheck.results.CheckResult`)."""

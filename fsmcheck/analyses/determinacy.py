@@ -1,0 +1,121 @@
+"""Determinacy and receptiveness, decided over the guard formulas with z3.
+
+Deterministic: for each state and input symbol at most one transition is enabled, and
+there is one initial state. Receptive: at least one is enabled. Both are decided by
+asking z3 for an input symbol that enables two transitions (or none), so a machine with
+40 input signals is checked without enumerating 2^40 symbols. Every offending state is
+reported, each with a witness that is re-checked by evaluating the guards directly.
+"""
+
+from __future__ import annotations
+
+from ..model import expr as E
+from ..model.machine import Machine, Transition
+from ..results import CheckResult, Witness
+
+
+def _solver(machine: Machine):  # type: ignore[no-untyped-def]
+    from ..compile.z3guards import GuardSolver  # z3 is loaded only when needed
+
+    return GuardSolver(machine.inputs, machine.variables)
+
+
+def _enabled_lines(machine: Machine, state: str, w: Witness) -> tuple[int, ...]:
+    env = dict(w.vars)
+    return tuple(t.line for t in machine.transitions_from(state)
+                 if E.holds(t.guard, w.input, env))
+
+
+def find_nondeterminism(machine: Machine) -> list[Witness]:
+    """Every state with two transitions enabled together (one witness per pair), and
+    the initial states when there are several."""
+    found: list[Witness] = []
+    if len(machine.initial) > 1:
+        found.append(Witness(None, frozenset(), initial=machine.initial))
+    gs = _solver(machine)
+    extra = [gs.some_signal_present()] if machine.stutter else []
+    for state in machine.states:
+        outgoing = machine.transitions_from(state)
+        for i, a in enumerate(outgoing):
+            for b in outgoing[i + 1:]:
+                hit = gs.find(E.conj(a.guard, b.guard), *extra)
+                if hit is None:
+                    continue
+                w = Witness(state, hit[0], (a.line, b.line), hit[1])
+                _confirm_overlap(machine, state, w, a, b)
+                found.append(w)
+    return found
+
+
+def find_unreceptive(machine: Machine) -> list[Witness]:
+    """Every state with an input symbol (and valuation) that enables no transition."""
+    found: list[Witness] = []
+    gs = _solver(machine)
+    extra = [gs.some_signal_present()] if machine.stutter else []
+    if machine.stutter and not machine.inputs:
+        return found  # the only input symbol is absent, and stuttering handles it
+    for state in machine.states:
+        guards = [t.guard for t in machine.transitions_from(state)]
+        hit = gs.find(E.negate(E.disj(*guards)), *extra)
+        if hit is None:
+            continue
+        w = Witness(state, hit[0], (), hit[1])
+        if _enabled_lines(machine, state, w):
+            raise AssertionError(f"receptiveness witness does not replay: {w}")
+        found.append(w)
+    return found
+
+
+def _confirm_overlap(machine: Machine, state: str, w: Witness, a: Transition,
+                     b: Transition) -> None:
+    lines = _enabled_lines(machine, state, w)
+    if a.line not in lines or b.line not in lines or (machine.stutter and not w.input):
+        raise AssertionError(f"determinacy witness does not replay: {w}")
+
+
+def check_deterministic(machine: Machine) -> CheckResult:
+    """Whether ``machine`` is deterministic, with every witness if it is not.
+
+    Examples
+    --------
+    >>> from fsmcheck.lang.loader import load_text
+    >>> m = load_text('''machine M {
+    ...   input a, b
+    ...   initial s
+    ...   s -> s when a
+    ...   s -> t when b
+    ...   t -> t
+    ... }''').machine("M")
+    >>> r = check_deterministic(m)
+    >>> r.status, r.witnesses[0].describe()
+    ('fails', 'update(s, {a, b}) enables lines 4 and 5')
+    """
+    ws = find_nondeterminism(machine)
+    scope = _scope(machine)
+    if not ws:
+        return CheckResult("holds", f"{machine.name} is deterministic{scope}")
+    states = sorted({w.state for w in ws if w.state is not None}, key=machine.states.index)
+    parts = []
+    if any(w.state is None for w in ws):
+        parts.append(f"{len(machine.initial)} initial states")
+    if states:
+        parts.append("overlapping guards in " + ", ".join(states))
+    return CheckResult("fails", f"{machine.name} is not deterministic: {'; '.join(parts)}",
+                       tuple(ws))
+
+
+def check_receptive(machine: Machine) -> CheckResult:
+    """Whether ``machine`` is receptive, with a witness for every state that is not."""
+    ws = find_unreceptive(machine)
+    scope = _scope(machine)
+    if not ws:
+        return CheckResult("holds", f"{machine.name} is receptive{scope}")
+    states = ", ".join(w.state or "" for w in ws)
+    return CheckResult("fails", f"{machine.name} is not receptive: no transition for some "
+                                f"input in {states}", tuple(ws))
+
+
+def _scope(machine: Machine) -> str:
+    if machine.variables:
+        return " (decided over every valuation of its variables within their ranges)"
+    return ""

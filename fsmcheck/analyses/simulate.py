@@ -1,0 +1,267 @@
+"""Reactions, runs and traces: the seed's update and possibleUpdates, executed.
+
+This is the plain simulator every counterexample is replayed through.
+
+Examples
+--------
+>>> from fsmcheck.lang.loader import load_text
+>>> m = load_text('''machine T {
+...   input go
+...   output on
+...   initial idle
+...   idle -> busy when go / on
+...   idle -> idle else
+...   busy -> idle
+... }''').machine("T")
+>>> update(m, "idle", frozenset({"go"}))
+('busy', frozenset({'on'}))
+>>> run(m, [frozenset({"go"}), frozenset()]).seed_notation()
+'({go}, idle, {on}), (absent, busy, absent)'
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+
+from ..errors import Diagnostic, FsmUsageError, did_you_mean
+from ..model.expr import holds, value_of
+from ..model.machine import Machine, Symbol, Transition
+from ..model.trace import Blocked, Step, Trace, Valuation, format_symbol
+
+
+@dataclass(frozen=True, slots=True)
+class Reaction:
+    """One possible update: the next state and output, and what produced it.
+
+    ``transition`` is ``None`` for the stuttering reaction of a ``stutter`` machine.
+    ``violation`` is set when the transition's ``do`` part leaves a variable's range:
+    the reaction is then illegal and a run stops there.
+    """
+
+    target: str
+    output: Symbol
+    valuation: Valuation
+    transition: Transition | None
+    violation: str | None = None
+
+
+class NondeterministicRunError(Exception):
+    """``run`` met a reaction with several possible updates."""
+
+    def __init__(self, step: int, state: str, symbol: Symbol, reactions: Sequence[Reaction]):
+        self.step, self.state, self.symbol, self.reactions = step, state, symbol, reactions
+        lines = [str(r.transition.line) for r in reactions if r.transition is not None]
+        super().__init__(
+            f"step {step}: update({state}, {format_symbol(symbol)}) has "
+            f"{len(reactions)} possible updates (lines {', '.join(lines)})"
+        )
+
+
+def check_symbol(machine: Machine, symbol: Symbol) -> None:
+    """Reject an input symbol naming signals that are not inputs of ``machine``."""
+    unknown = sorted(symbol - set(machine.inputs))
+    if unknown:
+        name = unknown[0]
+        hint = did_you_mean(name, machine.inputs)
+        if name in machine.outputs:
+            hint = f"'{name}' is an output of {machine.name}"
+        elif hint is None:
+            hint = (f"the inputs of {machine.name} are {', '.join(machine.inputs)}"
+                    if machine.inputs else f"{machine.name} has no inputs")
+        raise FsmUsageError(Diagnostic(f"'{name}' is not an input of {machine.name}", None,
+                                       hint))
+
+
+def reactions(
+    machine: Machine, state: str, symbol: Symbol, valuation: Valuation = ()
+) -> tuple[Reaction, ...]:
+    """Every possible update of ``state`` on ``symbol``, in the order of the transitions."""
+    if machine.stutter and not symbol:
+        return (Reaction(state, frozenset(), valuation, None),)
+    env: Mapping[str, int | bool] = dict(valuation)
+    out: list[Reaction] = []
+    for t in machine.transitions:
+        if t.source != state or not holds(t.guard, symbol, env):
+            continue
+        new_vals, violation = _assign(machine, t, symbol, env)
+        out.append(Reaction(t.target, t.outputs, new_vals, t, violation))
+    return tuple(out)
+
+
+def _assign(machine: Machine, t: Transition, symbol: Symbol,
+            env: Mapping[str, int | bool]) -> tuple[Valuation, str | None]:
+    if not machine.variables:
+        return (), None
+    new = dict(env)
+    violation = None
+    for a in t.assignments:  # simultaneous: every right-hand side reads the old values
+        value = value_of(a.expr, symbol, env)
+        var = machine.variable(a.name)
+        if not var.contains(value) and violation is None:
+            violation = (f"{a.name} := {value} leaves the range {var.low}..{var.high} "
+                         f"of '{a.name}' (line {t.line})")
+        new[a.name] = value
+    return tuple((v.name, new[v.name]) for v in machine.variables), violation
+
+
+def possible_updates(machine: Machine, state: str, symbol: Symbol) -> frozenset[tuple[str, Symbol]]:
+    """The seed's possibleUpdates(state, symbol): a set of (next state, output) pairs."""
+    return frozenset((r.target, r.output) for r in reactions(machine, state, symbol,
+                                                               _initial_valuation(machine)))
+
+
+def update(machine: Machine, state: str, symbol: Symbol) -> tuple[str, Symbol] | None:
+    """The seed's update(state, symbol) of a deterministic reaction; None if none is enabled.
+
+    Raises
+    ------
+    NondeterministicRunError
+        When several transitions are enabled.
+    """
+    rs = reactions(machine, state, symbol, _initial_valuation(machine))
+    if len(rs) > 1:
+        raise NondeterministicRunError(0, state, symbol, rs)
+    return (rs[0].target, rs[0].output) if rs else None
+
+
+def _initial_valuation(machine: Machine) -> Valuation:
+    return tuple((v.name, v.initial) for v in machine.variables)
+
+
+def _blocked_reason(machine: Machine, state: str, symbol: Symbol) -> str:
+    return (f"no transition of {machine.name} is enabled in state {state} on input "
+            f"{format_symbol(symbol)}: the machine is not receptive there")
+
+
+def run(machine: Machine, inputs: Sequence[Symbol], initial: str | None = None) -> Trace:
+    """The trace of a deterministic machine on ``inputs`` (Example 1.10).
+
+    A reaction with no enabled transition blocks the run: the trace ends there with
+    ``blocked`` set. Several possible updates raise :class:`NondeterministicRunError`.
+    """
+    for x in inputs:
+        check_symbol(machine, x)
+    if initial is None:
+        if len(machine.initial) > 1:
+            raise NondeterministicRunError(0, "|".join(machine.initial), frozenset(), ())
+        initial = machine.initial[0]
+    state, vals = initial, _initial_valuation(machine)
+    steps: list[Step] = []
+    for i, x in enumerate(inputs):
+        rs = reactions(machine, state, x, vals)
+        if not rs:
+            return Trace(tuple(steps), state, vals, None,
+                         Blocked(i, state, x, _blocked_reason(machine, state, x)))
+        if len(rs) > 1:
+            raise NondeterministicRunError(i, state, x, rs)
+        r = rs[0]
+        if r.violation:
+            return Trace(tuple(steps), state, vals, None, Blocked(i, state, x, r.violation))
+        steps.append(Step(state, x, r.output, vals, r.transition.line if r.transition else None))
+        state, vals = r.target, r.valuation
+    return Trace(tuple(steps), state, vals)
+
+
+def iter_traces(machine: Machine, inputs: Sequence[Symbol]) -> Iterator[Trace]:
+    """Every trace of ``machine`` on ``inputs``, depth first, in transition order.
+
+    Traces that block (no reaction, or an illegal one) are yielded too, ending where they
+    block, with ``blocked`` set.
+    """
+    for x in inputs:
+        check_symbol(machine, x)
+    n = len(inputs)
+
+    def go(i: int, state: str, vals: Valuation, steps: tuple[Step, ...]) -> Iterator[Trace]:
+        if i == n:
+            yield Trace(steps, state, vals)
+            return
+        x = inputs[i]
+        rs = reactions(machine, state, x, vals)
+        if not rs:
+            yield Trace(steps, state, vals, None,
+                        Blocked(i, state, x, _blocked_reason(machine, state, x)))
+            return
+        for r in rs:
+            if r.violation:
+                yield Trace(steps, state, vals, None, Blocked(i, state, x, r.violation))
+                continue
+            step = Step(state, x, r.output, vals, r.transition.line if r.transition else None)
+            yield from go(i + 1, r.target, r.valuation, (*steps, step))
+
+    for s0 in machine.initial:
+        yield from go(0, s0, _initial_valuation(machine), ())
+
+
+def all_traces(machine: Machine, inputs: Sequence[Symbol],
+               max_traces: int = 10_000) -> tuple[list[Trace], bool]:
+    """At most ``max_traces`` traces, and whether more exist (truncated)."""
+    out: list[Trace] = []
+    for t in iter_traces(machine, inputs):
+        if len(out) == max_traces:
+            return out, True
+        out.append(t)
+    return out, False
+
+
+def random_trace(machine: Machine, inputs: Sequence[Symbol], seed: int) -> Trace:
+    """One trace, each non-deterministic choice drawn from ``random.Random(seed)``.
+
+    The same seed gives the same trace on every platform.
+    """
+    for x in inputs:
+        check_symbol(machine, x)
+    rng = random.Random(seed)
+    state = machine.initial[rng.randrange(len(machine.initial))]
+    vals = _initial_valuation(machine)
+    steps: list[Step] = []
+    for i, x in enumerate(inputs):
+        rs = reactions(machine, state, x, vals)
+        if not rs:
+            return Trace(tuple(steps), state, vals, None,
+                         Blocked(i, state, x, _blocked_reason(machine, state, x)))
+        r = rs[rng.randrange(len(rs))]
+        if r.violation:
+            return Trace(tuple(steps), state, vals, None, Blocked(i, state, x, r.violation))
+        steps.append(Step(state, x, r.output, vals, r.transition.line if r.transition else None))
+        state, vals = r.target, r.valuation
+    return Trace(tuple(steps), state, vals)
+
+
+def behaviors(machine: Machine, inputs: Sequence[Symbol]) -> frozenset[tuple[Symbol, ...]]:
+    """The output sequences ``y`` such that ``(inputs, y)`` is a behavior (full length only)."""
+    return frozenset(t.outputs for t in iter_traces(machine, inputs) if t.blocked is None)
+
+
+def is_trace(machine: Machine, trace: Trace) -> str | None:
+    """Replay ``trace`` through the simulator: None if it is a trace of ``machine``,
+    else the reason it is not.
+
+    Every counterexample fsmcheck reports passes through here first.
+    """
+    if not trace.steps:
+        if trace.final not in machine.initial:
+            return f"{trace.final} is not an initial state"
+        return None
+    if trace.steps[0].state not in machine.initial:
+        return f"step 0: {trace.steps[0].state} is not an initial state of {machine.name}"
+    if trace.steps[0].vars != _initial_valuation(machine):
+        return "step 0: the variables do not start at their initial values"
+    for i, step in enumerate(trace.steps):
+        unknown = step.input - set(machine.inputs)
+        if unknown:
+            return f"step {i}: {sorted(unknown)[0]!r} is not an input"
+        nxt = trace.steps[i + 1] if i + 1 < len(trace.steps) else None
+        target = nxt.state if nxt else trace.final
+        target_vals = nxt.vars if nxt else (trace.final_vars or None)
+        ok = any(
+            r.target == target and r.output == step.output and r.violation is None
+            and (target_vals is None or r.valuation == target_vals)
+            for r in reactions(machine, step.state, step.input, step.vars)
+        )
+        if not ok:
+            return (f"step {i}: ({target}, {format_symbol(step.output)}) is not a possible "
+                    f"update of ({step.state}, {format_symbol(step.input)})")
+    return None

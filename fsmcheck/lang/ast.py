@@ -1,0 +1,113 @@
+"""The syntax tree of a ``.fsm`` file: what was written, where, before names are resolved."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..errors import Source, Span
+
+
+@dataclass(frozen=True, slots=True)
+class Name:
+    text: str
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class Node:
+    """An expression as written.
+
+    ``kind`` is one of ``name`` (``value`` the dotted parts as a tuple), ``int``,
+    ``bool``, ``not``, ``neg``, ``and``, ``or``, ``cmp`` and ``arith`` (``value`` the
+    operator).
+    """
+
+    kind: str
+    span: Span
+    value: object = None
+    children: tuple[Node, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class Decl:
+    """``input``, ``output``, ``states``, ``initial`` (``names``) or ``stutter``."""
+
+    kind: str
+    names: tuple[Name, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class VarDecl:
+    name: Name
+    is_bool: bool
+    low: int
+    high: int
+    initial: int | bool
+    init_span: Span
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class TransitionAst:
+    source: Name
+    target: Name
+    guard: Node | None
+    is_else: bool
+    outputs: tuple[Name, ...]
+    assignments: tuple[tuple[Name, Node], ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class CheckAst:
+    """``check [not] KIND ARG``; ``text`` is everything after ``check``."""
+
+    kind: str
+    negated: bool
+    arg: Node | Name | str | None
+    arg_span: Span | None
+    text: str
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class MachineAst:
+    name: Name
+    decls: tuple[Decl, ...]
+    variables: tuple[VarDecl, ...]
+    transitions: tuple[TransitionAst, ...]
+    checks: tuple[CheckAst, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class InstanceAst:
+    alias: Name | None
+    machine: Name
+    renames: tuple[tuple[Name, Name], ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class SystemAst:
+    name: Name
+    compose: tuple[tuple[bool, tuple[InstanceAst, ...], Span], ...]
+    hides: tuple[Name, ...]
+    checks: tuple[CheckAst, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class ImportAst:
+    path: str
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class FileAst:
+    source: Source
+    imports: tuple[ImportAst, ...] = ()
+    machines: tuple[MachineAst, ...] = ()
+    systems: tuple[SystemAst, ...] = ()
+    order: tuple[str, ...] = field(default=())  # machine and system names as written

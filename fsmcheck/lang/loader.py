@@ -1,0 +1,191 @@
+"""Files to specs: reading (safely), imports (relative, cycles detected), lowering.
+
+A :class:`Spec` is one loaded file: the machines it defines, the machines it can see
+through ``import``, and its ``check`` lines.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import Diagnostic, FsmError, FsmSemanticError, FsmUsageError, Source, did_you_mean
+from ..model.machine import Machine
+from .ast import FileAst, SystemAst
+from .lower import CheckSpec, lower_machine
+from .parser import parse_text
+
+MAX_FILE_BYTES = 16 * 1024 * 1024
+
+
+@dataclass(frozen=True)
+class Spec:
+    """One loaded ``.fsm`` file.
+
+    Examples
+    --------
+    >>> spec = load_text("machine M {\\n initial a\\n a -> a\\n}")
+    >>> spec.machine("M").states
+    ('a',)
+    """
+
+    path: str
+    source: Source
+    machines: Mapping[str, Machine]
+    own: tuple[str, ...]
+    checks: tuple[CheckSpec, ...]
+    systems: Mapping[str, SystemAst] = field(default_factory=dict)
+
+    def machine(self, name: str) -> Machine:
+        """The machine called ``name``; an :class:`FsmUsageError` naming the choices if none."""
+        if name in self.machines:
+            return self.machines[name]
+        known = sorted(self.machines)
+        hint = did_you_mean(name, known) or (
+            f"the file defines {', '.join(known)}" if known else "the file defines no machine"
+        )
+        raise FsmUsageError(Diagnostic(f"no machine '{name}' in {self.path}", None, hint))
+
+
+def read_source(path: str | os.PathLike[str]) -> Source:
+    """The text of a spec file, or an :class:`FsmError` saying why it cannot be read."""
+    p = Path(path)
+    shown = str(path)
+    if p.is_dir():
+        raise FsmUsageError(Diagnostic("is a directory, not a file", None, path=shown,
+                                       hint="'fsmcheck check' takes directories"))
+    try:
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise FsmUsageError(Diagnostic(f"file is too large ({size} bytes)", None,
+                                           path=shown))
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise FsmUsageError(Diagnostic("no such file", None, path=shown)) from None
+    except PermissionError:
+        raise FsmUsageError(Diagnostic("permission denied", None, path=shown)) from None
+    except OSError as err:
+        raise FsmUsageError(Diagnostic(f"cannot read: {err.strerror}", None,
+                                       path=shown)) from None
+    if b"\x00" in data:
+        raise FsmUsageError(Diagnostic("not a text file (it contains NUL bytes)", None,
+                                       path=shown))
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        line = data[: err.start].count(b"\n") + 1
+        raise FsmUsageError(Diagnostic(f"not UTF-8 text (bad byte at line {line})", None,
+                                       path=shown)) from None
+    return Source(shown, text)
+
+
+class _Loader:
+    def __init__(self) -> None:
+        self.cache: dict[Path, Spec] = {}
+
+    def load(self, path: Path, shown: str, stack: tuple[Path, ...]) -> Spec:
+        key = path.resolve()
+        if key in self.cache:
+            return self.cache[key]
+        source = read_source(shown)
+        spec = self.build(parse_text(source.text, shown), key, stack + (key,))
+        self.cache[key] = spec
+        return spec
+
+    def build(self, ast: FileAst, key: Path | None, stack: tuple[Path, ...]) -> Spec:
+        errors: list[Diagnostic] = []
+        visible: dict[str, Machine] = {}
+        origin: dict[str, str] = {}
+        base = key.parent if key is not None else Path.cwd()
+        for imp in ast.imports:
+            target = (base / imp.path)
+            resolved = target.resolve()
+            if resolved in stack:
+                chain = [p.name for p in stack[stack.index(resolved):]] + [resolved.name]
+                errors.append(Diagnostic("import cycle: " + " -> ".join(chain), imp.span))
+                continue
+            if not target.is_file():
+                errors.append(Diagnostic(f"cannot import '{imp.path}': no such file", imp.span,
+                                         f"paths are relative to {base}"))
+                continue
+            shown = os.path.relpath(target) if not Path(imp.path).is_absolute() else imp.path
+            try:
+                imported = self.load(target, shown, stack)
+            except FsmError as err:
+                errors.append(Diagnostic(f"imported file '{imp.path}' has errors", imp.span))
+                errors.extend(err.diagnostics)
+                continue
+            for name in imported.own:
+                if name in visible and origin[name] != imported.path:
+                    errors.append(Diagnostic(
+                        f"machine '{name}' is defined both in {origin[name]} and in "
+                        f"{imported.path}", imp.span))
+                visible[name] = imported.machines[name]
+                origin[name] = imported.path
+
+        own: list[str] = []
+        checks: list[CheckSpec] = []
+        seen_spans: dict[str, int] = {}
+        names_in_file = [m.name.text for m in ast.machines] + [s.name.text for s in ast.systems]
+        all_visible = [*visible, *names_in_file]
+        for m in ast.machines:
+            name = m.name.text
+            if name in seen_spans:
+                errors.append(Diagnostic(f"duplicate machine name '{name}'", m.name.span,
+                                         f"'{name}' is first defined at line "
+                                         f"{seen_spans[name]}"))
+                continue
+            if name in visible:
+                errors.append(Diagnostic(f"machine '{name}' is also defined in "
+                                         f"{origin[name]}, which this file imports",
+                                         m.name.span))
+                continue
+            seen_spans[name] = m.name.span.line
+            machine, mchecks = lower_machine(m, errors, all_visible)
+            if machine is not None:
+                visible[name] = machine
+                own.append(name)
+                checks.extend(mchecks)
+        systems: dict[str, SystemAst] = {}
+        for s in ast.systems:
+            name = s.name.text
+            if name in seen_spans or name in visible:
+                errors.append(Diagnostic(f"duplicate name '{name}'", s.name.span))
+                continue
+            seen_spans[name] = s.name.span.line
+            errors.append(Diagnostic(
+                "'system' blocks (synchronous composition) are not supported by this "
+                "version of fsmcheck yet", s.name.span))
+            systems[name] = s
+        if errors:
+            raise FsmSemanticError(_dedupe(errors))
+        return Spec(ast.source.path, ast.source, visible, tuple(own), tuple(checks), systems)
+
+
+def _dedupe(items: list[Diagnostic]) -> list[Diagnostic]:
+    seen: set[str] = set()
+    out: list[Diagnostic] = []
+    for d in items:
+        key = d.render()
+        if key not in seen:
+            seen.add(key)
+            out.append(d)
+    return out
+
+
+def load_file(path: str | os.PathLike[str]) -> Spec:
+    """Load a ``.fsm`` file and the files it imports.
+
+    Raises
+    ------
+    FsmError
+        Unreadable file, syntax error, or semantic errors (all of the file's at once).
+    """
+    return _Loader().load(Path(path), str(path), ())
+
+
+def load_text(text: str, path: str = "<string>") -> Spec:
+    """Load ``.fsm`` text; imports are relative to the current directory."""
+    return _Loader().build(parse_text(text, path), None, ())

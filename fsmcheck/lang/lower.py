@@ -1,0 +1,336 @@
+"""Syntax tree to model: names resolved, types checked, every semantic error located.
+
+Errors are collected, not raised one at a time, so that a file with three mistakes
+gets three diagnostics in one run.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+from ..errors import Diagnostic, ModelError, Span, did_you_mean
+from ..model import expr as E
+from ..model.machine import Assignment, Machine, Transition, Variable, resolve_else
+from .ast import CheckAst, MachineAst, Name, Node
+
+# Checks that need a state-space engine or a formula language that this version does
+# not have yet: they are rejected with a clear error, never reported as holding.
+IMPLEMENTED_CHECKS = frozenset({"deterministic", "receptive"})
+
+
+@dataclass(frozen=True, slots=True)
+class CheckSpec:
+    """One ``check`` line, resolved against its subject."""
+
+    subject: str
+    kind: str
+    negated: bool
+    arg: E.Expr | str | None
+    text: str
+    span: Span
+
+    @property
+    def path(self) -> str:
+        return self.span.path
+
+    @property
+    def line(self) -> int:
+        return self.span.line
+
+
+class _Errors:
+    def __init__(self) -> None:
+        self.items: list[Diagnostic] = []
+
+    def add(self, message: str, span: Span | None, hint: str | None = None) -> None:
+        self.items.append(Diagnostic(message, span, hint))
+
+
+@dataclass(frozen=True, slots=True)
+class _Scope:
+    """What the names in one expression may refer to."""
+
+    machine: str
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    variables: Mapping[str, Variable]
+    states: tuple[str, ...] = ()
+    for_check: bool = False  # checks may read outputs and states; guards may not
+
+
+def _lower_expr(node: Node, scope: _Scope, errors: _Errors, want: str = "bool") -> E.Expr:
+    """``node`` as a model expression of type ``want`` (``bool`` or ``int``)."""
+    kind = node.kind
+    if kind == "bool":
+        if want == "int":
+            errors.add("expected a number, found a condition", node.span)
+        return E.Const(bool(node.value))
+    if kind == "int":
+        if want == "bool":
+            errors.add("expected a condition, found a number", node.span,
+                       "compare it, for example 'count == 3'")
+        return E.IntLit(int(node.value))  # type: ignore[call-overload]
+    if kind == "name":
+        return _lower_name(node, scope, errors, want)
+    if kind == "not":
+        return E.Not(_lower_expr(node.children[0], scope, errors, "bool"))
+    if kind == "neg":
+        return E.Neg(_lower_expr(node.children[0], scope, errors, "int"))
+    if kind in ("and", "or"):
+        if want == "int":
+            errors.add("expected a number, found a condition", node.span)
+        args = tuple(_lower_expr(c, scope, errors, "bool") for c in node.children)
+        return E.And(args) if kind == "and" else E.Or(args)
+    if kind == "arith":
+        if want == "bool":
+            errors.add("expected a condition, found a number", node.span)
+        op = str(node.value)
+        left = _lower_expr(node.children[0], scope, errors, "int")
+        right = _lower_expr(node.children[1], scope, errors, "int")
+        return E.Arith(op, left, right)  # type: ignore[arg-type]
+    if kind == "cmp":
+        if want == "int":
+            errors.add("expected a number, found a comparison", node.span)
+        op = str(node.value)
+        left_node, right_node = node.children
+        side = "int"
+        if op in ("==", "!=") and (_is_boolean(left_node, scope) or
+                                   _is_boolean(right_node, scope)):
+            side = "bool"
+        left = _lower_expr(left_node, scope, errors, side)
+        right = _lower_expr(right_node, scope, errors, side)
+        return E.Compare(op, left, right)  # type: ignore[arg-type]
+    raise AssertionError(kind)  # pragma: no cover
+
+
+def _is_boolean(node: Node, scope: _Scope) -> bool:
+    if node.kind in ("bool", "not", "and", "or", "cmp"):
+        return True
+    if node.kind == "name" and len(node.value) == 1:  # type: ignore[arg-type]
+        name = node.value[0]  # type: ignore[index]
+        v = scope.variables.get(name)
+        return v.is_bool if v else name in scope.inputs or name in scope.outputs
+    return False
+
+
+def _lower_name(node: Node, scope: _Scope, errors: _Errors, want: str) -> E.Expr:
+    parts: tuple[str, ...] = node.value  # type: ignore[assignment]
+    if len(parts) > 1:
+        if scope.for_check and len(parts) == 2 and parts[0] == scope.machine:
+            parts = parts[1:]
+        else:
+            errors.add(f"'{'.'.join(parts)}' names a member of a system, but "
+                       f"{scope.machine} is a machine", node.span)
+            return E.FALSE
+    name = parts[0]
+    var = scope.variables.get(name)
+    is_signal = name in scope.inputs or (scope.for_check and name in scope.outputs)
+    is_state = scope.for_check and name in scope.states
+    if var is not None:
+        if want == "int" and var.is_bool:
+            errors.add(f"variable '{name}' is a bool; expected a number", node.span)
+        if want == "bool" and not var.is_bool:
+            errors.add(f"variable '{name}' is a number; expected a condition", node.span,
+                       f"compare it, for example '{name} == 0'")
+        return E.Var(name)
+    if want == "int" and (is_signal or is_state):
+        errors.add(f"'{name}' is a signal, not a number", node.span)
+        return E.IntLit(0)
+    if is_signal and is_state:
+        errors.add(f"'{name}' is both a signal and a state of {scope.machine}", node.span,
+                   f"write '{scope.machine}.{name}' for the state")
+        return E.FALSE
+    if is_signal:
+        return E.Signal(name)
+    if is_state:
+        return E.InState(name)
+    if not scope.for_check and name in scope.outputs:
+        errors.add(f"'{name}' is an output of {scope.machine}; a guard reads inputs only",
+                   node.span)
+        return E.FALSE
+    pool: list[str] = [*scope.inputs, *scope.variables]
+    if scope.for_check:
+        pool += [*scope.outputs, *scope.states]
+    what = "name" if scope.for_check else "signal"
+    errors.add(f"undeclared {what} '{name}' in {scope.machine}", node.span,
+               did_you_mean(name, pool) or
+               (f"declare it with 'input {name}'" if not scope.for_check else None))
+    return E.FALSE
+
+
+def _check_names_unique(names: Iterable[Name], what: str, errors: _Errors) -> None:
+    seen: dict[str, Name] = {}
+    for n in names:
+        if n.text in seen:
+            first = seen[n.text].span
+            errors.add(f"{what} '{n.text}' is declared twice", n.span,
+                       f"first declared at line {first.line}")
+        else:
+            seen[n.text] = n
+
+
+def lower_machine(
+    m: MachineAst, errors_out: list[Diagnostic], visible: Iterable[str] = ()
+) -> tuple[Machine | None, list[CheckSpec]]:
+    """Build the :class:`Machine` of one ``machine`` block (None if it has errors)."""
+    errors = _Errors()
+    name = m.name.text
+    inputs: list[Name] = []
+    outputs: list[Name] = []
+    states_decl: list[Name] | None = None
+    initial: list[Name] = []
+    stutter = False
+    for d in m.decls:
+        if d.kind == "input":
+            inputs.extend(d.names)
+        elif d.kind == "output":
+            outputs.extend(d.names)
+        elif d.kind == "states":
+            states_decl = [*(states_decl or []), *d.names]
+        elif d.kind == "initial":
+            initial.extend(d.names)
+        elif d.kind == "stutter":
+            stutter = True
+    _check_names_unique(inputs, "input", errors)
+    _check_names_unique(outputs, "output", errors)
+    output_names = {o.text for o in outputs}
+    for i in inputs:
+        if i.text in output_names:
+            errors.add(f"signal '{i.text}' is declared both input and output", i.span)
+    if states_decl is not None:
+        _check_names_unique(states_decl, "state", errors)
+
+    variables: dict[str, Variable] = {}
+    for v in m.variables:
+        if v.name.text in variables:
+            errors.add(f"variable '{v.name.text}' is declared twice", v.name.span)
+            continue
+        if v.name.text in output_names or v.name.text in {i.text for i in inputs}:
+            errors.add(f"'{v.name.text}' is already a signal of {name}", v.name.span)
+        if not v.is_bool and v.low > v.high:
+            errors.add(f"empty range {v.low}..{v.high} for variable '{v.name.text}'", v.span)
+            continue
+        if v.is_bool != isinstance(v.initial, bool) or (
+            not v.is_bool and not v.low <= int(v.initial) <= v.high
+        ):
+            rng = "bool" if v.is_bool else f"{v.low}..{v.high}"
+            errors.add(f"initial value {str(v.initial).lower()} of '{v.name.text}' is "
+                       f"outside its range {rng}", v.init_span)
+            continue
+        variables[v.name.text] = Variable(v.name.text, v.low, v.high, v.initial, v.is_bool)
+
+    # States: the declared list, or the order of first appearance.
+    if states_decl is not None:
+        states = [s.text for s in states_decl]
+        known = set(states)
+
+        def check_state(n: Name, role: str) -> None:
+            if n.text not in known:
+                errors.add(f"unknown state '{n.text}' ({role}); it is not in 'states'",
+                           n.span, did_you_mean(n.text, states) or
+                           f"add it to the 'states' line of {name}")
+    else:
+        order: dict[str, None] = {}
+        for n in initial:
+            order.setdefault(n.text)
+        for t in m.transitions:
+            order.setdefault(t.source.text)
+            order.setdefault(t.target.text)
+        states = list(order)
+
+        def check_state(n: Name, role: str) -> None:
+            return None
+
+    for n in initial:
+        if states_decl is not None and n.text not in set(states):
+            errors.add(f"initial state '{n.text}' is not in 'states'", n.span,
+                       did_you_mean(n.text, states))
+    _check_names_unique(initial, "initial state", errors)
+    if not initial:
+        errors.add(f"machine {name} has no initial state", m.name.span,
+                   "add a line 'initial STATE'")
+
+    scope = _Scope(name, tuple(i.text for i in inputs), tuple(o.text for o in outputs),
+                   variables)
+    transitions: list[Transition] = []
+    else_seen: dict[str, Span] = {}
+    for t in m.transitions:
+        check_state(t.source, "source of a transition")
+        check_state(t.target, "target of a transition")
+        if t.is_else:
+            if t.source.text in else_seen:
+                errors.add(f"two 'else' transitions leave state '{t.source.text}'",
+                           t.span, f"the first is at line {else_seen[t.source.text].line}")
+            else:
+                else_seen[t.source.text] = t.span
+        guard = _lower_expr(t.guard, scope, errors) if t.guard is not None else E.TRUE
+        outs: list[str] = []
+        for o in t.outputs:
+            if o.text not in output_names:
+                if o.text in scope.inputs:
+                    errors.add(f"'{o.text}' is an input of {name}; only outputs can be "
+                               "emitted", o.span)
+                else:
+                    errors.add(f"'{o.text}' is not declared as an output of {name}", o.span,
+                               did_you_mean(o.text, output_names) or
+                               f"declare it with 'output {o.text}'")
+            outs.append(o.text)
+        assignments: list[Assignment] = []
+        assigned: set[str] = set()
+        for target, value in t.assignments:
+            var = variables.get(target.text)
+            if var is None:
+                errors.add(f"'{target.text}' is not a variable of {name}", target.span,
+                           did_you_mean(target.text, variables))
+                continue
+            if target.text in assigned:
+                errors.add(f"'{target.text}' is assigned twice in one transition",
+                           target.span)
+            assigned.add(target.text)
+            rhs = _lower_expr(value, scope, errors, "bool" if var.is_bool else "int")
+            assignments.append(Assignment(target.text, rhs))
+        transitions.append(Transition(t.source.text, t.target.text, guard, frozenset(outs),
+                                      t.is_else, tuple(assignments), t.span.line, t.span))
+
+    check_scope = _Scope(name, scope.inputs, scope.outputs, variables, tuple(states), True)
+    checks = [_lower_check(c, name, check_scope, errors, visible) for c in m.checks]
+
+    errors_out.extend(errors.items)
+    if errors.items:
+        return None, []
+    try:
+        machine = Machine(name, scope.inputs, scope.outputs, tuple(states),
+                          tuple(n.text for n in initial), resolve_else(transitions), stutter,
+                          tuple(variables.values()), m.span)
+    except ModelError as err:  # the checks above should have caught it; say where anyway
+        errors_out.extend(Diagnostic(d.message, m.name.span) for d in err.diagnostics)
+        return None, []
+    return machine, [c for c in checks if c is not None]
+
+
+def _lower_check(c: CheckAst, subject: str, scope: _Scope, errors: _Errors,
+                 visible: Iterable[str]) -> CheckSpec | None:
+    arg: E.Expr | str | None = None
+    if c.kind in ("never", "always"):
+        assert isinstance(c.arg, Node)
+        arg = _lower_expr(c.arg, scope, errors)
+    elif c.kind == "reachable":
+        assert isinstance(c.arg, Node)
+        parts: tuple[str, ...] = c.arg.value  # type: ignore[assignment]
+        target = parts[-1] if len(parts) == 1 or parts[0] == subject else None
+        if target is None or target not in scope.states or len(parts) > 2:
+            errors.add(f"'{'.'.join(parts)}' is not a state of {subject}", c.arg.span,
+                       did_you_mean(parts[-1], scope.states))
+        arg = E.InState(parts[-1])
+    elif c.kind in ("refines", "simulates", "equivalent"):
+        assert isinstance(c.arg, Name)
+        pool = list(visible)
+        if c.arg.text not in pool:
+            errors.add(f"unknown machine '{c.arg.text}'", c.arg.span,
+                       did_you_mean(c.arg.text, pool) or
+                       "define it in this file or import the file that defines it")
+        arg = c.arg.text
+    elif c.kind in ("ltl", "ctl"):
+        arg = str(c.arg)
+    return CheckSpec(subject, c.kind, c.negated, arg, c.text, c.span)

@@ -1,0 +1,478 @@
+"""Text to syntax tree, with syntax errors the user can act on.
+
+The grammar is ``fsm.lark`` beside this module. lark's exceptions never leave this
+module: they become :class:`~fsmcheck.errors.FsmSyntaxError` with a position, a caret
+and, for the usual mistakes, a plain-words label from :data:`SYNTAX_CATALOGUE`.
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+from importlib import resources
+from typing import Any
+
+from lark import Lark, Token, Tree
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from ..errors import Diagnostic, FsmSyntaxError, Source, Span
+from .ast import (
+    CheckAst,
+    Decl,
+    FileAst,
+    ImportAst,
+    InstanceAst,
+    MachineAst,
+    Name,
+    Node,
+    SystemAst,
+    TransitionAst,
+    VarDecl,
+)
+
+
+@functools.cache
+def _parser() -> Lark:
+    grammar = resources.files("fsmcheck.lang").joinpath("fsm.lark").read_text(encoding="utf-8")
+    return Lark(grammar, parser="lalr", lexer="contextual", propagate_positions=True,
+                maybe_placeholders=False)
+
+
+# Malformed snippets, each mapped to what a person would call the mistake. Every entry
+# is tested (tests/lang/test_syntax_errors.py). Order matters: the first label whose
+# examples fail in the same parser state wins.
+SYNTAX_CATALOGUE: dict[str, list[str]] = {
+    "missing '->' between the source and target states": [
+        "machine M {\n a b\n}",
+        "machine M {\n a b when x\n}",
+    ],
+    "missing target state after '->'": [
+        "machine M {\n a ->\n}",
+        "machine M {\n a -> when x\n}",
+        "machine M {\n a -> / x\n}",
+    ],
+    "missing guard after 'when'": [
+        "machine M {\n a -> b when\n}",
+        "machine M {\n a -> b when / x\n}",
+    ],
+    "incomplete guard: an operand is missing": [
+        "machine M {\n a -> b when x &&\n}",
+        "machine M {\n a -> b when x ||\n}",
+        "machine M {\n a -> b when !\n}",
+        "machine M {\n a -> b when x && / y\n}",
+    ],
+    "outputs after '/' are separated by commas": [
+        "machine M {\n a -> b / x y\n}",
+    ],
+    "missing machine name after 'machine'": [
+        "machine {\n}",
+    ],
+    "missing '{' after the machine name": [
+        "machine M\n a -> b\n}",
+        "machine M a -> b\n}",
+    ],
+    "missing system name after 'system'": [
+        "system {\n}",
+    ],
+    "unknown kind of check; expected deterministic, receptive, never, always, reachable, "
+    "refines, simulates, equivalent, ltl or ctl": [
+        "machine M {\n check foo\n}",
+        "machine M {\n check not foo\n}",
+    ],
+    "unexpected text at the top level; expected 'machine', 'system' or 'import'": [
+        "foo",
+        "machine M {\n}\nfoo",
+        "input a",
+    ],
+    "one declaration per line: a new declaration or transition must start on its own line": [
+        "machine M {\n input a output b\n}",
+        "machine M {\n a -> b b -> a\n}",
+        "machine M {\n initial a a -> b\n}",
+    ],
+    "missing ')' in the guard": [
+        "machine M {\n a -> b when (x && y\n}",
+    ],
+    "expected a name after ','": [
+        "machine M {\n input a,\n}",
+        "machine M {\n input a, ,b\n}",
+    ],
+    "a declaration needs at least one name": [
+        "machine M {\n input\n}",
+        "machine M {\n initial\n}",
+        "machine M {\n states\n}",
+    ],
+}
+
+_TOKEN_NAMES = {
+    "NAME": "a name",
+    "INT": "a number",
+    "STRING": 'a quoted file name ("...")',
+    "_NL": "end of line",
+    "$END": "end of file",
+    "LBRACE": "'{'",
+    "RBRACE": "'}'",
+    "LPAR": "'('",
+    "RPAR": "')'",
+    "COMMA": "','",
+    "SLASH": "'/'",
+    "CMP_OP": "a comparison",
+    "ADD_OP": "'+' or '-'",
+    "MUL_OP": "'*'",
+    "_AND": "'&&'",
+    "_OR": "'||'",
+    "_NOT": "'!'",
+    "FORMULA": "a formula",
+}
+
+
+def _token_name(t: str) -> str:
+    if t in _TOKEN_NAMES:
+        return _TOKEN_NAMES[t]
+    pattern = _pattern_of(t)
+    return f"'{pattern}'" if pattern else t.lower()
+
+
+@functools.cache
+def _pattern_of(terminal: str) -> str | None:
+    for term in _parser().terminals:
+        if term.name == terminal and term.pattern.type == "str":
+            return str(term.pattern.value)
+    return None
+
+
+def _span_at(source: Source, line: int, column: int, width: int = 1) -> Span:
+    return Span(source, line, column, line, column + max(1, width))
+
+
+def _describe(token: Token) -> str:
+    if token.type == "$END":
+        return "end of file"
+    if token.type == "_NL":
+        return "end of line"
+    return f"'{token.value}'"
+
+
+def _unclosed_block(source: Source) -> Diagnostic | None:
+    """The innermost ``{`` that no ``}`` closes, for the end-of-file error."""
+    stack: list[tuple[int, int, str]] = []
+    header = re.compile(r"\b(machine|system)\s+([A-Za-z_][A-Za-z0-9_]*)?")
+    for lineno, text in enumerate(source.text.splitlines(), start=1):
+        code = text.split("#", 1)[0]
+        for col, ch in enumerate(code, start=1):
+            if ch == "{":
+                m = None
+                for m in header.finditer(code[: col - 1]):
+                    pass
+                what = f"{m.group(1)} '{m.group(2)}'" if m and m.group(2) else "the block"
+                stack.append((lineno, col, what))
+            elif ch == "}" and stack:
+                stack.pop()
+    if not stack:
+        return None
+    line, col, what = stack[-1]
+    return Diagnostic(
+        f"unterminated block: {what} opened here is never closed",
+        _span_at(source, line, col),
+        hint="add '}' at the end of the block",
+    )
+
+
+def _syntax_error(source: Source, err: UnexpectedInput) -> FsmSyntaxError:
+    if isinstance(err, UnexpectedEOF) or (
+        isinstance(err, UnexpectedToken) and err.token.type == "$END"
+    ):
+        unclosed = _unclosed_block(source)
+        if unclosed is not None:
+            return FsmSyntaxError(unclosed)
+    label: str | None = None
+    try:
+        label = err.match_examples(_parser().parse, SYNTAX_CATALOGUE, use_accepts=True)
+    except Exception:  # the catalogue is a nicety; never let it hide the real error
+        label = None
+
+    if isinstance(err, UnexpectedToken) and err.token.type == "FORMULA":
+        # Outside 'ltl'/'ctl' the catch-all formula terminal only means that no
+        # ordinary token starts here: report the character itself.
+        return _bad_character(source, err.token.line or 1, err.token.column or 1,
+                              int(err.token.start_pos or 0), label)
+
+    if isinstance(err, UnexpectedToken):
+        token = err.token
+        if token.type == "$END":
+            lines = source.text.splitlines() or [""]
+            line, col = len(lines), len(lines[-1]) + 1
+            width = 1
+        else:
+            line, col = token.line or 1, token.column or 1
+            width = len(str(token.value).split("\n", 1)[0]) or 1
+        expected = sorted({_token_name(t) for t in err.accepts or err.expected})
+        message = label or f"unexpected {_describe(token)}"
+        hint = None
+        if not label and expected:
+            hint = "expected " + _join_or(expected)
+        if token.type == "NAME" and token.value in _KEYWORD_USES:
+            hint = _KEYWORD_USES[token.value]
+        return FsmSyntaxError(Diagnostic(message, _span_at(source, line, col, width), hint))
+
+    if isinstance(err, UnexpectedCharacters):
+        return _bad_character(source, err.line, err.column, err.pos_in_stream, label)
+
+    return FsmSyntaxError(Diagnostic(str(err).splitlines()[0], _span_at(source, 1, 1)))
+
+
+def _bad_character(
+    source: Source, line: int, col: int, pos: int, label: str | None
+) -> FsmSyntaxError:
+    ch = source.text[pos] if pos < len(source.text) else ""
+    hint = _CHAR_HINTS.get(ch)
+    if ch == "=" and source.text[pos: pos + 2] != "==":
+        hint = "use '==' to compare, ':=' to assign"
+    if label:
+        message = label
+    elif ch.isprintable():
+        message = f"unexpected character {ch!r}"
+    else:
+        message = f"unexpected character U+{ord(ch):04X}" if ch else "unexpected end of input"
+    return FsmSyntaxError(Diagnostic(message, _span_at(source, line, col), hint))
+
+
+def _join_or(items: list[str]) -> str:
+    if len(items) > 8:
+        items = [*items[:8], "..."]
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " or " + items[-1]
+
+
+_CHAR_HINTS = {
+    "&": "use '&&' (or '∧') for and",
+    "|": "use '||' (or '∨') for or",
+    "~": "use '!' (or '¬') for not",
+    "'": "file names in import are written in double quotes",
+    ";": "declarations end at the end of the line; no ';' is needed",
+    "{": "a block opens after 'machine NAME' or 'system NAME'",
+}
+
+_KEYWORD_USES: dict[str, str] = {}
+
+
+# -- tree to AST ---------------------------------------------------------------------------
+
+
+class _Builder:
+    def __init__(self, source: Source):
+        self.source = source
+
+    def span(self, item: Tree[Any] | Token) -> Span:
+        if isinstance(item, Token):
+            line, col = item.line or 1, item.column or 1
+            end_line = item.end_line or line
+            end_col = item.end_column or col + len(item.value)
+            return Span(self.source, line, col, end_line, end_col)
+        meta = item.meta
+        if getattr(meta, "empty", True):
+            return Span(self.source, 1, 1, 1, 2)
+        return Span(self.source, meta.line, meta.column, meta.end_line, meta.end_column)
+
+    def text(self, item: Tree[Any]) -> str:
+        meta = item.meta
+        return self.source.text[meta.start_pos: meta.end_pos]
+
+    def name(self, tok: Token) -> Name:
+        return Name(str(tok), self.span(tok))
+
+    def file(self, tree: Tree[Any]) -> FileAst:
+        imports: list[ImportAst] = []
+        machines: list[MachineAst] = []
+        systems: list[SystemAst] = []
+        order: list[str] = []
+        for item in tree.children:
+            if not isinstance(item, Tree):
+                continue
+            if item.data == "import_decl":
+                tok = item.children[0]
+                imports.append(ImportAst(str(tok)[1:-1], self.span(tok)))
+            elif item.data == "machine":
+                m = self.machine(item)
+                machines.append(m)
+                order.append(m.name.text)
+            elif item.data == "system":
+                s = self.system(item)
+                systems.append(s)
+                order.append(s.name.text)
+        return FileAst(self.source, tuple(imports), tuple(machines), tuple(systems),
+                       tuple(order))
+
+    def machine(self, tree: Tree[Any]) -> MachineAst:
+        name_tok, *members = tree.children
+        decls: list[Decl] = []
+        variables: list[VarDecl] = []
+        transitions: list[TransitionAst] = []
+        checks: list[CheckAst] = []
+        for m in members:
+            if not isinstance(m, Tree):
+                continue
+            kind = m.data
+            if kind in ("input_decl", "output_decl", "states_decl", "initial_decl"):
+                names = tuple(self.name(t) for t in m.children if isinstance(t, Token))
+                decls.append(Decl(str(kind).removesuffix("_decl"), names, self.span(m)))
+            elif kind == "stutter_decl":
+                decls.append(Decl("stutter", (), self.span(m)))
+            elif kind == "var_decl":
+                variables.append(self.var_decl(m))
+            elif kind == "transition":
+                transitions.append(self.transition(m))
+            elif kind == "check":
+                checks.append(self.check(m))
+        return MachineAst(self.name(name_tok), tuple(decls), tuple(variables),
+                          tuple(transitions), tuple(checks), self.span(tree))
+
+    def var_decl(self, tree: Tree[Any]) -> VarDecl:
+        name_tok, vtype, vinit = tree.children
+        if vtype.data == "bool_type":
+            is_bool, low, high = True, 0, 1
+        else:
+            rng = vtype.children[0]
+            low, high = self.signed(rng.children[0]), self.signed(rng.children[1])
+            is_bool = False
+        init: int | bool
+        if vinit.data == "init_true":
+            init = True
+        elif vinit.data == "init_false":
+            init = False
+        else:
+            init = self.signed(vinit.children[0])
+        return VarDecl(self.name(name_tok), is_bool, low, high, init, self.span(vinit),
+                       self.span(tree))
+
+    def signed(self, tree: Tree[Any]) -> int:
+        value = int(tree.children[0])
+        return -value if tree.data == "negative_int" else value
+
+    def transition(self, tree: Tree[Any]) -> TransitionAst:
+        src, dst, *parts = tree.children
+        guard: Node | None = None
+        is_else = False
+        outputs: tuple[Name, ...] = ()
+        assignments: list[tuple[Name, Node]] = []
+        for p in parts:
+            if p.data == "when":
+                guard = self.expr(p.children[0])
+            elif p.data == "otherwise":
+                is_else = True
+            elif p.data == "output_part":
+                outputs = tuple(self.name(t) for t in p.children)
+            elif p.data == "do_part":
+                for a in p.children:
+                    assignments.append((self.name(a.children[0]), self.expr(a.children[1])))
+        return TransitionAst(self.name(src), self.name(dst), guard, is_else, outputs,
+                             tuple(assignments), self.span(tree))
+
+    def check(self, tree: Tree[Any]) -> CheckAst:
+        children = list(tree.children)
+        negated = False
+        if isinstance(children[0], Token) and children[0].type == "NOT":
+            negated = True
+            children = children[1:]
+        body = children[0]
+        kind = str(body.data).removeprefix("check_")
+        arg: Node | Name | str | None = None
+        arg_span: Span | None = None
+        if body.children:
+            a = body.children[0]
+            if kind in ("never", "always", "reachable"):
+                arg = self.expr(a)
+                arg_span = arg.span
+            elif kind in ("ltl", "ctl"):
+                raw = str(a)
+                arg = raw.strip()
+                col = (a.column or 1) + len(raw) - len(raw.lstrip())
+                arg_span = Span(self.source, a.line or 1, col, a.line or 1, col + len(arg))
+            else:
+                arg = self.name(a)
+                arg_span = arg.span
+        text = self.text(tree).split(None, 1)[1].rstrip() if self.text(tree) else ""
+        return CheckAst(kind, negated, arg, arg_span, " ".join(text.split()) if kind not in
+                        ("ltl", "ctl") else text, self.span(tree))
+
+    def system(self, tree: Tree[Any]) -> SystemAst:
+        name_tok, *members = tree.children
+        compose: list[tuple[bool, tuple[InstanceAst, ...], Span]] = []
+        hides: list[Name] = []
+        checks: list[CheckAst] = []
+        for m in members:
+            if not isinstance(m, Tree):
+                continue
+            if m.data == "compose_decl":
+                is_async = any(isinstance(c, Token) and c.type == "ASYNC" for c in m.children)
+                instances = tuple(self.instance(c) for c in m.children if isinstance(c, Tree))
+                compose.append((is_async, instances, self.span(m)))
+            elif m.data == "hide_decl":
+                hides.extend(self.name(t) for t in m.children)
+            elif m.data == "check":
+                checks.append(self.check(m))
+        return SystemAst(self.name(name_tok), tuple(compose), tuple(hides), tuple(checks),
+                         self.span(tree))
+
+    def instance(self, tree: Tree[Any]) -> InstanceAst:
+        toks = [c for c in tree.children if isinstance(c, Token)]
+        renames = tuple(
+            (self.name(r.children[0]), self.name(r.children[1]))
+            for r in tree.children if isinstance(r, Tree)
+        )
+        alias = self.name(toks[0]) if len(toks) == 2 else None
+        return InstanceAst(alias, self.name(toks[-1]), renames, self.span(tree))
+
+    def expr(self, item: Tree[Any] | Token) -> Node:
+        span = self.span(item)
+        if isinstance(item, Token):  # pragma: no cover - atoms are always wrapped
+            return Node("name", span, (str(item),))
+        kind = item.data
+        ch = item.children
+        if kind == "qualified":
+            return Node("name", span, tuple(str(t) for t in ch))
+        if kind == "int_lit":
+            return Node("int", span, int(ch[0]))
+        if kind == "true_":
+            return Node("bool", span, True)
+        if kind == "false_":
+            return Node("bool", span, False)
+        if kind == "not_":
+            return Node("not", span, None, (self.expr(ch[-1]),))
+        if kind == "neg":
+            return Node("neg", span, None, (self.expr(ch[-1]),))
+        if kind in ("or_expr", "and_expr"):
+            args = tuple(self.expr(c) for c in ch if isinstance(c, Tree))
+            return Node("or" if kind == "or_expr" else "and", span, None, args)
+        if kind == "cmp_expr":
+            left, op, right = ch
+            return Node("cmp", span, str(op), (self.expr(left), self.expr(right)))
+        if kind in ("sum", "product"):
+            node = self.expr(ch[0])
+            for i in range(1, len(ch), 2):
+                right = self.expr(ch[i + 1])
+                whole = Span(self.source, node.span.line, node.span.column,
+                             right.span.end_line, right.span.end_column)
+                node = Node("arith", whole, str(ch[i]), (node, right))
+            return node
+        raise AssertionError(f"unexpected tree {kind}")  # pragma: no cover
+
+
+def parse_text(text: str, path: str = "<string>") -> FileAst:
+    """Parse ``.fsm`` text into a syntax tree.
+
+    Raises
+    ------
+    FsmSyntaxError
+        With the position of the first syntax error.
+
+    Examples
+    --------
+    >>> ast = parse_text("machine M {\\n initial a\\n a -> a\\n}")
+    >>> ast.machines[0].name.text
+    'M'
+    """
+    source = Source(path, text)
+    try:
+        tree = _parser().parse(text)
+    except UnexpectedInput as err:
+        raise _syntax_error(source, err) from None
+    return _Builder(source).file(tree)
