@@ -1,0 +1,59 @@
+"""fsmcheck: a model checker and trace explorer for finite-state machines.
+
+The public API, thin on purpose (the internals live in sub-packages):
+
+>>> import fsmcheck
+>>> spec = fsmcheck.load_text('''machine Blink {
+...   output on
+...   initial off
+...   off -> lit / on
+...   lit -> off
+... }''')
+>>> m = spec.machine("Blink")
+>>> fsmcheck.run(m, [frozenset(), frozenset()]).seed_notation()
+'(absent, off, {on}), (absent, lit, absent)'
+>>> fsmcheck.check_deterministic(m).holds
+True
+"""
+
+__version__ = "0.1.0"
+
+from .analyses.determinacy import check_deterministic, check_receptive
+from .analyses.simulate import (
+    all_traces,
+    behaviors,
+    is_trace,
+    possible_updates,
+    random_trace,
+    run,
+    update,
+)
+from .errors import FsmError
+from .lang.loader import Spec, load_file, load_text
+from .model.machine import ABSENT, Machine, Transition
+from .model.trace import Step, Trace
+from .results import CheckResult, Witness
+
+__all__ = [
+    "ABSENT",
+    "CheckResult",
+    "FsmError",
+    "Machine",
+    "Spec",
+    "Step",
+    "Trace",
+    "Transition",
+    "Witness",
+    "__version__",
+    "all_traces",
+    "behaviors",
+    "check_deterministic",
+    "check_receptive",
+    "is_trace",
+    "load_file",
+    "load_text",
+    "possible_updates",
+    "random_trace",
+    "run",
+    "update",
+]

@@ -90,7 +90,7 @@ class _Loader:
         if key in self.cache:
             return self.cache[key]
         source = read_source(shown)
-        spec = self.build(parse_text(source.text, shown), key, stack + (key,))
+        spec = self.build(parse_text(source.text, shown), key, (*stack, key))
         self.cache[key] = spec
         return spec
 

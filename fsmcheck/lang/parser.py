@@ -160,9 +160,8 @@ def _unclosed_block(source: Source) -> Diagnostic | None:
         code = text.split("#", 1)[0]
         for col, ch in enumerate(code, start=1):
             if ch == "{":
-                m = None
-                for m in header.finditer(code[: col - 1]):
-                    pass
+                headers = list(header.finditer(code[: col - 1]))
+                m = headers[-1] if headers else None
                 what = f"{m.group(1)} '{m.group(2)}'" if m and m.group(2) else "the block"
                 stack.append((lineno, col, what))
             elif ch == "}" and stack:
@@ -215,7 +214,7 @@ def _syntax_error(source: Source, err: UnexpectedInput) -> FsmSyntaxError:
         return FsmSyntaxError(Diagnostic(message, _span_at(source, line, col, width), hint))
 
     if isinstance(err, UnexpectedCharacters):
-        return _bad_character(source, err.line, err.column, err.pos_in_stream, label)
+        return _bad_character(source, err.line, err.column, err.pos_in_stream or 0, label)
 
     return FsmSyntaxError(Diagnostic(str(err).splitlines()[0], _span_at(source, 1, 1)))
 
@@ -276,10 +275,10 @@ class _Builder:
         meta = item.meta
         return self.source.text[meta.start_pos: meta.end_pos]
 
-    def name(self, tok: Token) -> Name:
+    def name(self, tok: Any) -> Name:
         return Name(str(tok), self.span(tok))
 
-    def file(self, tree: Tree[Any]) -> FileAst:
+    def file(self, tree: Any) -> FileAst:
         imports: list[ImportAst] = []
         machines: list[MachineAst] = []
         systems: list[SystemAst] = []
@@ -301,7 +300,7 @@ class _Builder:
         return FileAst(self.source, tuple(imports), tuple(machines), tuple(systems),
                        tuple(order))
 
-    def machine(self, tree: Tree[Any]) -> MachineAst:
+    def machine(self, tree: Any) -> MachineAst:
         name_tok, *members = tree.children
         decls: list[Decl] = []
         variables: list[VarDecl] = []
@@ -325,7 +324,7 @@ class _Builder:
         return MachineAst(self.name(name_tok), tuple(decls), tuple(variables),
                           tuple(transitions), tuple(checks), self.span(tree))
 
-    def var_decl(self, tree: Tree[Any]) -> VarDecl:
+    def var_decl(self, tree: Any) -> VarDecl:
         name_tok, vtype, vinit = tree.children
         if vtype.data == "bool_type":
             is_bool, low, high = True, 0, 1
@@ -343,11 +342,11 @@ class _Builder:
         return VarDecl(self.name(name_tok), is_bool, low, high, init, self.span(vinit),
                        self.span(tree))
 
-    def signed(self, tree: Tree[Any]) -> int:
+    def signed(self, tree: Any) -> int:
         value = int(tree.children[0])
         return -value if tree.data == "negative_int" else value
 
-    def transition(self, tree: Tree[Any]) -> TransitionAst:
+    def transition(self, tree: Any) -> TransitionAst:
         src, dst, *parts = tree.children
         guard: Node | None = None
         is_else = False
@@ -366,7 +365,7 @@ class _Builder:
         return TransitionAst(self.name(src), self.name(dst), guard, is_else, outputs,
                              tuple(assignments), self.span(tree))
 
-    def check(self, tree: Tree[Any]) -> CheckAst:
+    def check(self, tree: Any) -> CheckAst:
         children = list(tree.children)
         negated = False
         if isinstance(children[0], Token) and children[0].type == "NOT":
@@ -393,7 +392,7 @@ class _Builder:
         return CheckAst(kind, negated, arg, arg_span, " ".join(text.split()) if kind not in
                         ("ltl", "ctl") else text, self.span(tree))
 
-    def system(self, tree: Tree[Any]) -> SystemAst:
+    def system(self, tree: Any) -> SystemAst:
         name_tok, *members = tree.children
         compose: list[tuple[bool, tuple[InstanceAst, ...], Span]] = []
         hides: list[Name] = []
@@ -412,7 +411,7 @@ class _Builder:
         return SystemAst(self.name(name_tok), tuple(compose), tuple(hides), tuple(checks),
                          self.span(tree))
 
-    def instance(self, tree: Tree[Any]) -> InstanceAst:
+    def instance(self, tree: Any) -> InstanceAst:
         toks = [c for c in tree.children if isinstance(c, Token)]
         renames = tuple(
             (self.name(r.children[0]), self.name(r.children[1]))
@@ -421,7 +420,7 @@ class _Builder:
         alias = self.name(toks[0]) if len(toks) == 2 else None
         return InstanceAst(alias, self.name(toks[-1]), renames, self.span(tree))
 
-    def expr(self, item: Tree[Any] | Token) -> Node:
+    def expr(self, item: Any) -> Node:
         span = self.span(item)
         if isinstance(item, Token):  # pragma: no cover - atoms are always wrapped
             return Node("name", span, (str(item),))

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
-from typing import Literal, Union
+from typing import Literal
 
 Value = int | bool
 
@@ -92,7 +92,7 @@ class Or:
     args: tuple[Expr, ...]
 
 
-Expr = Union[Const, Signal, Var, InState, IntLit, Arith, Neg, Compare, Not, And, Or]
+Expr = Const | Signal | Var | InState | IntLit | Arith | Neg | Compare | Not | And | Or
 
 TRUE = Const(True)
 FALSE = Const(False)

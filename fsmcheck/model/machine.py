@@ -235,17 +235,6 @@ class Machine:
         return (f"Machine({self.name!r}, states={list(self.states)!r}, "
                 f"inputs={list(self.inputs)!r}, outputs={list(self.outputs)!r})")
 
-    def _repr_svg_(self) -> str | None:
-        """Jupyter: the state diagram, when a renderer is available."""
-        try:
-            from ..render.diagram import to_svg
-        except ImportError:
-            return None
-        try:
-            return to_svg(self)
-        except Exception:  # a notebook repr must never raise
-            return None
-
 
 def resolve_else(transitions: list[Transition] | tuple[Transition, ...]) -> tuple[Transition, ...]:
     """Replace each ``else`` guard by the complement of the other guards of its source.

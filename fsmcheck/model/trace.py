@@ -85,7 +85,7 @@ class Trace:
 
     @property
     def states(self) -> tuple[str, ...]:
-        return tuple(s.state for s in self.steps) + (self.final,)
+        return (*tuple(s.state for s in self.steps), self.final)
 
     @property
     def behavior(self) -> tuple[tuple[Symbol, ...], tuple[Symbol, ...]]:

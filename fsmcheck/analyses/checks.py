@@ -1,0 +1,85 @@
+"""Running the ``check`` lines of a spec: one :class:`CheckOutcome` per line.
+
+The command line, the pytest plugin and the API all go through :func:`run_checks`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import Diagnostic, FsmError
+from ..lang.loader import Spec
+from ..lang.lower import CheckSpec
+from ..model.machine import Machine
+from ..results import CheckResult, Status
+from .determinacy import check_deterministic, check_receptive
+
+_ANALYSES: dict[str, Callable[[Machine], CheckResult]] = {
+    "deterministic": check_deterministic,
+    "receptive": check_receptive,
+}
+
+
+class NotImplementedCheck(FsmError):
+    """A ``check`` kind this version cannot decide: reported as an error, never "holds"."""
+
+
+@dataclass(frozen=True, slots=True)
+class CheckOutcome:
+    """A check line and its verdict, after ``not`` is applied."""
+
+    check: CheckSpec
+    status: Status
+    message: str
+    result: CheckResult
+
+    def to_json(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "file": self.check.path,
+            "line": self.check.line,
+            "subject": self.check.subject,
+            "check": self.check.text,
+            "status": self.status,
+            "message": self.message,
+        }
+        r = self.result
+        if r.witnesses:
+            out["witness"] = r.witnesses[0].to_json()
+            out["witnesses"] = [w.to_json() for w in r.witnesses]
+        if r.counterexample is not None:
+            out["counterexample"] = r.counterexample.to_json()
+        return out
+
+
+def run_check(spec: Spec, check: CheckSpec) -> CheckOutcome:
+    """Decide one check line.
+
+    Raises
+    ------
+    NotImplementedCheck
+        For a kind of check this version of fsmcheck cannot decide yet.
+    """
+    analysis = _ANALYSES.get(check.kind)
+    if analysis is None:
+        raise NotImplementedCheck(Diagnostic(
+            f"'check {check.kind}' is not implemented in this version of fsmcheck; "
+            "it is not reported as holding", check.span))
+    machine = spec.machine(check.subject)
+    result = analysis(machine)
+    if not check.negated or result.status == "unknown":
+        return CheckOutcome(check, result.status, result.message, result)
+    if result.status == "fails":
+        return CheckOutcome(check, "holds", f"{result.message} (as expected)", result)
+    return CheckOutcome(check, "fails",
+                        f"{result.message}, but the check expects it not to be", result)
+
+
+def run_checks(spec: Spec) -> Iterator[CheckOutcome | NotImplementedCheck]:
+    """Every check line of ``spec`` in file order (an error value for those not decidable)."""
+    for check in spec.checks:
+        try:
+            yield run_check(spec, check)
+        except NotImplementedCheck as err:
+            yield err

@@ -1,0 +1,1 @@
+"""The ``fsmcheck`` command line. Only this package prints and sets exit codes."""

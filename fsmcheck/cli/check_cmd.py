@@ -1,0 +1,99 @@
+"""``fsmcheck check PATH...``: run every ``check`` line of the files."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from ..analyses.checks import CheckOutcome, NotImplementedCheck, run_checks
+from ..errors import Diagnostic, FsmError
+from ..lang.loader import Spec, load_file
+from . import exit_codes
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser("check", help="run every check in .fsm files (directories: all *.fsm)",
+                       description="Run every `check` line of the given files; directories "
+                                   "are searched for *.fsm files.")
+    p.add_argument("paths", nargs="+", metavar="PATH")
+    p.add_argument("--format", choices=["text", "json"], default="text")
+    p.add_argument("--max-states", type=int, default=None, metavar="N",
+                   help="stop a state-space exploration after N states (verdict unknown)")
+    p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
+                   help="stop after SECONDS (verdict unknown)")
+    p.set_defaults(execute=execute)
+
+
+def collect_files(paths: list[str]) -> tuple[list[str], list[Diagnostic]]:
+    """The .fsm files named or found below the directories named, in a stable order."""
+    files: list[str] = []
+    problems: list[Diagnostic] = []
+    for raw in paths:
+        p = Path(raw)
+        if p.is_dir():
+            found = sorted(str(f) for f in p.rglob("*.fsm") if f.is_file())
+            if not found:
+                problems.append(Diagnostic("no .fsm files in this directory", None, path=raw))
+            files.extend(found)
+        elif p.exists():
+            files.append(raw)
+        else:
+            problems.append(Diagnostic("no such file or directory", None, path=raw))
+    return list(dict.fromkeys(files)), problems
+
+
+def execute(args: argparse.Namespace) -> int:
+    files, problems = collect_files(args.paths)
+    for d in problems:
+        print(d.render(), file=sys.stderr)
+    outcomes: list[CheckOutcome] = []
+    had_error = bool(problems)
+    specs: dict[str, Spec] = {}
+    for f in files:
+        try:
+            spec = load_file(f)
+        except FsmError as err:
+            print(err.render(), file=sys.stderr)
+            had_error = True
+            continue
+        specs[f] = spec
+        for item in run_checks(spec):
+            if isinstance(item, NotImplementedCheck):
+                print(item.render(), file=sys.stderr)
+                had_error = True
+            else:
+                outcomes.append(item)
+                if args.format == "text":
+                    print(format_outcome(item, spec))
+    summary = {s: sum(o.status == s for o in outcomes) for s in ("holds", "fails", "unknown")}
+    if args.format == "json":
+        json.dump({"results": [o.to_json() for o in outcomes], "summary": summary},
+                  sys.stdout, indent=2)
+        print()
+    else:
+        if not outcomes and not had_error:
+            print("no checks in " + ", ".join(files))
+        print(f"{len(outcomes)} checks: {summary['holds']} hold, {summary['fails']} fail, "
+              f"{summary['unknown']} unknown")
+    if had_error:
+        return exit_codes.ERROR
+    if summary["fails"]:
+        return exit_codes.FAILS
+    if summary["unknown"]:
+        return exit_codes.INCONCLUSIVE
+    return exit_codes.OK
+
+
+def format_outcome(o: CheckOutcome, spec: Spec) -> str:
+    """``file:line: Subject: check ... holds`` and, below, the evidence."""
+    c = o.check
+    verdict = {"holds": "holds", "fails": "FAILS", "unknown": "unknown"}[o.status]
+    lines = [f"{c.path}:{c.line}: {c.subject}: check {c.text} ... {verdict}"]
+    if o.status != "holds" or o.result.witnesses:
+        lines.append(f"    {o.message}")
+    order = spec.machines[c.subject].inputs if c.subject in spec.machines else None
+    for w in o.result.witnesses:
+        lines.append(f"    {w.describe(order)}")
+    return "\n".join(lines)

@@ -1,0 +1,65 @@
+"""The ``fsmcheck`` entry point: sub-commands, and the boundary where errors become text.
+
+No traceback reaches the user: errors about their input are :class:`FsmError` and print
+as ``file:line:col: error: ...`` with exit code 2; anything else is reported as an
+internal error in one line (``FSMCHECK_DEBUG=1`` shows the traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Sequence
+
+from .. import __version__
+from ..errors import FsmError
+from . import check_cmd, exit_codes, run_cmd
+
+COMMANDS = [check_cmd, run_cmd]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        print(f"fsmcheck: error: {message}", file=sys.stderr)
+        raise SystemExit(exit_codes.ERROR)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="fsmcheck",
+                description="A model checker and trace explorer for finite-state machines.")
+    p.add_argument("--version", action="version", version=f"fsmcheck {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for cmd in COMMANDS:
+        cmd.add_parser(sub)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        code: int = args.execute(args)
+        sys.stdout.flush()
+        return code
+    except FsmError as err:
+        sys.stdout.flush()
+        print(err.render(), file=sys.stderr)
+        return exit_codes.ERROR
+    except KeyboardInterrupt:
+        print("fsmcheck: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return exit_codes.OK
+    except Exception as err:
+        if os.environ.get("FSMCHECK_DEBUG"):
+            raise
+        print(f"fsmcheck: internal error: {type(err).__name__}: {err} "
+              "(please report it; FSMCHECK_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return exit_codes.ERROR
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
