@@ -16,10 +16,25 @@ from ..model.machine import Machine
 from ..results import CheckResult, Status
 from .determinacy import check_deterministic, check_receptive
 
-_ANALYSES: dict[str, Callable[[Machine], CheckResult]] = {
-    "deterministic": check_deterministic,
-    "receptive": check_receptive,
+Analysis = Callable[[Spec, CheckSpec], CheckResult]
+
+
+def _on_machine(f: Callable[[Machine], CheckResult]) -> Analysis:
+    return lambda spec, check: f(spec.machine(check.subject))
+
+
+# One entry per kind of check line (`check KIND ...`). An analysis receives the whole
+# spec (for checks that name another machine) and the check line, and returns the
+# verdict on the property itself; `not` is applied by `run_check`.
+_ANALYSES: dict[str, Analysis] = {
+    "deterministic": _on_machine(check_deterministic),
+    "receptive": _on_machine(check_receptive),
 }
+
+
+def register(kind: str, analysis: Analysis) -> None:
+    """Make ``check KIND`` lines decidable by ``analysis``."""
+    _ANALYSES[kind] = analysis
 
 
 class NotImplementedCheck(FsmError):
@@ -66,8 +81,7 @@ def run_check(spec: Spec, check: CheckSpec) -> CheckOutcome:
         raise NotImplementedCheck(Diagnostic(
             f"'check {check.kind}' is not implemented in this version of fsmcheck; "
             "it is not reported as holding", check.span))
-    machine = spec.machine(check.subject)
-    result = analysis(machine)
+    result = analysis(spec, check)
     if not check.negated or result.status == "unknown":
         return CheckOutcome(check, result.status, result.message, result)
     if result.status == "fails":
