@@ -14,11 +14,6 @@ from ..model import expr as E
 from ..model.machine import Assignment, Machine, Transition, Variable, resolve_else
 from .ast import CheckAst, MachineAst, Name, Node
 
-# Checks that need a state-space engine or a formula language that this version does
-# not have yet: they are rejected with a clear error, never reported as holding.
-IMPLEMENTED_CHECKS = frozenset({"deterministic", "receptive"})
-
-
 @dataclass(frozen=True, slots=True)
 class CheckSpec:
     """One ``check`` line, resolved against its subject."""
