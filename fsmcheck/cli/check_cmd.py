@@ -47,7 +47,7 @@ def collect_files(paths: list[str]) -> tuple[list[str], list[Diagnostic]]:
 def execute(args: argparse.Namespace) -> int:
     files, problems = collect_files(args.paths)
     for d in problems:
-        print(d.render(), file=sys.stderr)
+        print(d.render(), file=sys.stderr, flush=True)
     outcomes: list[CheckOutcome] = []
     had_error = bool(problems)
     specs: dict[str, Spec] = {}
@@ -55,18 +55,20 @@ def execute(args: argparse.Namespace) -> int:
         try:
             spec = load_file(f)
         except FsmError as err:
-            print(err.render(), file=sys.stderr)
+            sys.stdout.flush()
+            print(err.render(), file=sys.stderr, flush=True)
             had_error = True
             continue
         specs[f] = spec
         for item in run_checks(spec):
             if isinstance(item, NotImplementedCheck):
-                print(item.render(), file=sys.stderr)
+                sys.stdout.flush()
+                print(item.render(), file=sys.stderr, flush=True)
                 had_error = True
             else:
                 outcomes.append(item)
                 if args.format == "text":
-                    print(format_outcome(item, spec))
+                    print(format_outcome(item, spec), flush=True)
     summary = {s: sum(o.status == s for o in outcomes) for s in ("holds", "fails", "unknown")}
     if args.format == "json":
         json.dump({"results": [o.to_json() for o in outcomes], "summary": summary},
