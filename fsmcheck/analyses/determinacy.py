@@ -30,20 +30,20 @@ def find_nondeterminism(machine: Machine) -> list[Witness]:
     """Every state with two transitions enabled together (one witness per pair), and
     the initial states when there are several."""
     found: list[Witness] = []
-    if len(machine.initial) > 1:
-        found.append(Witness(None, frozenset(), initial=machine.initial))
     gs = _solver(machine)
     extra = [gs.some_signal_present()] if machine.stutter else []
     for state in machine.states:
         outgoing = machine.transitions_from(state)
         for i, a in enumerate(outgoing):
             for b in outgoing[i + 1:]:
-                hit = gs.find(E.conj(a.guard, b.guard), *extra)
+                hit = gs.find(a.guard, b.guard, *extra)
                 if hit is None:
                     continue
                 w = Witness(state, hit[0], (a.line, b.line), hit[1])
                 _confirm_overlap(machine, state, w, a, b)
                 found.append(w)
+    if len(machine.initial) > 1:
+        found.append(Witness(None, frozenset(), initial=machine.initial))
     return found
 
 
@@ -96,10 +96,10 @@ def check_deterministic(machine: Machine) -> CheckResult:
         return CheckResult("holds", f"{machine.name} is deterministic{scope}")
     states = sorted({w.state for w in ws if w.state is not None}, key=machine.states.index)
     parts = []
-    if any(w.state is None for w in ws):
-        parts.append(f"{len(machine.initial)} initial states")
     if states:
         parts.append("overlapping guards in " + ", ".join(states))
+    if any(w.state is None for w in ws):
+        parts.append(f"{len(machine.initial)} initial states")
     return CheckResult("fails", f"{machine.name} is not deterministic: {'; '.join(parts)}",
                        tuple(ws))
 

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
 from ..analyses.checks import CheckOutcome, NotImplementedCheck, run_checks
 from ..errors import Diagnostic, FsmError
 from ..lang.loader import Spec, load_file
-from . import exit_codes
+from . import exit_codes, jsonout
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -71,14 +70,14 @@ def execute(args: argparse.Namespace) -> int:
                     print(format_outcome(item, spec), flush=True)
     summary = {s: sum(o.status == s for o in outcomes) for s in ("holds", "fails", "unknown")}
     if args.format == "json":
-        json.dump({"results": [o.to_json() for o in outcomes], "summary": summary},
-                  sys.stdout, indent=2)
-        print()
+        jsonout.dump({"results": [o.to_json() for o in outcomes], "summary": summary},
+                     sys.stdout)
     else:
         if not outcomes and not had_error:
             print("no checks in " + ", ".join(files))
-        print(f"{len(outcomes)} checks: {summary['holds']} hold, {summary['fails']} fail, "
-              f"{summary['unknown']} unknown")
+        if outcomes or not had_error:
+            print(f"{len(outcomes)} checks: {summary['holds']} hold, "
+                  f"{summary['fails']} fail, {summary['unknown']} unknown")
     if had_error:
         return exit_codes.ERROR
     if summary["fails"]:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import sys
 
 from ..analyses.simulate import NondeterministicRunError, all_traces, random_trace, run
@@ -12,7 +11,7 @@ from ..errors import Diagnostic, FsmUsageError
 from ..lang.loader import load_file
 from ..model.machine import Machine, Symbol
 from ..model.trace import Trace, format_symbol, trace_table
-from . import exit_codes
+from . import exit_codes, jsonout
 from .inputs import parse_inputs, read_inputs_file, validate_inputs
 from .table import format_table
 
@@ -78,11 +77,10 @@ def print_traces(machine: Machine, traces: list[Trace], truncated: bool, fmt: st
                  single: bool = False) -> None:
     if fmt == "json":
         if single:
-            json.dump(traces[0].to_json(), sys.stdout, indent=2)
+            jsonout.dump(traces[0].to_json(), sys.stdout)
         else:
-            json.dump({"traces": [t.to_json() for t in traces], "truncated": truncated},
-                      sys.stdout, indent=2)
-        print()
+            jsonout.dump({"traces": [t.to_json() for t in traces], "truncated": truncated},
+                         sys.stdout)
         return
     if fmt == "csv":
         write_csv(machine, traces, single)

@@ -14,6 +14,7 @@ from ..model import expr as E
 from ..model.machine import Assignment, Machine, Transition, Variable, resolve_else
 from .ast import CheckAst, MachineAst, Name, Node
 
+
 @dataclass(frozen=True, slots=True)
 class CheckSpec:
     """One ``check`` line, resolved against its subject."""
