@@ -26,12 +26,17 @@ def _enabled_lines(machine: Machine, state: str, w: Witness) -> tuple[int, ...]:
                  if E.holds(t.guard, w.input, env))
 
 
+def _not_absent(machine: Machine) -> list[E.Expr]:
+    """For a ``stutter`` machine, absent is handled by stuttering: look at other symbols."""
+    return [E.disj(*(E.Signal(s) for s in machine.inputs))] if machine.stutter else []
+
+
 def find_nondeterminism(machine: Machine) -> list[Witness]:
     """Every state with two transitions enabled together (one witness per pair), and
     the initial states when there are several."""
     found: list[Witness] = []
     gs = _solver(machine)
-    extra = [gs.some_signal_present()] if machine.stutter else []
+    extra = _not_absent(machine)
     for state in machine.states:
         outgoing = machine.transitions_from(state)
         for i, a in enumerate(outgoing):
@@ -51,7 +56,7 @@ def find_unreceptive(machine: Machine) -> list[Witness]:
     """Every state with an input symbol (and valuation) that enables no transition."""
     found: list[Witness] = []
     gs = _solver(machine)
-    extra = [gs.some_signal_present()] if machine.stutter else []
+    extra = _not_absent(machine)
     if machine.stutter and not machine.inputs:
         return found  # the only input symbol is absent, and stuttering handles it
     for state in machine.states:

@@ -47,13 +47,27 @@ class GuardSolver:
                 self._ranges.append(z3.And(x >= v.low, x <= v.high))
         self._solver = z3.Solver()
         self._solver.add(*self._ranges)
+        # Building terms through z3's Python API costs far more than solving them, and
+        # an ``else`` guard repeats every other guard of its state: translate each
+        # distinct sub-expression once.
+        self._terms: dict[E.Expr, Any] = {}
+        self._literals: dict[object, Any] = {}
+        self._absent = {n: z3.Not(v) for n, v in self._sig.items()}
+        self._some: Any = None
 
     def formula(self, e: E.Expr, fixed: Mapping[str, bool] | None = None,
                 state: Mapping[str | None, str] | None = None) -> Any:
         """``e`` as a z3 term; signals in ``fixed`` are constants (e.g. outputs)."""
         fixed = fixed or {}
+        cache: dict[E.Expr, Any] = self._terms if not fixed and state is None else {}
 
         def go(x: E.Expr) -> Any:
+            term = cache.get(x)
+            if term is None:
+                term = cache[x] = build(x)
+            return term
+
+        def build(x: E.Expr) -> Any:
             if isinstance(x, E.Const):
                 return z3.BoolVal(x.value)
             if isinstance(x, E.Signal):
@@ -87,7 +101,25 @@ class GuardSolver:
         return go(e)
 
     def some_signal_present(self) -> Any:
-        return z3.Or(*self._sig.values()) if self._sig else z3.BoolVal(False)
+        if self._some is None:
+            self._some = z3.Or(*self._sig.values()) if self._sig else z3.BoolVal(False)
+        return self._some
+
+    def _literal(self, c: E.Expr | Any) -> Any:
+        """A boolean constant defined (once, in the base solver) to equal ``c``.
+
+        Queries then pass literals as assumptions to ``check``: no term is built and no
+        push/pop happens per query, which is what makes a machine with hundreds of guard
+        pairs fast.
+        """
+        key = ("term", c.get_id()) if z3.is_expr(c) else c
+        lit = self._literals.get(key)
+        if lit is None:
+            lit = z3.Bool(f"g!{len(self._literals)}")
+            self._solver.add(lit == (c if z3.is_expr(c) else self.formula(c)))
+            self._literals[key] = (lit, c)  # keep c alive: its id must not be reused
+            return lit
+        return lit[0]
 
     def find(self, *constraints: E.Expr | Any, minimise: bool = True) -> Witness | None:
         """An input symbol (and valuation) satisfying every constraint, or None.
@@ -96,38 +128,50 @@ class GuardSolver:
         signals as possible are present (greedily), so that witnesses read well:
         ``{timeR, isCar}`` rather than every signal at once.
         """
-        terms = [c if z3.is_expr(c) else self.formula(c) for c in constraints]
         s = self._solver
-        s.push()
-        try:
-            s.add(*terms)
-            if s.check() != z3.sat:
-                return None
-            model = s.model()
-            if minimise:
-                for name in self.signals:
-                    var = self._sig[name]
-                    if z3.is_true(model.eval(var, model_completion=True)):
-                        s.push()
-                        s.add(z3.Not(var))
-                        if s.check() == z3.sat:
-                            model = s.model()
-                            s.pop()
-                            s.add(z3.Not(var))  # keep it absent for the rest
-                        else:
-                            s.pop()
-                            s.add(var)
-            present = frozenset(
-                n for n, v in self._sig.items()
-                if z3.is_true(model.eval(v, model_completion=True))
-            )
-            vals: list[tuple[str, int | bool]] = []
-            for v in self.variables:
-                val = model.eval(self._var[v.name], model_completion=True)
-                vals.append((v.name, z3.is_true(val) if v.is_bool else val.as_long()))
-            return present, tuple(vals)
-        finally:
-            s.pop()
+        assumed = [self._literal(c) for c in constraints]
+        if s.check(*assumed) != z3.sat:
+            return None
+        model = s.model()
+        exprs = [c for c in constraints if not z3.is_expr(c)]
+        in_python = minimise and len(exprs) == len(constraints) and not any(
+            isinstance(n, E.InState) for c in exprs for n in E.walk(c))
+        if minimise and not in_python:
+            model = self._minimise_with_z3(model, assumed)
+        present = frozenset(
+            n for n, v in self._sig.items() if z3.is_true(model.eval(v, model_completion=True))
+        )
+        vals: list[tuple[str, int | bool]] = []
+        for v in self.variables:
+            val = model.eval(self._var[v.name], model_completion=True)
+            vals.append((v.name, z3.is_true(val) if v.is_bool else val.as_long()))
+        if in_python:
+            # Dropping one signal at a time and re-evaluating the guards in Python gives
+            # the same kind of minimal witness as asking z3 again, at a fraction of the
+            # cost (a z3 query and model per signal add up over hundreds of witnesses).
+            env = dict(vals)
+            for name in self.signals:
+                if name in present:
+                    fewer = present - {name}
+                    if all(E.holds(c, fewer, env) for c in exprs):
+                        present = fewer
+        return present, tuple(vals)
+
+    def _minimise_with_z3(self, model: Any, assumed: list[Any]) -> Any:
+        """Greedily make signals absent, asking z3 whether the constraints still hold."""
+        s = self._solver
+        assumed = list(assumed)
+        for name in self.signals:
+            var = self._sig[name]
+            if z3.is_true(model.eval(var, model_completion=True)):
+                if s.check(*assumed, self._absent[name]) == z3.sat:
+                    model = s.model()
+                    assumed.append(self._absent[name])  # keep it absent from now on
+                else:
+                    assumed.append(var)
+            else:
+                assumed.append(self._absent[name])
+        return model
 
     def is_satisfiable(self, *constraints: E.Expr | Any) -> bool:
         return self.find(*constraints, minimise=False) is not None

@@ -34,8 +34,10 @@ from .ast import (
 @functools.cache
 def _parser() -> Lark:
     grammar = resources.files("fsmcheck.lang").joinpath("fsm.lark").read_text(encoding="utf-8")
+    # cache=True keeps the LALR tables in the temp directory (keyed by the grammar's
+    # hash), which saves building them again on every start of the command line.
     return Lark(grammar, parser="lalr", lexer="contextual", propagate_positions=True,
-                maybe_placeholders=False)
+                maybe_placeholders=False, cache=True)
 
 
 # Malformed snippets, each mapped to what a person would call the mistake. Every entry
@@ -455,13 +457,21 @@ class _Builder:
         raise AssertionError(f"unexpected tree {kind}")  # pragma: no cover
 
 
+MAX_SYNTAX_ERRORS = 20
+
+
 def parse_text(text: str, path: str = "<string>") -> FileAst:
     """Parse ``.fsm`` text into a syntax tree.
+
+    After a syntax error the parser looks for more: the offending line is blanked out
+    (line numbers stay put) and the text parsed again, so one run reports the mistakes
+    of several lines. It stops at a line that opens or closes a block, where going on
+    would only report consequences of the first mistake.
 
     Raises
     ------
     FsmSyntaxError
-        With the position of the first syntax error.
+        With every syntax error found (the first one first).
 
     Examples
     --------
@@ -473,5 +483,31 @@ def parse_text(text: str, path: str = "<string>") -> FileAst:
     try:
         tree = _parser().parse(text)
     except UnexpectedInput as err:
-        raise _syntax_error(source, err) from None
+        raise _collect_syntax_errors(source, err) from None
     return _Builder(source).file(tree)
+
+
+def _collect_syntax_errors(source: Source, first: UnexpectedInput) -> FsmSyntaxError:
+    found = list(_syntax_error(source, first).diagnostics)
+    lines = source.text.split("\n")
+    while len(found) < MAX_SYNTAX_ERRORS:
+        span = found[-1].span
+        if span is None or not 1 <= span.line <= len(lines):
+            break
+        bad = lines[span.line - 1].split("#", 1)[0]
+        if "{" in bad or "}" in bad or "unterminated" in found[-1].message:
+            break
+        lines[span.line - 1] = ""
+        try:
+            _parser().parse("\n".join(lines))
+            break
+        except UnexpectedInput as err:
+            more = _syntax_error(Source(source.path, "\n".join(lines)), err).diagnostics
+            nxt = more[0]
+            if nxt.span is None or nxt.span.line <= span.line:
+                break
+            # Quote the line as the user wrote it, not the blanked-out copy.
+            found.append(Diagnostic(nxt.message, Span(source, nxt.span.line, nxt.span.column,
+                                                      nxt.span.end_line, nxt.span.end_column),
+                                    nxt.hint))
+    return FsmSyntaxError(found)
