@@ -112,14 +112,15 @@ class GuardSolver:
         push/pop happens per query, which is what makes a machine with hundreds of guard
         pairs fast.
         """
-        key = ("term", c.get_id()) if z3.is_expr(c) else c
-        lit = self._literals.get(key)
-        if lit is None:
-            lit = z3.Bool(f"g!{len(self._literals)}")
-            self._solver.add(lit == (c if z3.is_expr(c) else self.formula(c)))
-            self._literals[key] = (lit, c)  # keep c alive: its id must not be reused
-            return lit
-        return lit[0]
+        is_term = z3.is_expr(c)
+        key: object = ("term", c.get_id()) if is_term else c  # type: ignore[union-attr]
+        known = self._literals.get(key)
+        if known is not None:
+            return known[0]
+        lit = z3.Bool(f"g!{len(self._literals)}")
+        self._solver.add(lit == (c if is_term else self.formula(c)))
+        self._literals[key] = (lit, c)  # keeps c alive, so that its id is not reused
+        return lit
 
     def find(self, *constraints: E.Expr | Any, minimise: bool = True) -> Witness | None:
         """An input symbol (and valuation) satisfying every constraint, or None.
