@@ -105,6 +105,38 @@ SYNTAX_CATALOGUE: dict[str, list[str]] = {
     ],
 }
 
+def _error_key(err: UnexpectedInput) -> tuple[object, ...]:
+    """Where the parser was when it failed: its current LALR state and what it accepted.
+
+    lark's own ``match_examples`` also compares the depth of the parser stack, so an
+    example only matches at the same nesting and position in a block; the top state
+    alone says what was being parsed, wherever the mistake is.
+    """
+    state = getattr(err.state, "position", err.state)
+    accepts = frozenset(getattr(err, "accepts", None) or getattr(err, "expected", None) or ())
+    return (type(err).__name__, state, accepts)
+
+
+@functools.cache
+def _catalogue() -> dict[tuple[object, ...], str]:
+    keys: dict[tuple[object, ...], str] = {}
+    for label, examples in SYNTAX_CATALOGUE.items():
+        for example in examples:
+            try:
+                _parser().parse(example)
+            except UnexpectedInput as err:
+                keys.setdefault(_error_key(err), label)
+    return keys
+
+
+def _catalogue_label(err: UnexpectedInput) -> str | None:
+    """The catalogue's name for this mistake, if one of its examples fails the same way."""
+    try:
+        return _catalogue().get(_error_key(err))
+    except Exception:  # the catalogue is a nicety; never let it hide the real error
+        return None
+
+
 _TOKEN_NAMES = {
     "NAME": "a name",
     "INT": "a number",
@@ -185,11 +217,7 @@ def _syntax_error(source: Source, err: UnexpectedInput) -> FsmSyntaxError:
         unclosed = _unclosed_block(source)
         if unclosed is not None:
             return FsmSyntaxError(unclosed)
-    label: str | None = None
-    try:
-        label = err.match_examples(_parser().parse, SYNTAX_CATALOGUE, use_accepts=True)
-    except Exception:  # the catalogue is a nicety; never let it hide the real error
-        label = None
+    label = _catalogue_label(err)
 
     if isinstance(err, UnexpectedToken) and err.token.type == "FORMULA":
         # Outside 'ltl'/'ctl' the catch-all formula terminal only means that no
@@ -211,8 +239,10 @@ def _syntax_error(source: Source, err: UnexpectedInput) -> FsmSyntaxError:
         hint = None
         if not label and expected:
             hint = "expected " + _join_or(expected)
-        if token.type == "NAME" and token.value in _KEYWORD_USES:
-            hint = _KEYWORD_USES[token.value]
+        accepted = set(err.accepts or err.expected)
+        if "NAME" in accepted and re.fullmatch(r"[A-Za-z_]\w*", str(token.value)):
+            hint = f"'{token.value}' is a keyword; it cannot be the name of a signal, state, " \
+                   "variable or machine"
         return FsmSyntaxError(Diagnostic(message, _span_at(source, line, col, width), hint))
 
     if isinstance(err, UnexpectedCharacters):
@@ -251,8 +281,6 @@ _CHAR_HINTS = {
     ";": "declarations end at the end of the line; no ';' is needed",
     "{": "a block opens after 'machine NAME' or 'system NAME'",
 }
-
-_KEYWORD_USES: dict[str, str] = {}
 
 
 # -- tree to AST ---------------------------------------------------------------------------
