@@ -57,6 +57,7 @@ class TransitionAst:
     outputs: tuple[Name, ...]
     assignments: tuple[tuple[Name, Node], ...]
     span: Span
+    else_span: Span | None = None  # the word `else`, for errors about it
 
 
 @dataclass(frozen=True, slots=True)

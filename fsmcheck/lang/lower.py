@@ -204,8 +204,12 @@ def lower_machine(
             continue
         if v.name.text in output_names or v.name.text in {i.text for i in inputs}:
             errors.add(f"'{v.name.text}' is already a signal of {name}", v.name.span)
+        # A variable with a bad declaration is still entered (with a harmless initial
+        # value), so that its uses are not reported again as unknown names; the machine
+        # is not built anyway.
         if not v.is_bool and v.low > v.high:
             errors.add(f"empty range {v.low}..{v.high} for variable '{v.name.text}'", v.span)
+            variables[v.name.text] = Variable(v.name.text, v.low, v.low, v.low)
             continue
         if v.is_bool != isinstance(v.initial, bool) or (
             not v.is_bool and not v.low <= int(v.initial) <= v.high
@@ -213,6 +217,8 @@ def lower_machine(
             rng = "bool" if v.is_bool else f"{v.low}..{v.high}"
             errors.add(f"initial value {str(v.initial).lower()} of '{v.name.text}' is "
                        f"outside its range {rng}", v.init_span)
+            variables[v.name.text] = Variable(v.name.text, v.low, v.high,
+                                              False if v.is_bool else v.low, v.is_bool)
             continue
         variables[v.name.text] = Variable(v.name.text, v.low, v.high, v.initial, v.is_bool)
 
@@ -257,7 +263,8 @@ def lower_machine(
         if t.is_else:
             if t.source.text in else_seen:
                 errors.add(f"two 'else' transitions leave state '{t.source.text}'",
-                           t.span, f"the first is at line {else_seen[t.source.text].line}")
+                           t.else_span or t.span,
+                           f"the first is at line {else_seen[t.source.text].line}")
             else:
                 else_seen[t.source.text] = t.span
         guard = _lower_expr(t.guard, scope, errors) if t.guard is not None else E.TRUE

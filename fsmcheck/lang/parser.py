@@ -380,6 +380,7 @@ class _Builder:
         src, dst, *parts = tree.children
         guard: Node | None = None
         is_else = False
+        else_span: Span | None = None
         outputs: tuple[Name, ...] = ()
         assignments: list[tuple[Name, Node]] = []
         for p in parts:
@@ -387,13 +388,14 @@ class _Builder:
                 guard = self.expr(p.children[0])
             elif p.data == "otherwise":
                 is_else = True
+                else_span = self.span(p)
             elif p.data == "output_part":
                 outputs = tuple(self.name(t) for t in p.children)
             elif p.data == "do_part":
                 for a in p.children:
                     assignments.append((self.name(a.children[0]), self.expr(a.children[1])))
         return TransitionAst(self.name(src), self.name(dst), guard, is_else, outputs,
-                             tuple(assignments), self.span(tree))
+                             tuple(assignments), self.span(tree), else_span)
 
     def check(self, tree: Any) -> CheckAst:
         children = list(tree.children)
