@@ -48,15 +48,25 @@ class Reaction:
 
 
 class NondeterministicRunError(Exception):
-    """``run`` met a reaction with several possible updates."""
+    """``run`` met a reaction with several possible updates, or several initial states.
 
-    def __init__(self, step: int, state: str, symbol: Symbol, reactions: Sequence[Reaction]):
+    ``reactions`` is empty and ``initial`` lists the states when the choice is the
+    initial state.
+    """
+
+    def __init__(self, step: int, state: str, symbol: Symbol, reactions: Sequence[Reaction],
+                 initial: Sequence[str] = (), order: Sequence[str] | None = None):
         self.step, self.state, self.symbol, self.reactions = step, state, symbol, reactions
-        lines = [str(r.transition.line) for r in reactions if r.transition is not None]
-        super().__init__(
-            f"step {step}: update({state}, {format_symbol(symbol)}) has "
-            f"{len(reactions)} possible updates (lines {', '.join(lines)})"
-        )
+        self.initial = tuple(initial)
+        if self.initial:
+            message = (f"it has {len(self.initial)} initial states "
+                       f"({', '.join(self.initial)})")
+        else:
+            lines = [str(r.transition.line) for r in reactions if r.transition is not None]
+            joined = lines[0] if len(lines) == 1 else ", ".join(lines[:-1]) + " and " + lines[-1]
+            message = (f"at step {step}, update({state}, {format_symbol(symbol, order)}) has "
+                       f"{len(reactions)} possible updates (lines {joined})")
+        super().__init__(message)
 
 
 def check_symbol(machine: Machine, symbol: Symbol) -> None:
@@ -122,7 +132,7 @@ def update(machine: Machine, state: str, symbol: Symbol) -> tuple[str, Symbol] |
     """
     rs = reactions(machine, state, symbol, _initial_valuation(machine))
     if len(rs) > 1:
-        raise NondeterministicRunError(0, state, symbol, rs)
+        raise NondeterministicRunError(0, state, symbol, rs, order=machine.inputs)
     return (rs[0].target, rs[0].output) if rs else None
 
 
@@ -145,7 +155,8 @@ def run(machine: Machine, inputs: Sequence[Symbol], initial: str | None = None) 
         check_symbol(machine, x)
     if initial is None:
         if len(machine.initial) > 1:
-            raise NondeterministicRunError(0, "|".join(machine.initial), frozenset(), ())
+            raise NondeterministicRunError(0, machine.initial[0], frozenset(), (),
+                                           initial=machine.initial)
         initial = machine.initial[0]
     state, vals = initial, _initial_valuation(machine)
     steps: list[Step] = []
@@ -155,7 +166,7 @@ def run(machine: Machine, inputs: Sequence[Symbol], initial: str | None = None) 
             return Trace(tuple(steps), state, vals, None,
                          Blocked(i, state, x, _blocked_reason(machine, state, x)))
         if len(rs) > 1:
-            raise NondeterministicRunError(i, state, x, rs)
+            raise NondeterministicRunError(i, state, x, rs, order=machine.inputs)
         r = rs[0]
         if r.violation:
             return Trace(tuple(steps), state, vals, None, Blocked(i, state, x, r.violation))

@@ -65,10 +65,11 @@ def execute(args: argparse.Namespace) -> int:
             trace = run(machine, inputs)
         except NondeterministicRunError as err:
             count, more = all_traces(machine, inputs, 1000)
-            n = f"{len(count)}{'+' if more else ''}"
+            n = f"{len(count)}{' or more' if more else ''}"
             raise FsmUsageError(Diagnostic(
-                f"{machine.name} is not deterministic on this input ({n} traces): {err}",
-                None, "use --all to list every trace, or --seed N for one")) from None
+                f"{machine.name} is not deterministic: {err}", None,
+                f"it has {n} traces on this input: use --all to list them, or --seed N "
+                "to draw one")) from None
     print_traces(machine, [trace], False, args.format, single=True)
     return exit_codes.FAILS if trace.blocked else exit_codes.OK
 

@@ -214,9 +214,16 @@ def lower_machine(
         if v.is_bool != isinstance(v.initial, bool) or (
             not v.is_bool and not v.low <= int(v.initial) <= v.high
         ):
-            rng = "bool" if v.is_bool else f"{v.low}..{v.high}"
-            errors.add(f"initial value {str(v.initial).lower()} of '{v.name.text}' is "
-                       f"outside its range {rng}", v.init_span)
+            shown = str(v.initial).lower()
+            if v.is_bool:
+                errors.add(f"initial value {shown} of '{v.name.text}' is not a bool",
+                           v.init_span, "write 'true' or 'false'")
+            elif isinstance(v.initial, bool):
+                errors.add(f"initial value {shown} of '{v.name.text}' is not a number",
+                           v.init_span, f"'{v.name.text}' ranges over {v.low}..{v.high}")
+            else:
+                errors.add(f"initial value {shown} of '{v.name.text}' is outside its range "
+                           f"{v.low}..{v.high}", v.init_span)
             variables[v.name.text] = Variable(v.name.text, v.low, v.high,
                                               False if v.is_bool else v.low, v.is_bool)
             continue
