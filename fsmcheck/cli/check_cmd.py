@@ -58,6 +58,15 @@ def execute(args: argparse.Namespace) -> int:
             print(err.render(), file=sys.stderr, flush=True)
             had_error = True
             continue
+        if not spec.machines and not spec.systems:
+            # An empty (or comment-only) spec is a file that lost its content or was
+            # never written: saying "0 checks" and exit 0 would hide that in CI.
+            sys.stdout.flush()
+            print(Diagnostic("the file defines no machine or system", None, path=f,
+                             hint="nothing to check: a spec holds 'machine NAME { ... }' "
+                                  "blocks").render(), file=sys.stderr, flush=True)
+            had_error = True
+            continue
         specs[f] = spec
         for item in run_checks(spec):
             if isinstance(item, NotImplementedCheck):

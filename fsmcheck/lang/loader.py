@@ -11,7 +11,15 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import Diagnostic, FsmError, FsmSemanticError, FsmUsageError, Source, did_you_mean
+from ..errors import (
+    Diagnostic,
+    FsmError,
+    FsmSemanticError,
+    FsmUsageError,
+    Source,
+    Span,
+    did_you_mean,
+)
 from ..model.machine import Machine
 from .ast import FileAst, SystemAst
 from .lower import CheckSpec, lower_machine
@@ -75,10 +83,19 @@ def read_source(path: str | os.PathLike[str]) -> Source:
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as err:
-        line = data[: err.start].count(b"\n") + 1
-        raise FsmUsageError(Diagnostic(f"not UTF-8 text (bad byte at line {line})", None,
-                                       path=shown)) from None
+        raise FsmUsageError(_not_utf8(shown, data, err)) from None
     return Source(shown, text)
+
+
+def _not_utf8(shown: str, data: bytes, err: UnicodeDecodeError) -> Diagnostic:
+    """Point at the first byte that is not UTF-8, in the line shown with U+FFFD for it."""
+    line = data[: err.start].count(b"\n") + 1
+    line_start = data.rfind(b"\n", 0, err.start) + 1
+    column = len(data[line_start: err.start].decode("utf-8", "replace")) + 1
+    source = Source(shown, data.decode("utf-8", "replace"))
+    return Diagnostic(f"not UTF-8 text: byte 0x{data[err.start]:02x} cannot be decoded",
+                      Span(source, line, column, line, column + 1),
+                      "save the file as UTF-8")
 
 
 class _Loader:
