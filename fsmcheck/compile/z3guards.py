@@ -150,12 +150,17 @@ class GuardSolver:
             # Dropping one signal at a time and re-evaluating the guards in Python gives
             # the same kind of minimal witness as asking z3 again, at a fraction of the
             # cost (a z3 query and model per signal add up over hundreds of witnesses).
+            # Repeated until nothing can be dropped: with negations, dropping one
+            # signal can make another one droppable that was needed before.
             env = dict(vals)
-            for name in self.signals:
-                if name in present:
-                    fewer = present - {name}
-                    if all(E.holds(c, fewer, env) for c in exprs):
-                        present = fewer
+            dropped = True
+            while dropped:
+                dropped = False
+                for name in self.signals:
+                    if name in present:
+                        fewer = present - {name}
+                        if all(E.holds(c, fewer, env) for c in exprs):
+                            present, dropped = fewer, True
         return present, tuple(vals)
 
     def _minimise_with_z3(self, model: Any, assumed: list[Any]) -> Any:
