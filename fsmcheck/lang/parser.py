@@ -221,9 +221,19 @@ def _syntax_error(source: Source, err: UnexpectedInput) -> FsmSyntaxError:
 
     if isinstance(err, UnexpectedToken) and err.token.type == "FORMULA":
         # Outside 'ltl'/'ctl' the catch-all formula terminal only means that no
-        # ordinary token starts here: report the character itself.
-        return _bad_character(source, err.token.line or 1, err.token.column or 1,
-                              int(err.token.start_pos or 0), label)
+        # ordinary token starts here: report the word (a keyword out of place) or the
+        # character itself.
+        line, col = err.token.line or 1, err.token.column or 1
+        pos = int(err.token.start_pos or 0)
+        word = _WORD.match(source.text, pos)
+        if word:
+            expected = sorted({_token_name(t) for t in err.accepts or err.expected})
+            hint = _WORD_HINTS.get(word.group().lower()) or (
+                None if label or not expected else "expected " + _join_or(expected))
+            return FsmSyntaxError(Diagnostic(label or f"unexpected '{word.group()}'",
+                                             _span_at(source, line, col, len(word.group())),
+                                             hint))
+        return _bad_character(source, line, col, pos, label)
 
     if isinstance(err, UnexpectedToken):
         token = err.token
@@ -239,6 +249,11 @@ def _syntax_error(source: Source, err: UnexpectedInput) -> FsmSyntaxError:
         hint = None
         if not label and expected:
             hint = "expected " + _join_or(expected)
+        if token.type == "RBRACE" and _brace_depth(source.text, int(token.start_pos or 0)) <= 0:
+            message = "unmatched '}': no block is open here"
+            hint = "remove it, or look for a '}' too many in the block above"
+        if token.type == "NAME" and str(token.value).lower() in _WORD_HINTS:
+            hint = _WORD_HINTS[str(token.value).lower()]
         accepted = set(err.accepts or err.expected)
         if "NAME" in accepted and re.fullmatch(r"[A-Za-z_]\w*", str(token.value)):
             hint = f"'{token.value}' is a keyword; it cannot be the name of a signal, state, " \
@@ -258,12 +273,19 @@ def _bad_character(
     hint = _CHAR_HINTS.get(ch)
     if ch == "=" and source.text[pos: pos + 2] != "==":
         hint = "use '==' to compare, ':=' to assign"
-    if label:
+    if source.text[pos: pos + 2] == "=>":
+        hint = "a transition is written 'SOURCE -> TARGET'"
+    if ch and not ch.isprintable() and ch not in "\t\f":
+        # A control character is never what the user meant, whatever the parser was
+        # expecting: name the character (the line shows it as U+FFFD).
+        message = f"unexpected character U+{ord(ch):04X}"
+        hint = "the file contains a control character; is it a text file?"
+    elif label:
         message = label
-    elif ch.isprintable():
+    elif ch:
         message = f"unexpected character {ch!r}"
     else:
-        message = f"unexpected character U+{ord(ch):04X}" if ch else "unexpected end of input"
+        message = "unexpected end of input"
     return FsmSyntaxError(Diagnostic(message, _span_at(source, line, col), hint))
 
 
@@ -271,6 +293,25 @@ def _join_or(items: list[str]) -> str:
     if len(items) > 8:
         items = [*items[:8], "..."]
     return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " or " + items[-1]
+
+
+_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+# Words from other languages that people write for the guard operators.
+_WORD_HINTS = {
+    "and": "use '&&' (or '∧') for and",
+    "or": "use '||' (or '∨') for or",
+    "not": "use '!' (or '¬') for not",
+}
+
+
+def _brace_depth(text: str, pos: int) -> int:
+    """How many blocks are open at ``pos`` (comments ignored)."""
+    depth = 0
+    for line in text[:pos].split("\n"):
+        code = line.split("#", 1)[0]
+        depth += code.count("{") - code.count("}")
+    return depth
 
 
 _CHAR_HINTS = {
