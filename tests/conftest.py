@@ -1,0 +1,34 @@
+"""Shared test set-up: hypothesis profiles and paths.
+
+Profiles (``tests/README.md``): ``ci`` is derandomised, so that a CI run is reproducible
+and a failure there fails again on a laptop; it is selected when the environment
+variable ``CI`` is set. ``dev`` (the default) draws new examples on every run.
+``HYPOTHESIS_PROFILE=NAME`` picks a profile explicitly.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, settings
+
+# No deadlines: the first z3 query of a process loads z3, and CI machines are slow;
+# speed is measured by benchmarks/, never by a timed test.
+settings.register_profile("dev", deadline=None)
+settings.register_profile(
+    "ci", derandomize=True, deadline=None, print_blob=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if os.environ.get("CI")
+                                                              else "dev"))
+
+ROOT = Path(__file__).resolve().parent.parent
+SPECS = ROOT / "specs"
+DATA = Path(__file__).resolve().parent / "data"
+
+
+@pytest.fixture
+def specs_dir() -> Path:
+    return SPECS
