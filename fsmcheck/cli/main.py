@@ -14,9 +14,9 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import FsmError
-from . import check_cmd, exit_codes, run_cmd
+from . import check_cmd, exit_codes, render_cmd, run_cmd, tree_cmd, wave_cmd
 
-COMMANDS = [check_cmd, run_cmd]
+COMMANDS = [check_cmd, run_cmd, render_cmd, tree_cmd, wave_cmd]
 
 
 class _Parser(argparse.ArgumentParser):

@@ -30,7 +30,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                         help="non-deterministic machine: one trace, choices drawn from seed N")
     p.add_argument("--max-traces", type=int, default=1000, metavar="N",
                    help="with --all: print at most N traces (default 1000)")
-    p.add_argument("--format", choices=["text", "json", "csv"], default="text")
+    p.add_argument("--format", choices=["text", "json", "csv", "vcd"], default="text",
+                   help="vcd: a Value Change Dump for GTKWave (one trace)")
     p.set_defaults(execute=execute)
 
 
@@ -54,6 +55,9 @@ def execute(args: argparse.Namespace) -> int:
         raise FsmUsageError(Diagnostic(f"--max-traces must be at least 1, got {args.max_traces}"))
     machine = load_file(args.file).machine(args.machine)
     inputs = read_sequence(args, machine)
+    if args.all and args.format == "vcd":
+        raise FsmUsageError(Diagnostic("--format vcd writes one trace, and --all asks for "
+                                       "every trace", None, "use --seed N for one trace"))
     if args.all:
         traces, truncated = all_traces(machine, inputs, args.max_traces)
         print_traces(machine, traces, truncated, args.format)
@@ -85,6 +89,11 @@ def print_traces(machine: Machine, traces: list[Trace], truncated: bool, fmt: st
         return
     if fmt == "csv":
         write_csv(machine, traces, single)
+        return
+    if fmt == "vcd":
+        from ..render.wave import wave_of_trace, write_vcd
+
+        write_vcd(wave_of_trace(machine, traces[0]), sys.stdout)
         return
     for k, t in enumerate(traces):
         if not single:

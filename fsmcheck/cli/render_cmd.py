@@ -1,0 +1,137 @@
+"""``fsmcheck render FILE MACHINE -o OUT``: the state diagram as .svg, .png, .pdf or .dot.
+
+Also the helpers the picture commands (``render``, ``tree``, ``wave``) share: choosing
+the format from ``-o``'s extension, and writing the result.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from ..errors import Diagnostic, FsmUsageError
+from ..lang.loader import load_file
+from ..model.trace import Trace
+from ..render.diagram import machine_dot, render_dot
+from . import exit_codes
+
+FORMATS = ("dot", "svg", "png", "pdf")
+BINARY = ("png", "pdf")
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser("render", help="the state diagram of a machine (.svg .png .pdf .dot)",
+                       description="Draw the state diagram of MACHINE: left to right, an "
+                                   "arrow into each initial state, edges labelled "
+                                   "'guard / outputs'. SVG, PNG and PDF need Graphviz's "
+                                   "'dot' (or 'graphviz-pure' for SVG and PNG); DOT does "
+                                   "not.")
+    p.add_argument("file", metavar="FILE")
+    p.add_argument("machine", metavar="MACHINE")
+    p.add_argument("-o", "--output", metavar="OUT",
+                   help="output file; its extension (.svg .png .pdf .dot) picks the format "
+                        "(default: DOT text on stdout)")
+    p.add_argument("--format", choices=FORMATS, default=None,
+                   help="the format, when it is not given by OUT's extension")
+    p.add_argument("--highlight-trace", metavar="TRACE.json",
+                   help="emphasise the states and transitions of a trace (the JSON that "
+                        "'fsmcheck run --format json' prints), with step numbers")
+    p.set_defaults(execute=execute)
+
+
+def execute(args: argparse.Namespace) -> int:
+    fmt = output_format(args.output, args.format, FORMATS, default="dot")
+    check_writable(args.output)
+    machine = load_file(args.file).machine(args.machine)
+    trace = read_trace(args.highlight_trace, machine.name) if args.highlight_trace else None
+    dot = machine_dot(machine, trace)
+    write_output(args.output, dot if fmt == "dot" else render_dot(dot, fmt), fmt)
+    return exit_codes.OK
+
+
+def output_format(output: str | None, fmt: str | None, allowed: Sequence[str],
+                  default: str) -> str:
+    """The format named by ``--format``, else by ``-o``'s extension, else ``default``."""
+    if output is not None:
+        ext = Path(output).suffix.lower().lstrip(".")
+        if fmt is None:
+            if ext not in allowed:
+                what = (f"'.{ext}' is not a supported output format" if ext
+                        else "the name has no extension to pick the format by")
+                raise FsmUsageError(Diagnostic(
+                    f"-o {output}: {what}", None,
+                    f"use one of {', '.join('.' + a for a in allowed)}, or give --format"))
+            return ext
+    return fmt or default
+
+
+def check_writable(output: str | None) -> None:
+    """Fail early (before any work) when ``output`` cannot be written."""
+    if output is None:
+        return
+    p = Path(output)
+    parent = p.parent if str(p.parent) else Path(".")
+    if p.is_dir():
+        raise FsmUsageError(Diagnostic(f"cannot write {output}: it is a directory"))
+    if not parent.is_dir():
+        raise FsmUsageError(Diagnostic(f"cannot write {output}: no directory {parent}"))
+    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise FsmUsageError(Diagnostic(f"cannot write {output}: permission denied"))
+
+
+def write_output(output: str | None, data: str | bytes, fmt: str) -> None:
+    """Write ``data`` to the file ``output``, or to stdout when it is None."""
+    raw = data.encode("utf-8") if isinstance(data, str) else data
+    if output is None:
+        if fmt in BINARY and sys.stdout.isatty():
+            raise FsmUsageError(Diagnostic(f"not writing {fmt.upper()} data to a terminal",
+                                           None, f"give -o FILE.{fmt}"))
+        sys.stdout.flush()
+        sys.stdout.buffer.write(raw)
+        sys.stdout.buffer.flush()
+        return
+    try:
+        Path(output).write_bytes(raw)
+    except OSError as err:
+        raise FsmUsageError(Diagnostic(f"cannot write {output}: "
+                                       f"{err.strerror or err}")) from None
+
+
+def read_trace(path: str, machine: str) -> Trace:
+    """A trace from a JSON file: a trace as ``run --format json`` prints it, a
+    ``{"traces": [...]}`` with one trace, or a check result (``check``/``refines``
+    ``--format json``) whose counterexample belongs to ``machine``."""
+    try:
+        data: Any = json.loads(Path(path).read_text(encoding="utf-8"))
+    except OSError as err:
+        raise FsmUsageError(Diagnostic(f"cannot read trace: {err.strerror or err}",
+                                       path=path)) from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise FsmUsageError(Diagnostic(f"not a JSON trace: {err}", path=path)) from None
+    if isinstance(data, dict) and "results" in data and isinstance(data["results"], list):
+        found = [r["counterexample"] for r in data["results"]
+                 if isinstance(r, dict) and r.get("subject") == machine
+                 and "counterexample" in r]
+        if not found:
+            raise FsmUsageError(Diagnostic(f"no counterexample for {machine} in these "
+                                           "results", path=path))
+        data = found[0]
+    elif isinstance(data, dict) and "counterexample" in data:
+        data = data["counterexample"]
+    elif isinstance(data, dict) and "traces" in data and isinstance(data["traces"], list):
+        if len(data["traces"]) != 1:
+            raise FsmUsageError(Diagnostic(
+                f"the file holds {len(data['traces'])} traces; highlight one of them",
+                path=path, hint="'fsmcheck run --format json' without --all prints one"))
+        data = data["traces"][0]
+    try:
+        return Trace.from_json(data)
+    except (KeyError, TypeError, ValueError, AttributeError) as err:
+        raise FsmUsageError(Diagnostic(
+            f"not a trace (expected {{\"steps\": [...], \"final\": ...}}): "
+            f"{type(err).__name__} {err}", path=path)) from None

@@ -1,0 +1,315 @@
+"""State diagrams: DOT conventions, escaping, highlighting, rendering, the CLI."""
+
+from __future__ import annotations
+
+import json
+import re
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from fsmcheck.analyses.simulate import run
+from fsmcheck.cli.inputs import parse_inputs
+from fsmcheck.errors import FsmUsageError
+from fsmcheck.lang.loader import load_file, load_text
+from fsmcheck.model.machine import Machine
+from fsmcheck.model.trace import Step, Trace
+from fsmcheck.render import diagram
+from fsmcheck.render.diagram import machine_dot, render_dot
+
+from .conftest import (
+    EXAMPLE_1_10,
+    RENDERER,
+    SPECS,
+    assert_clean_error,
+    fsmcheck,
+    needs_renderer,
+    ring_machine,
+)
+
+SVG = "{http://www.w3.org/2000/svg}"
+SEED = [("traffic_light.fsm", "TrafficLight"), ("cars.fsm", "Cars"),
+        ("light_order.fsm", "LightOrder")]
+
+
+def traffic_light() -> Machine:
+    return load_file(SPECS / "traffic_light.fsm").machine("TrafficLight")
+
+
+def edges(dot: str) -> list[tuple[str, str, str]]:
+    """(tail, head, attributes) of every edge line of a DOT text."""
+    out = []
+    for line in dot.splitlines():
+        m = re.match(r'\s*("(?:[^"\\]|\\.)*"|\w+) -> ("(?:[^"\\]|\\.)*"|\w+)(?: \[(.*)\])?$',
+                     line)
+        if m:
+            out.append((m.group(1), m.group(2), m.group(3) or ""))
+    return out
+
+
+def svg_texts(svg: bytes | str) -> list[str]:
+    root = ET.fromstring(svg)
+    return [t.text or "" for t in root.iter(f"{SVG}text")]
+
+
+# -- the DOT text ---------------------------------------------------------------------------
+
+
+def test_traffic_light_labels_are_the_seeds_notation() -> None:
+    dot = machine_dot(traffic_light())
+    assert "rankdir=LR" in dot
+    labels = {(t, h): a for t, h, a in edges(dot)}
+    # Figure 1.5 as figures.md writes it.
+    assert labels[("red", "green")] == 'label="timeR ∧ isCar / sigG"'
+    assert labels[("red", "red")] == 'label="else / sigR"'
+    assert labels[("green", "yellow")] == 'label="timeG / sigY"'
+    assert labels[("yellow", "yellow")] == 'label="else / sigY"'
+    assert len(edges(dot)) == 6 + 1  # six transitions and the initial arrow
+
+
+def test_initial_states_get_an_arrow_from_a_point() -> None:
+    cars = load_file(SPECS / "cars.fsm").machine("Cars")
+    dot = machine_dot(cars)
+    points = re.findall(r"^\s*(\w+) \[label=\"\" shape=point", dot, re.M)
+    assert len(points) == 2
+    heads = sorted(h for t, h, _a in edges(dot) if t in points)
+    assert heads == ["car", "noCar"]
+
+
+def test_parallel_transitions_are_merged_into_one_multiline_edge() -> None:
+    m = load_text("""machine P {
+        input a, b
+        output x
+        initial s
+        s -> t when a / x
+        s -> t when b && !a
+        s -> s else
+        t -> s
+    }""").machine("P")
+    dot = machine_dot(m)
+    st = [a for t, h, a in edges(dot) if (t, h) == ("s", "t")]
+    assert len(st) == 1
+    assert st[0] == 'label="a / x\\lb ∧ ¬a\\l"'
+
+
+def test_states_without_outgoing_transitions_are_marked() -> None:
+    m = load_text("""machine D {
+        input go
+        initial a
+        a -> b when go
+        a -> a else
+    }""").machine("D")
+    dot = machine_dot(m)
+    node_b = next(ln for ln in dot.splitlines() if ln.strip().startswith("b ["))
+    node_a = next(ln for ln in dot.splitlines() if ln.strip().startswith("a ["))
+    assert "peripheries=2" in node_b and "no outgoing transitions" in node_b
+    assert "peripheries" not in node_a
+    assert "double border: no outgoing transitions" in dot
+    assert "double border" not in machine_dot(traffic_light())
+
+
+def test_extended_state_shows_assignments_and_variables() -> None:
+    m = load_text("""machine C {
+        output tick
+        var n : 0..3 = 0
+        initial run
+        run -> run when n == 3 / tick do n := 0
+        run -> run else do n := n + 1
+    }""").machine("C")
+    dot = machine_dot(m)
+    assert "n = 3 / tick do n := 0" in dot.replace("==", "=")
+    assert "else do n := n + 1" in dot
+    assert "n : 0..3 = 0" in dot
+
+
+NASTY = ['a"b', "<x>", "back\\slash", "<b>bold</b>", "two words"]
+
+
+def nasty_machine() -> Machine:
+    return Machine.build("Nasty", inputs=["go"], outputs=[], states=NASTY,
+                         initial=['a"b'],
+                         transitions=[(NASTY[i], NASTY[i + 1], None, [])
+                                      for i in range(len(NASTY) - 1)])
+
+
+def test_names_are_escaped_in_dot() -> None:
+    dot = machine_dot(nasty_machine())
+    assert '"<x>" [label="<x>"]' in dot  # quoted: not an HTML label
+    assert '"a\\"b" [label="a\\"b"]' in dot
+    assert '"back\\\\slash" [label="back\\\\slash"' in dot  # a literal backslash
+    assert "<<" not in dot
+
+
+@needs_renderer
+def test_names_are_escaped_in_svg() -> None:
+    svg = render_dot(machine_dot(nasty_machine()), "svg")
+    texts = svg_texts(svg)
+    for name in NASTY:
+        assert name in texts, (name, texts)
+
+
+# -- highlighting a trace ------------------------------------------------------------------
+
+
+def test_highlighted_trace_numbers_the_steps_on_taken_edges() -> None:
+    m = traffic_light()
+    trace = run(m, parse_inputs(EXAMPLE_1_10))
+    dot = machine_dot(m, Trace.from_json(json.loads(json.dumps(trace.to_json()))))
+    labels = {(t, h): a for t, h, a in edges(dot)}
+    # Example 1.10: red (else) at steps 0 and 5, red -> green at 1, green (else) at 2,
+    # green -> yellow at 3, yellow -> red at 4; yellow's self-loop is not taken.
+    assert "else / sigR [steps 0, 5]" in labels[("red", "red")]
+    assert "timeR ∧ isCar / sigG [step 1]" in labels[("red", "green")]
+    assert "else / sigG [step 2]" in labels[("green", "green")]
+    assert "[step 3]" in labels[("green", "yellow")]
+    assert "[step 4]" in labels[("yellow", "red")]
+    assert "step" not in labels[("yellow", "yellow")]
+    assert "gray" in labels[("yellow", "yellow")]
+    assert "penwidth" in labels[("red", "green")]
+
+
+def test_highlighting_something_that_is_not_a_trace_is_a_usage_error() -> None:
+    m = traffic_light()
+    bad = Trace((Step("red", frozenset({"timeR"}), frozenset({"sigG"})),), "green")
+    with pytest.raises(FsmUsageError, match="not a trace of TrafficLight"):
+        machine_dot(m, bad)
+    with pytest.raises(FsmUsageError, match="'blue', which is not a state"):
+        machine_dot(m, Trace((), "blue"))
+
+
+# -- rendering -----------------------------------------------------------------------------
+
+
+@needs_renderer
+@pytest.mark.parametrize(("file", "name"), SEED)
+def test_seed_machines_render_to_svg_with_every_state(file: str, name: str) -> None:
+    m = load_file(SPECS / file).machine(name)
+    texts = svg_texts(render_dot(machine_dot(m), "svg"))
+    for s in m.states:
+        assert s in texts
+
+
+@needs_renderer
+def test_a_thirty_state_machine_renders() -> None:
+    m = ring_machine(30)
+    svg = render_dot(machine_dot(m), "svg")
+    texts = svg_texts(svg)
+    assert all(s in texts for s in m.states)
+    assert b"Generated by graphviz" not in svg  # no version in the output
+
+
+@needs_renderer
+def test_png_is_a_png() -> None:
+    assert render_dot(machine_dot(traffic_light()), "png").startswith(b"\x89PNG\r\n\x1a\n")
+
+
+@pytest.mark.skipif(RENDERER is None or "pdf" not in RENDERER.formats,
+                    reason="PDF needs Graphviz's dot (apt-get install graphviz)")
+def test_pdf_is_a_pdf() -> None:
+    assert render_dot(machine_dot(traffic_light()), "pdf").startswith(b"%PDF")
+
+
+def test_without_a_renderer_the_message_says_how_to_install_one(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(diagram, "find_renderer", lambda prefer=None: None)
+    with pytest.raises(FsmUsageError) as info:
+        render_dot(machine_dot(traffic_light()), "svg")
+    text = info.value.render()
+    assert "needs Graphviz's 'dot' program" in text
+    assert "apt-get install graphviz" in text and "pip install graphviz-pure" in text
+
+
+def test_graphviz_pure_cannot_write_pdf() -> None:
+    pure = diagram.Renderer("graphviz-pure", "/nonexistent/graphviz-pure", ("svg", "png"))
+    with pytest.raises(FsmUsageError, match=r"cannot write \.pdf"):
+        render_dot("digraph {}", "pdf", pure)
+
+
+def test_repr_mimebundle_never_raises(monkeypatch: pytest.MonkeyPatch) -> None:
+    m = traffic_light()
+    monkeypatch.setattr(diagram, "find_renderer", lambda prefer=None: None)
+    bundle = m._repr_mimebundle_()
+    assert "image/svg+xml" not in bundle
+    assert bundle["text/vnd.graphviz"].startswith("digraph TrafficLight")
+    assert m._repr_svg_() is None
+
+
+@needs_renderer
+def test_repr_svg_is_the_diagram() -> None:
+    svg = traffic_light()._repr_svg_()
+    assert svg is not None and "yellow" in svg_texts(svg)
+
+
+# -- the command ---------------------------------------------------------------------------
+
+
+@needs_renderer
+@pytest.mark.parametrize("ext", ["svg", "png", "dot"])
+def test_render_command_writes_each_format(tmp_path: Path, ext: str) -> None:
+    out = tmp_path / f"tl.{ext}"
+    done = fsmcheck("render", "specs/traffic_light.fsm", "TrafficLight", "-o", str(out))
+    assert done.returncode == 0, done.stderr
+    data = out.read_bytes()
+    if ext == "svg":
+        assert {"red", "green", "yellow"} <= set(svg_texts(data))
+    elif ext == "png":
+        assert data.startswith(b"\x89PNG")
+    else:
+        assert data.decode() == machine_dot(traffic_light())
+
+
+def test_render_to_dot_needs_no_renderer(tmp_path: Path) -> None:
+    out = tmp_path / "tl.dot"
+    done = fsmcheck("render", "specs/traffic_light.fsm", "TrafficLight", "-o", str(out),
+                    env={"FSMCHECK_DOT": "no-such-dot-program"})
+    assert done.returncode == 0, done.stderr
+    assert out.read_text().startswith("digraph TrafficLight")
+    stdout = fsmcheck("render", "specs/traffic_light.fsm", "TrafficLight")
+    assert stdout.stdout == machine_dot(traffic_light())
+
+
+def test_render_without_dot_says_so_and_how_to_fix_it(tmp_path: Path) -> None:
+    out = tmp_path / "tl.svg"
+    done = fsmcheck("render", "specs/traffic_light.fsm", "TrafficLight", "-o", str(out),
+                    env={"FSMCHECK_DOT": "no-such-dot-program"})
+    assert_clean_error(done, "needs Graphviz's 'dot' program", "apt-get install graphviz")
+    assert not out.exists()
+
+
+@needs_renderer
+def test_render_highlight_trace_from_run_json(tmp_path: Path) -> None:
+    trace = fsmcheck("run", "specs/traffic_light.fsm", "TrafficLight", "--inputs",
+                     EXAMPLE_1_10, "--format", "json")
+    assert trace.returncode == 0, trace.stderr
+    path = tmp_path / "trace.json"
+    path.write_text(trace.stdout)
+    out = tmp_path / "tl.svg"
+    done = fsmcheck("render", "specs/traffic_light.fsm", "TrafficLight", "-o", str(out),
+                    "--highlight-trace", str(path))
+    assert done.returncode == 0, done.stderr
+    assert "else / sigR [steps 0, 5]" in svg_texts(out.read_bytes())
+
+
+def test_render_bad_arguments(tmp_path: Path) -> None:
+    tl = ("specs/traffic_light.fsm",)
+    assert_clean_error(fsmcheck("render", *tl, "TrafficLite", "-o", str(tmp_path / "x.dot")),
+                       "no machine 'TrafficLite'", "did you mean 'TrafficLight'?")
+    assert_clean_error(fsmcheck("render", *tl, "TrafficLight", "-o", str(tmp_path / "x.gif")),
+                       "'.gif' is not a supported output format")
+    assert_clean_error(fsmcheck("render", *tl, "TrafficLight", "-o",
+                                str(tmp_path / "nowhere" / "x.dot")), "cannot write")
+    assert_clean_error(fsmcheck("render", *tl, "TrafficLight", "-o", str(tmp_path / "x")),
+                       "no extension")
+    (tmp_path / "d.svg").mkdir()
+    assert_clean_error(fsmcheck("render", *tl, "TrafficLight", "-o", str(tmp_path / "d.svg")),
+                       "it is a directory")
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    assert_clean_error(fsmcheck("render", *tl, "TrafficLight", "-o", str(tmp_path / "x.dot"),
+                                "--highlight-trace", str(bad)), "not a JSON trace")
+    other = tmp_path / "other.json"
+    other.write_text(json.dumps({"steps": [{"state": "red", "input": [], "output": ["sigG"]}],
+                                 "final": "green"}))
+    assert_clean_error(fsmcheck("render", *tl, "TrafficLight", "-o", str(tmp_path / "x.dot"),
+                                "--highlight-trace", str(other)), "not a trace of TrafficLight")
