@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from .model.machine import Symbol
-from .model.trace import Trace, Valuation, format_symbol
+from .model.trace import Trace, Valuation, format_symbol, state_json
 
 Status = Literal["holds", "fails", "unknown"]
 
@@ -42,7 +42,8 @@ class Witness:
         return f"{call} enables lines {joined}"
 
     def to_json(self) -> dict[str, Any]:
-        out: dict[str, Any] = {"state": self.state, "input": sorted(self.input),
+        out: dict[str, Any] = {"state": None if self.state is None else state_json(self.state),
+                               "input": sorted(self.input),
                                "transitions": list(self.transitions)}
         if self.vars:
             out["vars"] = dict(self.vars)

@@ -7,6 +7,8 @@ import sys
 from pathlib import Path
 
 from ..analyses.checks import CheckOutcome, NotImplementedCheck, run_checks
+from ..analyses.statespace import subject_of
+from ..engine.search import Limits, use_limits
 from ..errors import Diagnostic, FsmError
 from ..lang.loader import Spec, load_file
 from . import exit_codes, jsonout
@@ -43,7 +45,27 @@ def collect_files(paths: list[str]) -> tuple[list[str], list[Diagnostic]]:
     return list(dict.fromkeys(files)), problems
 
 
+def limits_of(args: argparse.Namespace) -> Limits:
+    """``--max-states`` and ``--timeout``, with progress on stderr for long searches."""
+    if args.max_states is not None and args.max_states < 1:
+        raise FsmError(Diagnostic(f"--max-states must be at least 1, got {args.max_states}"))
+    if args.timeout is not None and not args.timeout > 0:
+        raise FsmError(Diagnostic(f"--timeout must be positive, got {args.timeout}"))
+    return Limits(args.max_states, args.timeout, progress=print_progress)
+
+
+def print_progress(states: int, depth: int, seconds: float) -> None:
+    rate = states / seconds if seconds > 0 else 0.0
+    print(f"fsmcheck: exploring: {states:,} states, depth {depth}, {rate:,.0f} states/s",
+          file=sys.stderr, flush=True)
+
+
 def execute(args: argparse.Namespace) -> int:
+    with use_limits(limits_of(args)):
+        return _execute(args)
+
+
+def _execute(args: argparse.Namespace) -> int:
     files, problems = collect_files(args.paths)
     for d in problems:
         print(d.render(), file=sys.stderr, flush=True)
@@ -103,7 +125,12 @@ def format_outcome(o: CheckOutcome, spec: Spec) -> str:
     lines = [f"{c.path}:{c.line}: {c.subject}: check {c.text} ... {verdict}"]
     if o.status != "holds" or o.result.witnesses:
         lines.append(f"    {o.message}")
-    order = spec.machines[c.subject].inputs if c.subject in spec.machines else None
+    order = subject_of(spec, c.subject).inputs if c.subject in spec.machines else None
     for w in o.result.witnesses:
         lines.append(f"    {w.describe(order)}")
+    trace = o.result.counterexample
+    if trace is not None and o.status == "fails":
+        from .run_cmd import format_trace
+
+        lines.append(format_trace(spec.machines[c.subject], trace, indent="    "))
     return "\n".join(lines)

@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..compose.system import System
 from ..errors import (
     Diagnostic,
     FsmError,
@@ -21,8 +22,9 @@ from ..errors import (
     did_you_mean,
 )
 from ..model.machine import Machine
-from .ast import FileAst, SystemAst
+from .ast import FileAst
 from .lower import CheckSpec, lower_machine
+from .lower_system import Machines, lower_system
 from .parser import parse_text
 
 MAX_FILE_BYTES = 16 * 1024 * 1024
@@ -44,7 +46,7 @@ class Spec:
     machines: Mapping[str, Machine]
     own: tuple[str, ...]
     checks: tuple[CheckSpec, ...]
-    systems: Mapping[str, SystemAst] = field(default_factory=dict)
+    systems: Mapping[str, System] = field(default_factory=dict)  # by name; also in machines
 
     def machine(self, name: str) -> Machine:
         """The machine called ``name``; an :class:`FsmUsageError` naming the choices if none."""
@@ -114,6 +116,7 @@ class _Loader:
     def build(self, ast: FileAst, key: Path | None, stack: tuple[Path, ...]) -> Spec:
         errors: list[Diagnostic] = []
         visible: dict[str, Machine] = {}
+        systems: dict[str, System] = {}
         origin: dict[str, str] = {}
         base = key.parent if key is not None else Path.cwd()
         for imp in ast.imports:
@@ -139,14 +142,17 @@ class _Loader:
                     errors.append(Diagnostic(
                         f"machine '{name}' is defined both in {origin[name]} and in "
                         f"{imported.path}", imp.span))
-                visible[name] = imported.machines[name]
+                if name in imported.systems:
+                    systems[name] = imported.systems[name]
+                else:
+                    visible[name] = imported.machines[name]
                 origin[name] = imported.path
 
         own: list[str] = []
         checks: list[CheckSpec] = []
         seen_spans: dict[str, int] = {}
         names_in_file = [m.name.text for m in ast.machines] + [s.name.text for s in ast.systems]
-        all_visible = [*visible, *names_in_file]
+        all_visible = [*visible, *systems, *names_in_file]
         for m in ast.machines:
             name = m.name.text
             if name in seen_spans:
@@ -165,20 +171,21 @@ class _Loader:
                 visible[name] = machine
                 own.append(name)
                 checks.extend(mchecks)
-        systems: dict[str, SystemAst] = {}
         for s in ast.systems:
             name = s.name.text
-            if name in seen_spans or name in visible:
+            if name in seen_spans or name in visible or name in systems:
                 errors.append(Diagnostic(f"duplicate name '{name}'", s.name.span))
                 continue
             seen_spans[name] = s.name.span.line
-            errors.append(Diagnostic(
-                "'system' blocks (synchronous composition) are not supported by this "
-                "version of fsmcheck yet", s.name.span))
-            systems[name] = s
+            system, schecks = lower_system(s, Machines(visible, systems), errors, all_visible)
+            if system is not None:
+                systems[name] = system
+                own.append(name)
+                checks.extend(schecks)
         if errors:
             raise FsmSemanticError(_dedupe(errors))
-        return Spec(ast.source.path, ast.source, visible, tuple(own), tuple(checks), systems)
+        return Spec(ast.source.path, ast.source, Machines(visible, systems), tuple(own),
+                    tuple(checks), systems)
 
 
 def _dedupe(items: list[Diagnostic]) -> list[Diagnostic]:

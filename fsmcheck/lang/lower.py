@@ -53,6 +53,9 @@ class _Scope:
     variables: Mapping[str, Variable]
     states: tuple[str, ...] = ()
     for_check: bool = False  # checks may read outputs and states; guards may not
+    # For a system's checks: each member's states (its variables are in `variables`,
+    # named `Member.name`).
+    members: Mapping[str, tuple[str, ...]] | None = None
 
 
 def _lower_expr(node: Node, scope: _Scope, errors: _Errors, want: str = "bool") -> E.Expr:
@@ -103,8 +106,9 @@ def _lower_expr(node: Node, scope: _Scope, errors: _Errors, want: str = "bool") 
 def _is_boolean(node: Node, scope: _Scope) -> bool:
     if node.kind in ("bool", "not", "and", "or", "cmp"):
         return True
-    if node.kind == "name" and len(node.value) == 1:  # type: ignore[arg-type]
-        name = node.value[0]  # type: ignore[index]
+    if node.kind == "name" and (len(node.value) == 1  # type: ignore[arg-type]
+                                or scope.members is not None):
+        name = ".".join(node.value)  # type: ignore[arg-type]
         v = scope.variables.get(name)
         return v.is_bool if v else name in scope.inputs or name in scope.outputs
     return False
@@ -112,6 +116,12 @@ def _is_boolean(node: Node, scope: _Scope) -> bool:
 
 def _lower_name(node: Node, scope: _Scope, errors: _Errors, want: str) -> E.Expr:
     parts: tuple[str, ...] = node.value  # type: ignore[assignment]
+    if scope.members is not None:
+        member_atom = _lower_member_name(parts, node, scope, errors)
+        if member_atom is not None:
+            return member_atom
+        if len(parts) == 2:
+            parts = (".".join(parts),)  # a variable `Member.name`
     if len(parts) > 1:
         if scope.for_check and len(parts) == 2 and parts[0] == scope.machine:
             parts = parts[1:]
@@ -153,6 +163,41 @@ def _lower_name(node: Node, scope: _Scope, errors: _Errors, want: str) -> E.Expr
                did_you_mean(name, pool) or
                (f"declare it with 'input {name}'" if not scope.for_check else None))
     return E.FALSE
+
+
+def _lower_member_name(parts: tuple[str, ...], node: Node, scope: _Scope,
+                       errors: _Errors) -> E.Expr | None:
+    """In a system's check: ``Member.state``, or a state name that only one member has
+    (None when the name is something else: a signal or a ``Member.variable``)."""
+    assert scope.members is not None
+    if len(parts) == 2 and parts[0] in scope.members:
+        member, name = parts
+        if f"{member}.{name}" in scope.variables:
+            return None
+        if name in scope.members[member]:
+            return E.InState(name, member)
+        pool = [*scope.members[member],
+                *(v.split(".", 1)[1] for v in scope.variables if v.startswith(member + "."))]
+        errors.add(f"'{name}' is not a state or variable of {member}", node.span,
+                   did_you_mean(name, pool))
+        return E.FALSE
+    if len(parts) == 2:
+        errors.add(f"'{parts[0]}' is not a member of {scope.machine}", node.span,
+                   did_you_mean(parts[0], scope.members))
+        return E.FALSE
+    if len(parts) > 2:
+        errors.add(f"'{'.'.join(parts)}' is not a name of {scope.machine}", node.span)
+        return E.FALSE
+    name = parts[0]
+    owners = [m for m, states in scope.members.items() if name in states]
+    if not owners:
+        return None
+    if name in scope.inputs or name in scope.outputs or len(owners) > 1:
+        what = "a signal and a state" if len(owners) == 1 else "a state of several members"
+        errors.add(f"'{name}' is {what} in {scope.machine}", node.span,
+                   f"write '{owners[0]}.{name}' for the state")
+        return E.FALSE
+    return E.InState(name, owners[0])
 
 
 def _check_names_unique(names: Iterable[Name], what: str, errors: _Errors) -> None:
@@ -328,6 +373,14 @@ def _lower_check(c: CheckAst, subject: str, scope: _Scope, errors: _Errors,
     elif c.kind == "reachable":
         assert isinstance(c.arg, Node)
         parts: tuple[str, ...] = c.arg.value  # type: ignore[assignment]
+        if scope.members is not None:  # a system: `Member.state`
+            atom = _lower_member_name(parts, c.arg, scope, errors)
+            if not isinstance(atom, E.InState):
+                if atom is None:
+                    errors.add(f"'{'.'.join(parts)}' is not a state of a member of "
+                               f"{subject}", c.arg.span, "write 'Member.state'")
+                return None
+            return CheckSpec(subject, c.kind, c.negated, atom, c.text, c.span)
         target = parts[-1] if len(parts) == 1 or parts[0] == subject else None
         if target is None or target not in scope.states or len(parts) > 2:
             errors.add(f"'{'.'.join(parts)}' is not a state of {subject}", c.arg.span,

@@ -16,6 +16,32 @@ from .expr import Expr, Signal, Var, conj, disj, negate, signals_of, variables_o
 Symbol = frozenset[str]
 ABSENT: Symbol = frozenset()
 
+class ProductState(str):
+    """A state of a system: one state per member, e.g. ``(run, red, pedRed)``.
+
+    It is a ``str`` (so that code written for plain machines shows and compares it as
+    a name) that also knows its parts; JSON shows it as ``{"Member": "state", ...}``
+    (docs/cli.md).
+
+    >>> s = ProductState((("TrafficLight", "red"), ("PedestrianLight", "pedRed")))
+    >>> s, s.parts[0]
+    ('(red, pedRed)', ('TrafficLight', 'red'))
+    """
+
+    parts: tuple[tuple[str, str], ...]
+
+    def __new__(cls, parts: tuple[tuple[str, str], ...]) -> ProductState:
+        self = super().__new__(cls, "(" + ", ".join(state for _m, state in parts) + ")")
+        self.parts = tuple(parts)
+        return self
+
+    def __getnewargs__(self) -> tuple[tuple[tuple[str, str], ...]]:  # type: ignore[override]
+        return (self.parts,)
+
+    def member(self, name: str) -> str:
+        """The state of member ``name``."""
+        return dict(self.parts)[name]
+
 
 @dataclass(frozen=True, slots=True)
 class Variable:
@@ -58,6 +84,8 @@ class Transition:
     assignments: tuple[Assignment, ...] = ()
     line: int = 0
     span: Span | None = field(default=None, compare=False, hash=False)
+    # For a transition of a flattened system: (member, source line) of each member's part.
+    origin: tuple[tuple[str, int], ...] = field(default=(), compare=False, hash=False)
 
     @property
     def label(self) -> str:
@@ -281,6 +309,7 @@ __all__ = [
     "ABSENT",
     "Assignment",
     "Machine",
+    "ProductState",
     "Signal",
     "Symbol",
     "Transition",

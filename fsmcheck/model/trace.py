@@ -10,9 +10,21 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from .machine import Symbol
+from .machine import ProductState, Symbol
 
 Valuation = tuple[tuple[str, int | bool], ...]
+
+
+def state_json(state: str) -> str | dict[str, str]:
+    """A state as JSON: its name, or for a system ``{"Member": "state", ...}``."""
+    return dict(state.parts) if isinstance(state, ProductState) else str(state)
+
+
+def state_from_json(data: object) -> str:
+    """The inverse of :func:`state_json`."""
+    if isinstance(data, Mapping):
+        return ProductState(tuple((str(k), str(v)) for k, v in data.items()))
+    return str(data)
 
 
 def format_symbol(symbol: Symbol, order: Sequence[str] | None = None) -> str:
@@ -44,7 +56,7 @@ class Step:
 
     def to_json(self) -> dict[str, Any]:
         return {
-            "state": self.state,
+            "state": state_json(self.state),
             "input": sorted(self.input),
             "output": sorted(self.output),
             "vars": dict(self.vars),
@@ -61,7 +73,7 @@ class Blocked:
     reason: str
 
     def to_json(self) -> dict[str, Any]:
-        return {"step": self.step, "state": self.state, "input": sorted(self.input),
+        return {"step": self.step, "state": state_json(self.state), "input": sorted(self.input),
                 "reason": self.reason}
 
 
@@ -103,7 +115,7 @@ class Trace:
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {
             "steps": [s.to_json() for s in self.steps],
-            "final": self.final,
+            "final": state_json(self.final),
             "loop_start": self.loop_start,
         }
         if self.final_vars:
@@ -116,11 +128,12 @@ class Trace:
     def from_json(cls, data: Mapping[str, Any]) -> Trace:
         """A trace from the ``cli.md`` JSON shape (as printed by ``run`` and ``check``)."""
         steps = tuple(
-            Step(str(s["state"]), frozenset(s.get("input", ())), frozenset(s.get("output", ())),
+            Step(state_from_json(s["state"]), frozenset(s.get("input", ())),
+                 frozenset(s.get("output", ())),
                  tuple(sorted(dict(s.get("vars", {})).items())))
             for s in data["steps"]
         )
-        return cls(steps, str(data["final"]), tuple(sorted(dict(data.get("final_vars",
+        return cls(steps, state_from_json(data["final"]), tuple(sorted(dict(data.get("final_vars",
                                                                         {})).items())),
                    data.get("loop_start"))
 

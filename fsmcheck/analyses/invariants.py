@@ -1,0 +1,130 @@
+"""Invariants and reachability: ``never``, ``always`` and ``reachable`` checks.
+
+All three explore the state space breadth first (:mod:`fsmcheck.engine`), so a
+counterexample (or a witness of reachability) is a shortest trace, and every trace is
+replayed through the simulator before it is returned.
+
+At step ``i`` the atoms of a guard are the signals present in reaction ``i`` (inputs and
+outputs), the current state (``Member.state`` in a system) and the variables before the
+reaction. A guard that reads no signal is a property of states and is checked on every
+reachable state; one that reads signals is checked on every reachable reaction.
+
+Examples
+--------
+>>> from fsmcheck.lang.loader import load_file
+>>> from fsmcheck.model.expr import And, Signal
+>>> spec = load_file("specs/intersection.fsm")
+>>> check_never(spec.systems["Intersection"], And((Signal("sigG"), Signal("pedG")))).status
+'holds'
+"""
+
+from __future__ import annotations
+
+from ..engine.model import Edge, StateSpace
+from ..engine.search import Limits, Search, current_limits, explore
+from ..model import expr as E
+from ..results import CheckResult
+from .statespace import (
+    Subject,
+    env_of,
+    explored,
+    replayed,
+    state_map,
+    step_of,
+    stopped,
+    trace_to,
+)
+
+
+def check_never(subject: Subject, guard: E.Expr, limits: Limits | None = None,
+                text: str | None = None) -> CheckResult:
+    """Whether no reachable reaction (or state) satisfies ``guard``.
+
+    A reaction whose assignments leave a variable's range is a failure too (the model is
+    broken before the property can be decided); its trace ends ``blocked``.
+    """
+    shown = text or E.to_text(guard)
+    space = StateSpace(subject, E.signals_of(guard))
+    search = _search(space, guard, limits or current_limits())
+    f = search.found
+    if f is None:
+        if not search.complete:
+            return CheckResult("unknown", f"no reaction satisfies {shown} so far; "
+                                          f"{stopped(search)}")
+        return CheckResult("holds", f"no reachable reaction satisfies {shown} "
+                                    f"({explored(search)})")
+    trace = replayed(subject, trace_to(search, f.index, f.edge))
+    n = len(trace.steps)
+    if f.reason == "violation":
+        assert trace.blocked is not None
+        return CheckResult("fails", f"step {n}: {trace.blocked.reason}, before {shown} "
+                                    "could be decided", counterexample=trace)
+    where = (f"reaction {n - 1}" if f.edge is not None
+             else f"the state after {_reactions(n)}")
+    return CheckResult("fails", f"{shown} holds at {where} (shortest trace: "
+                                f"{_reactions(n)})", counterexample=trace)
+
+
+def check_always(subject: Subject, guard: E.Expr, limits: Limits | None = None) -> CheckResult:
+    """Whether every reachable reaction (or state) satisfies ``guard``."""
+    r = check_never(subject, E.negate(guard), limits, f"!({E.to_text(guard)})")
+    shown = E.to_text(guard)
+    if r.status == "holds":
+        return CheckResult("holds", f"every reachable reaction satisfies {shown} "
+                                    f"{r.message[r.message.rindex('('):]}")
+    if r.status == "fails" and r.counterexample is not None and not r.counterexample.blocked:
+        n = len(r.counterexample.steps)
+        return CheckResult("fails", f"{shown} does not hold at "
+                                    f"{'reaction ' + str(n - 1) if n else 'the initial state'}"
+                                    f" (shortest trace: {_reactions(n)})",
+                           counterexample=r.counterexample)
+    return r
+
+
+def check_reachable(subject: Subject, target: E.Expr,
+                    limits: Limits | None = None) -> CheckResult:
+    """Whether some run reaches a state satisfying ``target`` (e.g. ``Member.state``).
+
+    When it holds, ``counterexample`` carries the shortest trace there (the evidence a
+    ``check not reachable`` line reports).
+    """
+    shown = E.to_text(target)
+    space = StateSpace(subject)
+
+    def goal(code: int) -> bool:
+        return E.holds(target, frozenset(), env_of(space, code), state_map(space, code))
+
+    search = explore(space, limits or current_limits(), state_goal=goal,
+                     stop_on_violation=False)
+    if search.found is not None:
+        trace = replayed(subject, trace_to(search, search.found.index))
+        return CheckResult("holds", f"{shown} is reached after {_reactions(len(trace.steps))}",
+                           counterexample=trace)
+    if not search.complete:
+        return CheckResult("unknown", f"{shown} not reached so far; {stopped(search)}")
+    return CheckResult("fails", f"no run reaches {shown} ({explored(search)})")
+
+
+def _reactions(n: int) -> str:
+    return f"{n} reaction{'' if n == 1 else 's'}"
+
+
+def _search(space: StateSpace, guard: E.Expr, limits: Limits) -> Search:
+    if not E.signals_of(guard):
+        def state_goal(code: int) -> bool:
+            return E.holds(guard, frozenset(), env_of(space, code), state_map(space, code))
+
+        return explore(space, limits, state_goal=state_goal)
+    cache: dict[int, tuple[dict[str, int | bool], dict[str | None, str]]] = {}
+
+    def edge_goal(code: int, e: Edge) -> bool:
+        if e.target is None:
+            return False  # a range violation: reported as such by the search
+        here = cache.get(code)
+        if here is None:
+            cache.clear()
+            here = cache[code] = (env_of(space, code), state_map(space, code))
+        step = step_of(space, code, e)
+        return E.holds(guard, step.input | step.output, here[0], here[1])
+
+    return explore(space, limits, edge_goal=edge_goal)

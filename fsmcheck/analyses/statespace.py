@@ -1,0 +1,112 @@
+"""What analyses share when they use the state-space engine: the subject of a check,
+traces written out from a search, replay through the simulator, and summaries."""
+
+from __future__ import annotations
+
+import itertools
+
+from ..compose.replay import is_system_trace
+from ..compose.system import System
+from ..engine.model import Edge, StateSpace
+from ..engine.search import Search
+from ..lang.loader import Spec
+from ..model.machine import Machine
+from ..model.trace import Blocked, Step, Trace
+from .simulate import is_trace
+
+Subject = Machine | System
+
+
+def subject_of(spec: Spec, name: str) -> Subject:
+    """The system called ``name``, or else the machine."""
+    if name in spec.systems:
+        return spec.systems[name]
+    return spec.machine(name)
+
+
+def subject_name(subject: Subject) -> str:
+    return subject.name
+
+
+def state_map(space: StateSpace, code: int) -> dict[str | None, str]:
+    """Current state by member, as :func:`fsmcheck.model.expr.value_of` reads it."""
+    modes = [c.decode(x)[0] for c, x in zip(space.components, space.unpack(code),
+                                             strict=True)]
+    out: dict[str | None, str] = dict(zip(space.names, modes, strict=True))
+    if space.system is None:
+        out[None] = modes[0]
+    return out
+
+
+def env_of(space: StateSpace, code: int) -> dict[str, int | bool]:
+    return dict(space.show(code)[1])
+
+
+def step_of(space: StateSpace, code: int, e: Edge) -> Step:
+    state, vals = space.show(code)
+    line = None
+    if space.system is None and e.choice[0] is not None:
+        line = e.choice[0].transition.line or None
+    return Step(state, space.symbol(e.value & e.care & space.input_mask),
+                space.symbol(e.outputs & space.visible_mask), vals, line)
+
+
+def trace_to(search: Search, i: int, last: Edge | None = None) -> Trace:
+    """The shortest trace found to state number ``i`` (then the reaction ``last``)."""
+    space = search.space
+    path = search.path(i)
+    steps = [step_of(space, search.states[a], search.edge_between(a, b))
+             for a, b in itertools.pairwise(path)]
+    end = search.states[i]
+    if last is None:
+        final, final_vals = space.show(end)
+        return Trace(tuple(steps), final, final_vals)
+    step = step_of(space, end, last)
+    if last.target is None:
+        return Trace(tuple(steps), step.state, step.vars, None,
+                     Blocked(len(steps), step.state, step.input, last.violation or ""))
+    final, final_vals = space.show(last.target)
+    return Trace((*steps, step), final, final_vals)
+
+
+def replayed(subject: Subject, trace: Trace) -> Trace:
+    """``trace``, after checking that the simulator reproduces it.
+
+    Raises
+    ------
+    AssertionError
+        When it does not: fsmcheck never reports a trace its simulator rejects.
+    """
+    if isinstance(subject, System):
+        reason = is_system_trace(subject, trace)
+    else:
+        reason = is_trace(subject, trace)
+        if reason is None and trace.blocked is not None:
+            reason = _check_violation(subject, trace)
+    if reason is not None:
+        raise AssertionError(f"internal error: a counterexample of {subject.name} does not "
+                             f"replay through the simulator: {reason}")
+    return trace
+
+
+def _check_violation(machine: Machine, trace: Trace) -> str | None:
+    from .simulate import reactions
+
+    assert trace.blocked is not None
+    rs = reactions(machine, trace.final, trace.blocked.input, trace.final_vars)
+    if not any(r.violation for r in rs):
+        return "the last reaction does not leave a variable's range"
+    return None
+
+
+def explored(search: Search) -> str:
+    """``192 states, 1,024 reactions, depth 15``."""
+    return (f"{search.count:,} states, {search.transitions:,} reactions, "
+            f"depth {search.depth}")
+
+
+def stopped(search: Search) -> str:
+    """Why a search stopped before it was complete."""
+    why = {"max-states": "the state limit (--max-states)",
+           "timeout": "the time limit (--timeout)"}.get(search.limit or "", "a limit")
+    return f"stopped at {why} after {explored(search)}"

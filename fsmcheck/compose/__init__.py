@@ -1,0 +1,1 @@
+"""Composition of machines into systems (synchronous cascade, interleaving)."""

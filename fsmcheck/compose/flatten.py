@@ -1,0 +1,139 @@
+"""A system as one :class:`~fsmcheck.model.machine.Machine`: the product, flattened.
+
+This is how "a system is a machine everywhere" holds: simulation, rendering, refinement
+and composing again all take the flattened machine. Its states are
+:class:`~fsmcheck.model.machine.ProductState` (one state per member), its variables are
+called ``Member.name``, and a transition is one transition of every member (synchronous)
+or of one member (async), with the internal signals replaced by what the members
+upstream emit, so the guards read system inputs and variables only.
+
+Flattening enumerates every combination of member states, so it is for systems of a
+size one would look at; the state-space engine (:mod:`fsmcheck.engine`) explores
+systems without flattening them.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterator
+
+from ..model import expr as E
+from ..model.machine import Assignment, Machine, ProductState, Transition, Variable
+from .rewrite import specialise
+from .system import Member, System
+
+
+def member_transitions(m: Machine, state: str) -> list[Transition]:
+    """The transitions of ``m`` from ``state``, with stuttering made explicit.
+
+    A ``stutter`` machine gets a self-loop on "no input present" (no outputs, no
+    assignments), and its own transitions are restricted to "some input present".
+    """
+    own = list(m.transitions_from(state))
+    if not m.stutter:
+        return own
+    some = E.disj(*(E.Signal(s) for s in m.inputs))
+    loop = Transition(state, state, E.negate(some), frozenset(), False, (), 0)
+    return [loop, *(Transition(t.source, t.target, E.conj(t.guard, some), t.outputs,
+                               t.is_else, t.assignments, t.line, t.span) for t in own)]
+
+
+def _var_names(m: Member) -> dict[str, str]:
+    return {v.name: f"{m.name}.{v.name}" for v in m.machine.variables}
+
+
+def flatten(system: System) -> Machine:
+    """The flattened product machine of ``system``.
+
+    Raises
+    ------
+    ValueError
+        For a synchronous system with a cycle of instantaneous dependencies (a feedback
+        loop has no static flattening here).
+    """
+    from .system import feedback_cycles
+
+    members = system.members
+    cycles = feedback_cycles(members, system.asynchronous)
+    if cycles:
+        raise ValueError(f"{system.name} has a cycle of instantaneous dependencies: "
+                         f"{cycles[0]}")
+    internal = system.internal
+    hidden = system.hidden
+    renames = [_var_names(m) for m in members]
+    variables = tuple(
+        Variable(f"{m.name}.{v.name}", v.low, v.high, v.initial, v.is_bool)
+        for m in members for v in m.machine.variables)
+    states: list[ProductState] = []
+    index: dict[tuple[str, ...], ProductState] = {}
+    for combo in itertools.product(*(m.machine.states for m in members)):
+        ps = ProductState(tuple((m.name, s) for m, s in zip(members, combo, strict=True)))
+        states.append(ps)
+        index[combo] = ps
+    initial = [index[c] for c in itertools.product(*(m.machine.initial for m in members))]
+
+    transitions: list[Transition] = []
+    for combo in itertools.product(*(m.machine.states for m in members)):
+        source = index[combo]
+        parts = (_async_parts(system, combo, renames) if system.asynchronous
+                 else _sync_parts(system, combo, renames, internal))
+        for guard, chosen, assigns in parts:
+            target = index[tuple(t.target if t is not None else s
+                                 for t, s in zip(chosen, combo, strict=True))]
+            outs = frozenset().union(*(t.outputs for t in chosen if t is not None))
+            origin = tuple((m.name, t.line) for m, t in zip(members, chosen, strict=True)
+                           if t is not None)
+            real = [line for _m, line in origin if line]
+            transitions.append(Transition(source, target, guard, outs - hidden, False,
+                                          assigns, real[0] if real else 0, None, origin))
+    return Machine(system.name, system.inputs, system.outputs, tuple(states),
+                   tuple(initial), tuple(transitions), False, variables, system.span)
+
+
+Part = tuple[E.Expr, list[Transition | None], tuple[Assignment, ...]]
+
+
+def _assignments(t: Transition, member: Member, rename: dict[str, str],
+                 signals: dict[str, bool]) -> list[Assignment]:
+    return [Assignment(rename[a.name], specialise(a.expr, signals, rename))
+            for a in t.assignments]
+
+
+def _sync_parts(system: System, combo: tuple[str, ...], renames: list[dict[str, str]],
+                internal: frozenset[str]) -> Iterator[Part]:
+    members = system.members
+    n = len(members)
+
+    def go(k: int, signals: dict[str, bool], guards: list[E.Expr],
+           chosen: list[Transition | None], assigns: list[Assignment]) -> Iterator[Part]:
+        if k == n:
+            yield E.conj(*guards), list(chosen), tuple(assigns)
+            return
+        i = system.order[k]
+        m = members[i]
+        for t in member_transitions(m.machine, combo[i]):
+            g = specialise(t.guard, signals, renames[i])
+            if g == E.FALSE:
+                continue
+            emitted = dict(signals)
+            for o in m.machine.outputs:
+                if o in internal:
+                    emitted[o] = o in t.outputs
+            chosen[i] = t
+            yield from go(k + 1, emitted, [*guards, g], chosen,
+                          [*assigns, *_assignments(t, m, renames[i], signals)])
+        chosen[i] = None
+
+    yield from go(0, {}, [], [None] * n, [])
+
+
+def _async_parts(system: System, combo: tuple[str, ...],
+                 renames: list[dict[str, str]]) -> Iterator[Part]:
+    # Interleaving (the seed's later chapters): one member, chosen non-deterministically,
+    # reacts to the input; the others stay where they are and do not see it.
+    for i, m in enumerate(system.members):
+        for t in member_transitions(m.machine, combo[i]):
+            chosen: list[Transition | None] = [None] * len(system.members)
+            chosen[i] = t
+            yield (specialise(t.guard, {}, renames[i]), chosen,
+                   tuple(_assignments(t, m, renames[i], {})))

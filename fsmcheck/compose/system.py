@@ -1,0 +1,204 @@
+"""Systems: machines composed synchronously (cascade) or by interleaving.
+
+A :class:`System` is a list of members (machine instances with renamed signals) and the
+signals it hides. In the synchronous composition every member reacts in every step, and
+an output of one member drives every same-named input of the others in the same
+reaction; the members react in :attr:`System.order`, the order of the instantaneous
+dependencies. In the interleaving (``async``) composition one member reacts per step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+from ..errors import Span
+from ..model import expr as E
+from ..model.machine import Assignment, Machine, Transition
+
+
+@dataclass(frozen=True, slots=True)
+class Member:
+    """One instance in a system: ``name = Machine(old -> new, ...)``.
+
+    ``machine`` is the instance with its signals already renamed; its ``name`` is the
+    member's name.
+    """
+
+    name: str
+    machine: Machine
+    span: Span | None = field(default=None, compare=False, hash=False)
+
+
+@dataclass(frozen=True, slots=True)
+class System:
+    """A composition of members; build it with :func:`make_system`."""
+
+    name: str
+    members: tuple[Member, ...]
+    hidden: frozenset[str] = frozenset()
+    asynchronous: bool = False
+    order: tuple[int, ...] = ()  # member indices, every dependency going forward
+    span: Span | None = field(default=None, compare=False, hash=False)
+
+    @property
+    def driver(self) -> dict[str, int]:
+        """Signal -> the index of the member that emits it."""
+        return {o: i for i, m in enumerate(self.members) for o in m.machine.outputs}
+
+    @property
+    def inputs(self) -> tuple[str, ...]:
+        """Inputs of members that no member drives, in order of first appearance."""
+        drv = self.driver if not self.asynchronous else {}
+        seen: dict[str, None] = {}
+        for m in self.members:
+            for i in m.machine.inputs:
+                if i not in drv:
+                    seen.setdefault(i)
+        return tuple(seen)
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        """Every member's outputs, except the hidden ones."""
+        return tuple(o for m in self.members for o in m.machine.outputs
+                     if o not in self.hidden)
+
+    @property
+    def internal(self) -> frozenset[str]:
+        """Outputs that drive an input of another member in the same reaction."""
+        if self.asynchronous:
+            return frozenset()
+        read = {i for m in self.members for i in m.machine.inputs}
+        return frozenset(o for o in self.driver if o in read)
+
+
+def rename_machine(machine: Machine, name: str, renames: Mapping[str, str]) -> Machine:
+    """``machine`` with signals renamed (``old -> new``) and called ``name``.
+
+    >>> from fsmcheck.model.expr import Signal
+    >>> m = Machine.build("M", inputs=["a"], outputs=["b"], initial=["s"],
+    ...                   transitions=[("s", "s", Signal("a"), ["b"])])
+    >>> rename_machine(m, "N", {"b": "c"}).outputs
+    ('c',)
+    """
+    def sig(n: str) -> str:
+        return renames.get(n, n)
+
+    def expr(e: E.Expr) -> E.Expr:
+        if isinstance(e, E.Signal):
+            return E.Signal(sig(e.name))
+        if isinstance(e, (E.Not, E.Neg)):
+            return type(e)(expr(e.arg))
+        if isinstance(e, (E.And, E.Or)):
+            return type(e)(tuple(expr(a) for a in e.args))
+        if isinstance(e, (E.Arith, E.Compare)):
+            return type(e)(e.op, expr(e.left), expr(e.right))  # type: ignore[arg-type]
+        return e
+
+    transitions = tuple(
+        Transition(t.source, t.target, expr(t.guard), frozenset(sig(o) for o in t.outputs),
+                   t.is_else, tuple(Assignment(a.name, expr(a.expr)) for a in t.assignments),
+                   t.line, t.span)
+        for t in machine.transitions)
+    return Machine(name, tuple(sig(i) for i in machine.inputs),
+                   tuple(sig(o) for o in machine.outputs), machine.states, machine.initial,
+                   transitions, machine.stutter, machine.variables, machine.span)
+
+
+def reads(machine: Machine) -> frozenset[str]:
+    """The inputs whose presence can change what ``machine`` does in a reaction.
+
+    A ``stutter`` machine reads all of its inputs (it must know whether any is present).
+    """
+    if machine.stutter:
+        return frozenset(machine.inputs)
+    return frozenset().union(*(E.signals_of(t.guard) for t in machine.transitions))
+
+
+def dependencies(members: tuple[Member, ...],
+                 asynchronous: bool = False) -> list[tuple[int, int, str]]:
+    """Instantaneous dependencies ``(emitter, reader, signal)`` between members."""
+    if asynchronous:
+        return []
+    driver = {o: i for i, m in enumerate(members) for o in m.machine.outputs}
+    out: list[tuple[int, int, str]] = []
+    for j, m in enumerate(members):
+        for s in sorted(reads(m.machine), key=m.machine.inputs.index):
+            if s in driver:
+                out.append((driver[s], j, s))
+    return out
+
+
+def describe_cycle(members: tuple[Member, ...], cycle: list[int],
+                   deps: list[tuple[int, int, str]]) -> str:
+    """``TrafficLight.sigG -> PedestrianLight.pedG -> TrafficLight``."""
+    parts = []
+    for k, i in enumerate(cycle):
+        j = cycle[(k + 1) % len(cycle)]
+        sig = next(s for a, b, s in deps if a == i and b == j)
+        parts.append(f"{members[i].name}.{sig}")
+    return " -> ".join([*parts, members[cycle[0]].name])
+
+
+def composition_problems(members: tuple[Member, ...], hidden: frozenset[str],
+                         asynchronous: bool) -> list[tuple[str, int | None]]:
+    """What is wrong with composing ``members``: ``(message, member index or None)``.
+
+    Cycles of instantaneous dependencies are not problems here (see
+    :func:`feedback_cycles`).
+    """
+    problems: list[tuple[str, int | None]] = []
+    names: dict[str, int] = {}
+    for i, m in enumerate(members):
+        if m.name in names:
+            problems.append((f"two members are called '{m.name}'; name one of them: "
+                             f"'other = {m.machine.name}(...)'", i))
+        names.setdefault(m.name, i)
+    emitter: dict[str, int] = {}
+    for i, m in enumerate(members):
+        for o in m.machine.outputs:
+            if o in emitter:
+                problems.append((f"'{o}' is an output of both {members[emitter[o]].name} and "
+                                 f"{m.name}; rename one of them", i))
+            emitter.setdefault(o, i)
+    if asynchronous:
+        for i, m in enumerate(members):
+            for s in m.machine.inputs:
+                if s in emitter and emitter[s] != i:
+                    problems.append((f"in an async composition outputs do not drive "
+                                     f"inputs, but '{s}' is an output of "
+                                     f"{members[emitter[s]].name} and an input of {m.name}",
+                                     i))
+    for h in sorted(hidden - set(emitter)):
+        problems.append((f"cannot hide '{h}': it is not an output of any member", None))
+    return problems
+
+
+def feedback_cycles(members: tuple[Member, ...], asynchronous: bool = False) -> list[str]:
+    """Every cycle of instantaneous dependencies, named (empty for a cascade)."""
+    from ..compile.graph import find_cycles
+
+    deps = dependencies(members, asynchronous)
+    cycles = find_cycles(list(range(len(members))), [(a, b) for a, b, _s in deps])
+    return [describe_cycle(members, [int(i) for i in c], deps)  # type: ignore[call-overload]
+            for c in cycles]
+
+
+def make_system(name: str, members: tuple[Member, ...], hidden: frozenset[str] = frozenset(),
+                asynchronous: bool = False, span: Span | None = None) -> System:
+    """A :class:`System` with its reaction order computed.
+
+    Raises
+    ------
+    ValueError
+        When :func:`composition_problems` finds a problem.
+    """
+    problems = composition_problems(members, hidden, asynchronous)
+    if problems:
+        raise ValueError(problems[0][0])
+    from ..compile.graph import topological_order
+
+    deps = dependencies(members, asynchronous)
+    order = topological_order(list(range(len(members))), [(a, b) for a, b, _s in deps])
+    return System(name, members, hidden, asynchronous,
+                  tuple(int(i) for i in order), span)  # type: ignore[call-overload]

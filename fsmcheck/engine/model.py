@@ -1,0 +1,234 @@
+"""Machines and systems as state spaces: packed global states and their reactions.
+
+A global state is one integer: the members' local codes packed in mixed radix (member 0
+most significant). A reaction (an :class:`Edge`) is labelled by an *input cube* over the
+system inputs (care and value bits; signals outside ``care`` do not matter) and records
+which local reaction every member took, so a trace can be written out from it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+from ..compose.system import System
+from ..model.machine import Machine, ProductState
+from ..model.trace import Valuation
+from .component import VIOLATION, Component, LocalReaction
+
+
+@dataclass(frozen=True, slots=True)
+class Edge:
+    """One reaction from a global state.
+
+    ``target`` is the packed successor, or ``None`` when some member's assignment left
+    its range (``violation`` then says which). ``choice`` holds one local reaction per
+    member (``None`` for members that did not react, in an async system).
+    """
+
+    target: int | None
+    care: int
+    value: int
+    outputs: int  # every signal emitted, hidden ones included
+    choice: tuple[LocalReaction | None, ...]
+
+    @property
+    def violation(self) -> str | None:
+        for r in self.choice:
+            if r is not None and r.violation is not None:
+                return r.violation
+        return None
+
+
+@dataclass(frozen=True, slots=True)
+class Stuck:
+    """A member with no reaction (``reactions == 0``) or several (``> 1``) in a state,
+    for the input cube ``care``/``value`` (what the members before it emitted included)."""
+
+    member: int
+    care: int
+    value: int
+    reactions: tuple[LocalReaction, ...]
+
+
+class StateSpace:
+    """The reactions of a machine or of a system, on integer-encoded states.
+
+    Parameters
+    ----------
+    subject
+        A :class:`~fsmcheck.model.machine.Machine` or a
+        :class:`~fsmcheck.compose.system.System`.
+    observe
+        Input signals that every edge must decide (for properties that read inputs the
+        guards do not): edges are split on them.
+
+    Examples
+    --------
+    >>> from fsmcheck.lang.loader import load_file
+    >>> space = StateSpace(load_file("specs/traffic_light.fsm").machine("TrafficLight"))
+    >>> [space.show(c)[0] for c in space.initial()]
+    ['red']
+    >>> len(list(space.edges(space.initial()[0])))
+    3
+    """
+
+    def __init__(self, subject: Machine | System, observe: frozenset[str] = frozenset()):
+        self.subject = subject
+        if isinstance(subject, System):
+            self.system: System | None = subject
+            machines = [m.machine for m in subject.members]
+            self.names = tuple(m.name for m in subject.members)
+            self.inputs = subject.inputs
+            self.outputs = subject.outputs
+            hidden = subject.hidden
+            self.order = subject.order
+            self.asynchronous = subject.asynchronous
+            internal = subject.internal
+        else:
+            self.system = None
+            machines = [subject]
+            self.names = (subject.name,)
+            self.inputs, self.outputs = subject.inputs, subject.outputs
+            hidden = frozenset()
+            self.order = (0,)
+            self.asynchronous = False
+            internal = frozenset()
+        signals = list(dict.fromkeys([*self.inputs,
+                                      *(o for m in machines for o in m.outputs)]))
+        self.bits = {s: i for i, s in enumerate(signals)}
+        self.signals = tuple(signals)
+        self.components = tuple(Component(m, self.bits) for m in machines)
+        self.input_mask = sum(1 << self.bits[s] for s in self.inputs)
+        self.visible_mask = sum(1 << self.bits[s] for m in machines for s in m.outputs
+                                if s not in hidden)
+        self.internal_masks = tuple(
+            sum(1 << self.bits[o] for o in m.outputs if o in internal) for m in machines)
+        self.observe_mask = sum(1 << self.bits[s] for s in observe if s in self.bits) \
+            & self.input_mask
+        # Mixed radix: member 0 is the most significant digit.
+        mult = []
+        m_acc = 1
+        for c in reversed(self.components):
+            mult.append(m_acc)
+            m_acc *= c.size
+        self.mult = tuple(reversed(mult))
+        self.size = m_acc  # every combination of member modes and valuations
+
+    # -- encoding ------------------------------------------------------------------------
+
+    def pack(self, codes: tuple[int, ...] | list[int]) -> int:
+        out = 0
+        for c, m in zip(codes, self.mult, strict=True):
+            out += c * m
+        return out
+
+    def unpack(self, code: int) -> tuple[int, ...]:
+        out = []
+        for m in self.mult:
+            d, code = divmod(code, m)
+            out.append(d)
+        return tuple(out)
+
+    def initial(self) -> list[int]:
+        """The initial global states, in the order of the members' ``initial`` lines."""
+        out = [0]
+        for c, m in zip(self.components, self.mult, strict=True):
+            out = [base + code * m for base in out for code in c.initial_codes()]
+        return out
+
+    def show(self, code: int) -> tuple[str, Valuation]:
+        """The state as the simulator writes it (a :class:`ProductState` for a system)
+        and its variables (``Member.name`` in a system)."""
+        parts = [c.decode(x) for c, x in zip(self.components, self.unpack(code), strict=True)]
+        if self.system is None:
+            return parts[0]
+        state = ProductState(tuple((n, mode) for n, (mode, _v) in
+                                   zip(self.names, parts, strict=True)))
+        vals = tuple((f"{n}.{k}", v) for n, (_m, vs) in zip(self.names, parts, strict=True)
+                     for k, v in vs)
+        return state, vals
+
+    def symbol(self, bits: int) -> frozenset[str]:
+        return frozenset(s for s, i in self.bits.items() if bits >> i & 1)
+
+    # -- reactions -----------------------------------------------------------------------
+
+    def edges(self, code: int, stuck: list[Stuck] | None = None) -> Iterator[Edge]:
+        """Every reaction from global state ``code``.
+
+        With ``stuck``, members that have no reaction or several for some input cube are
+        appended to it (for determinacy and receptiveness on the reachable part).
+        """
+        codes = self.unpack(code)
+        if self.asynchronous:
+            yield from self._async_edges(codes, stuck)
+            return
+        comps, order, n = self.components, self.order, len(self.components)
+        imasks, mult = self.internal_masks, self.mult
+        choice: list[LocalReaction | None] = [None] * n
+
+        def go(k: int, care: int, value: int, outs: int, packed: int,
+               broken: bool) -> Iterator[Edge]:
+            if k == n:
+                yield from self._split(Edge(None if broken else packed, care, value, outs,
+                                            tuple(choice)))
+                return
+            i = order[k]
+            imask = imasks[i]
+            for c, v, reactions in comps[i].cubes(codes[i]):
+                if (v ^ value) & c & care:
+                    continue  # this cube disagrees with what is already decided
+                if stuck is not None and len(reactions) != 1:
+                    stuck.append(Stuck(i, care | c, value | v, reactions))
+                ncare, nvalue = care | c | imask, value | v
+                for r in reactions:
+                    choice[i] = r
+                    bad = broken or r.target == VIOLATION
+                    yield from go(k + 1, ncare, nvalue | (r.outputs & imask),
+                                  outs | r.outputs,
+                                  packed if bad else packed + r.target * mult[i], bad)
+            choice[i] = None
+
+        yield from go(0, 0, 0, 0, 0, False)
+
+    def _async_edges(self, codes: tuple[int, ...], stuck: list[Stuck] | None) -> Iterator[Edge]:
+        base = self.pack(codes)
+        n = len(self.components)
+        for i, comp in enumerate(self.components):
+            for c, v, reactions in comp.cubes(codes[i]):
+                if stuck is not None and len(reactions) > 1:
+                    stuck.append(Stuck(i, c, v, reactions))
+                for r in reactions:
+                    choice: list[LocalReaction | None] = [None] * n
+                    choice[i] = r
+                    target = (None if r.target == VIOLATION
+                              else base + (r.target - codes[i]) * self.mult[i])
+                    yield from self._split(Edge(target, c, v, r.outputs, tuple(choice)))
+        if stuck is not None:
+            # Interleaving is blocked only when no member can react at all.
+            for c_all in self._async_blocked(codes):
+                stuck.append(c_all)
+
+    def _async_blocked(self, codes: tuple[int, ...]) -> Iterator[Stuck]:
+        # An input cube no member reacts to: intersect every member's empty cubes.
+        partial = [(0, 0)]
+        for i, comp in enumerate(self.components):
+            empty = [(c, v) for c, v, rs in comp.cubes(codes[i]) if not rs]
+            partial = [(pc | c, pv | v) for pc, pv in partial for c, v in empty
+                       if not (pv ^ v) & pc & c]
+            if not partial:
+                return
+        for c, v in partial:
+            yield Stuck(-1, c, v, ())
+
+    def _split(self, e: Edge) -> Iterator[Edge]:
+        """``e`` once per assignment of the observed inputs it leaves undecided."""
+        free = self.observe_mask & ~e.care
+        if not free:
+            yield e
+            return
+        bits = [1 << i for i in range(free.bit_length()) if free >> i & 1]
+        for pattern in range(1 << len(bits)):
+            extra = sum(b for j, b in enumerate(bits) if pattern >> j & 1)
+            yield Edge(e.target, e.care | free, e.value | extra, e.outputs, e.choice)

@@ -1,0 +1,127 @@
+"""``system`` blocks to :class:`~fsmcheck.compose.system.System`: members resolved,
+signals renamed, the composition validated, the checks lowered; errors located.
+
+A system is a machine everywhere else: :class:`Machines` is the mapping a
+:class:`~fsmcheck.lang.loader.Spec` exposes, in which a system's name gives its
+flattened product machine (built the first time it is asked for).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+
+from ..compose.flatten import flatten
+from ..compose.system import (
+    Member,
+    System,
+    composition_problems,
+    feedback_cycles,
+    make_system,
+    rename_machine,
+)
+from ..errors import Diagnostic, FsmUsageError, did_you_mean
+from ..model.machine import Machine, Variable
+from .ast import SystemAst
+from .lower import CheckSpec, _Errors, _lower_check, _Scope
+
+
+class Machines(Mapping[str, Machine]):
+    """Machines by name, systems included as their flattened machines (lazily)."""
+
+    def __init__(self, plain: Mapping[str, Machine], systems: Mapping[str, System]):
+        self._plain = dict(plain)
+        self._systems = dict(systems)
+        self._flat: dict[str, Machine] = {}
+
+    def __getitem__(self, name: str) -> Machine:
+        if name in self._plain:
+            return self._plain[name]
+        if name in self._systems:
+            if name not in self._flat:
+                try:
+                    self._flat[name] = flatten(self._systems[name])
+                except ValueError as err:
+                    raise FsmUsageError(Diagnostic(str(err), self._systems[name].span)) \
+                        from None
+            return self._flat[name]
+        raise KeyError(name)
+
+    def __iter__(self) -> Iterator[str]:
+        yield from self._plain
+        yield from (s for s in self._systems if s not in self._plain)
+
+    def __len__(self) -> int:
+        return len(set(self._plain) | set(self._systems))
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._plain or name in self._systems
+
+
+def lower_system(s: SystemAst, visible: Mapping[str, Machine], errors_out: list[Diagnostic],
+                 names: list[str]) -> tuple[System | None, list[CheckSpec]]:
+    """Build the :class:`System` of one ``system`` block (None if it has errors).
+
+    ``visible`` maps the names of machines (and systems, flattened) it may compose.
+    """
+    errors = _Errors()
+    name = s.name.text
+    if not s.compose:
+        errors.add(f"system {name} composes nothing", s.name.span,
+                   "add a line 'compose A, B'")
+    modes = {is_async for is_async, _i, _sp in s.compose}
+    if len(modes) > 1:
+        errors.add(f"system {name} mixes 'compose' and 'compose async'", s.compose[-1][2])
+    asynchronous = bool(modes) and modes.pop()
+    members: list[Member] = []
+    for _a, instances, _sp in s.compose:
+        for inst in instances:
+            base = visible.get(inst.machine.text)
+            if base is None or inst.machine.text == name:
+                hint = did_you_mean(inst.machine.text, [n for n in visible if n != name])
+                errors.add(f"unknown machine '{inst.machine.text}' in system {name}",
+                           inst.machine.span, hint or "define it in this file or import "
+                           "the file that defines it")
+                continue
+            signals = [*base.inputs, *base.outputs]
+            renames: dict[str, str] = {}
+            for old, new in inst.renames:
+                if old.text not in signals:
+                    errors.add(f"'{old.text}' is not a signal of {base.name}", old.span,
+                               did_you_mean(old.text, signals))
+                elif old.text in renames:
+                    errors.add(f"'{old.text}' is renamed twice", old.span)
+                else:
+                    renames[old.text] = new.text
+            after = [renames.get(x, x) for x in signals]
+            clash = sorted({x for x in after if after.count(x) > 1})
+            if clash:
+                errors.add(f"renaming gives {base.name} two signals called '{clash[0]}'",
+                           inst.span)
+                continue
+            alias = inst.alias.text if inst.alias else base.name
+            members.append(Member(alias, rename_machine(base, alias, renames), inst.span))
+    hidden = frozenset(h.text for h in s.hides)
+    if not errors.items:
+        for message, i in composition_problems(tuple(members), hidden, asynchronous):
+            span = members[i].span if i is not None else None
+            if span is None:
+                span = next((h.span for h in s.hides if h.text in message), s.name.span)
+            errors.add(message, span)
+    if not errors.items and not asynchronous:
+        for cycle in feedback_cycles(tuple(members)):
+            errors.add(f"cycle of instantaneous dependencies in {name}: {cycle}",
+                       s.compose[0][2], "break the loop, or make one of the machines on it "
+                                        "read the signal one reaction later")
+    if errors.items:
+        errors_out.extend(errors.items)
+        return None, []
+    system = make_system(name, tuple(members), hidden, asynchronous, s.span)
+    variables: dict[str, Variable] = {
+        f"{m.name}.{v.name}": v for m in members for v in m.machine.variables}
+    scope = _Scope(name, system.inputs, system.outputs, variables, (), True,
+                   {m.name: m.machine.states for m in members})
+    checks = [_lower_check(c, name, scope, errors, names) for c in s.checks]
+    errors_out.extend(errors.items)
+    if errors.items:
+        return None, []
+    return system, [c for c in checks if c is not None]
