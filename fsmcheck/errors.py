@@ -109,11 +109,42 @@ class ModelError(FsmError):
 
 
 def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
-    """A hint naming the closest candidate to a misspelled ``name``, if one is close."""
+    """A hint naming the closest candidate to a misspelled ``name``, if one is close.
+
+    >>> did_you_mean("gren", ["red", "green", "yellow"])
+    "did you mean 'green'?"
+    >>> did_you_mean("og", ["go", "stop"])  # two letters swapped
+    "did you mean 'go'?"
+    >>> did_you_mean("xyz", ["go", "stop"]) is None
+    True
+    """
     pool = sorted(set(candidates))
-    close = difflib.get_close_matches(name, pool, n=1, cutoff=0.6)
+    lowered = {c.lower(): c for c in pool}
+    close = [lowered[name.lower()]] if name.lower() in lowered and name not in pool else []
     if not close:
-        lowered = {c.lower(): c for c in pool}
-        if name.lower() in lowered:
-            close = [lowered[name.lower()]]
+        close = difflib.get_close_matches(name, pool, n=1, cutoff=0.6)
+    if not close:
+        # difflib misses short names with one slip (``og`` for ``go``): allow one edit,
+        # a swap of neighbours included, for names too short for its ratio.
+        near = [c for c in pool if _edit_distance(name.lower(), c.lower()) <= 1
+                and (len(name) >= 3 or sorted(name.lower()) == sorted(c.lower()))]
+        close = near[:1]
     return f"did you mean '{close[0]}'?" if close else None
+
+
+def _edit_distance(a: str, b: str) -> int:
+    """Optimal string alignment distance: insertions, deletions, substitutions and
+    swaps of neighbouring characters, each costing 1."""
+    if abs(len(a) - len(b)) > 1:
+        return 2  # more than one edit apart; the exact figure does not matter here
+    prev2: list[int] = []
+    prev = list(range(len(b) + 1))
+    for i in range(1, len(a) + 1):
+        cur = [i] + [0] * len(b)
+        for j in range(1, len(b) + 1):
+            cost = 0 if a[i - 1] == b[j - 1] else 1
+            cur[j] = min(prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + cost)
+            if i > 1 and j > 1 and a[i - 1] == b[j - 2] and a[i - 2] == b[j - 1]:
+                cur[j] = min(cur[j], prev2[j - 2] + 1)
+        prev2, prev = prev, cur
+    return prev[len(b)]

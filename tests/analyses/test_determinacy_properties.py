@@ -18,7 +18,7 @@ from fsmcheck.analyses.determinacy import (
 from fsmcheck.model.expr import holds
 from fsmcheck.model.machine import Machine, Symbol
 
-from ..strategies import all_symbols, machines
+from ..random_machines import all_symbols, machines
 
 
 def enabled(machine: Machine, state: str, x: Symbol) -> list[int]:
