@@ -14,9 +14,28 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import FsmError
-from . import check_cmd, exit_codes, render_cmd, run_cmd, tree_cmd, wave_cmd
+from . import (
+    check_cmd,
+    conform_cmd,
+    exit_codes,
+    minimise_cmd,
+    refines_cmd,
+    render_cmd,
+    run_cmd,
+    tree_cmd,
+    wave_cmd,
+)
 
-COMMANDS = [check_cmd, run_cmd, render_cmd, tree_cmd, wave_cmd]
+COMMANDS = [
+    check_cmd,
+    run_cmd,
+    render_cmd,
+    tree_cmd,
+    wave_cmd,
+    refines_cmd,
+    minimise_cmd,
+    conform_cmd,
+]
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,0 +1,57 @@
+"""``fsmcheck conform FILE SPEC LOG``: could SPEC have produced the recorded log?"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from ..analyses.conformance import check_conformance, read_log
+from ..lang.loader import load_file
+from ..model.trace import format_symbol
+from . import exit_codes
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser("conform", help="does a recorded log conform to SPEC?",
+                       description="Check a log of reactions recorded from an implementation "
+                                   "against SPEC: CSV with a header of signal names and 0/1 "
+                                   'cells, or JSON lines {"input": [...], "output": [...]}. '
+                                   "The log streams: its length does not matter.")
+    p.add_argument("file", metavar="FILE")
+    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("log", metavar="LOG")
+    p.add_argument("--ignore", default="", metavar="COLUMNS",
+                   help="CSV columns that are not signals (comma-separated), e.g. time")
+    p.add_argument("--format", choices=["text", "json"], default="text")
+    p.set_defaults(execute=execute)
+
+
+def execute(args: argparse.Namespace) -> int:
+    spec = load_file(args.file).machine(args.spec)
+    ignore = [c.strip() for c in args.ignore.split(",") if c.strip()]
+    r = check_conformance(spec, read_log(spec, args.log, ignore))
+    if args.format == "json":
+        entry: dict[str, Any] = {"file": args.file, "subject": spec.name, "log": args.log,
+                                 "check": "conform", "status": r.status,
+                                 "message": r.message, "reactions": r.reactions}
+        if r.reaction is not None:
+            entry["failing_reaction"] = {"index": r.failing_index, "line": r.failing_line,
+                                         "input": sorted(r.reaction[0]),
+                                         "output": sorted(r.reaction[1])}
+            entry["states_before"] = list(r.states_before)
+        else:
+            entry["final_states"] = list(r.final_states)
+        json.dump(entry, sys.stdout, indent=2)
+        print()
+    else:
+        verdict = "holds" if r.holds else "FAILS"
+        print(f"{args.log}: conforms to {spec.name} ... {verdict}")
+        print(f"    {r.message}")
+        if r.reaction is not None:
+            x, y = r.reaction
+            print(f"    reaction {r.failing_index}: input {format_symbol(x, spec.inputs)}, "
+                  f"output {format_symbol(y, spec.outputs)}")
+            print(f"    possible states before it: {', '.join(r.states_before)}")
+    return exit_codes.OK if r.holds else exit_codes.FAILS

@@ -1,0 +1,46 @@
+"""``fsmcheck minimise FILE MACHINE``: the quotient machine by bisimilarity, as ``.fsm``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..analyses.bisimulation import minimise
+from ..errors import Diagnostic, FsmUsageError
+from ..lang.loader import load_file
+from ..model.fsm_text import to_fsm_text
+from . import exit_codes
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser("minimise", aliases=["minimize"],
+                       help="the machine with bisimilar states merged, as .fsm text",
+                       description="Print MACHINE with its unreachable states dropped and "
+                                   "its bisimilar states merged (for a deterministic machine: "
+                                   "the minimal machine), as .fsm text.")
+    p.add_argument("file", metavar="FILE")
+    p.add_argument("machine", metavar="MACHINE")
+    p.add_argument("-o", "--output", metavar="OUT", help="write the .fsm text to OUT")
+    p.set_defaults(execute=execute)
+
+
+def execute(args: argparse.Namespace) -> int:
+    machine = load_file(args.file).machine(args.machine)
+    result = minimise(machine)
+    n, k = len(machine.states), len(result.machine.states)
+    comments = [f"{machine.name} minimised by fsmcheck: {n} state{'s' if n != 1 else ''} -> "
+                f"{k} state{'s' if k != 1 else ''} (bisimilar states merged)"]
+    comments += [f"  {c[0]} stands for {', '.join(c)}" for c in result.classes if len(c) > 1]
+    if result.unreachable:
+        comments.append(f"  unreachable, dropped: {', '.join(result.unreachable)}")
+    text = to_fsm_text(result.machine, comments)
+    if args.output:
+        try:
+            Path(args.output).write_text(text, encoding="utf-8")
+        except OSError as err:
+            raise FsmUsageError(Diagnostic(f"cannot write: {err.strerror}", None,
+                                           path=args.output)) from None
+    else:
+        sys.stdout.write(text)
+    return exit_codes.OK

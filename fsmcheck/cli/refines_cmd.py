@@ -1,0 +1,106 @@
+"""``fsmcheck refines FILE IMPL SPEC``: is IMPL a refinement of SPEC?"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from ..analyses.bisimulation import check_bisimulation
+from ..analyses.refinement import check_containment
+from ..analyses.simulation import check_simulation
+from ..errors import Diagnostic, FsmUsageError
+from ..lang.loader import load_file
+from ..model.machine import Machine
+from ..model.trace import Trace
+from ..results import Status
+from . import exit_codes
+from .run_cmd import format_trace
+
+_RELATIONS = {"trace": "trace containment", "simulation": "simulation",
+              "bisimulation": "bisimulation"}
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser("refines", help="is IMPL a refinement of SPEC?",
+                       description="Decide whether IMPL refines SPEC: type refinement, then "
+                                   "trace containment (default), simulation (SPEC simulates "
+                                   "IMPL) or bisimulation. A failure prints the "
+                                   "implementation's counterexample trace.")
+    p.add_argument("file", metavar="FILE")
+    p.add_argument("impl", metavar="IMPL")
+    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("--relation", choices=list(_RELATIONS), default="trace")
+    p.add_argument("--format", choices=["text", "json"], default="text")
+    p.add_argument("--show-relation", action="store_true",
+                   help="with --relation simulation: print the greatest simulation relation")
+    p.add_argument("--max-states", type=int, default=None, metavar="N",
+                   help="stop after N explored pairs (verdict unknown, exit 3)")
+    p.set_defaults(execute=execute)
+
+
+def execute(args: argparse.Namespace) -> int:
+    if args.max_states is not None and args.max_states < 1:
+        raise FsmUsageError(Diagnostic(f"--max-states must be at least 1, got "
+                                       f"{args.max_states}"))
+    if args.show_relation and args.relation != "simulation":
+        raise FsmUsageError(Diagnostic("--show-relation needs --relation simulation"))
+    spec_file = load_file(args.file)
+    impl, spec = spec_file.machine(args.impl), spec_file.machine(args.spec)
+    entry: dict[str, Any] = {"file": args.file, "subject": impl.name,
+                             "check": f"refines {spec.name}", "relation": args.relation}
+    relation: list[tuple[str, str]] | None = None
+    trace: Trace | None = None
+    trace_machine = impl
+    if args.relation == "trace":
+        r = check_containment(impl, spec, args.max_states)
+        status, message, trace = r.status, r.message, r.counterexample
+        if r.failing_step is not None:
+            entry["failing_step"] = r.failing_step
+            entry["spec_states_before"] = list(r.states_before)
+    elif args.relation == "simulation":
+        s = check_simulation(impl, spec, all_pairs=args.show_relation,
+                             max_pairs=args.max_states)
+        status, message, trace = s.status, s.message, s.counterexample
+        if s.pair is not None:
+            entry["pair"] = list(s.pair)
+            entry["spec_states"] = list(s.spec_states)
+        if args.show_relation and s.status == "holds":
+            relation = sorted(s.relation, key=lambda pq: (impl.states.index(pq[0]),
+                                                          spec.states.index(pq[1])))
+            entry["simulation_relation"] = [list(pq) for pq in relation]
+    else:
+        b = check_bisimulation(impl, spec)
+        status, message, trace = b.status, b.message, b.counterexample
+        if b.trace_of is not None:
+            entry["trace_of"] = b.trace_of
+            trace_machine = impl if b.trace_of == impl.name else spec
+    entry["status"] = status
+    entry["message"] = message
+    if trace is not None:
+        entry["counterexample"] = trace.to_json()
+    if args.format == "json":
+        json.dump(entry, sys.stdout, indent=2)
+        print()
+    else:
+        print(_text(impl, spec, args.relation, status, message, trace, trace_machine,
+                    relation))
+    return {"holds": exit_codes.OK, "fails": exit_codes.FAILS,
+            "unknown": exit_codes.INCONCLUSIVE}[status]
+
+
+def _text(impl: Machine, spec: Machine, relation_kind: str, status: Status, message: str,
+          trace: Trace | None, trace_machine: Machine,
+          relation: list[tuple[str, str]] | None) -> str:
+    verdict = {"holds": "holds", "fails": "FAILS", "unknown": "unknown"}[status]
+    lines = [f"{impl.name} refines {spec.name} ({_RELATIONS[relation_kind]}) ... {verdict}",
+             f"    {message}"]
+    if trace is not None:
+        lines.append(f"    counterexample (a trace of {trace_machine.name}):")
+        lines.append(format_trace(trace_machine, trace, indent="      "))
+    if relation is not None:
+        lines.append(f"    greatest simulation relation ({impl.name} state <= "
+                     f"{spec.name} state):")
+        lines.extend(f"      {p} <= {s}" for p, s in relation)
+    return "\n".join(lines)
