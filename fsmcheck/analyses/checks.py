@@ -12,12 +12,15 @@ from typing import Any
 from ..errors import Diagnostic, FsmError
 from ..lang.loader import Spec
 from ..lang.lower import CheckSpec
+from ..model.expr import Expr
 from ..model.machine import Machine
 from ..results import CheckResult, Status
 from .bisimulation import check_equivalent
-from .determinacy import check_deterministic, check_receptive
+from .invariants import check_always, check_never, check_reachable
+from .reachable_part import check_deterministic_reachable, check_receptive_reachable
 from .refinement import UnsupportedMachine, check_refines
 from .simulation import check_simulates
+from .statespace import Subject, subject_of
 
 Analysis = Callable[[Spec, CheckSpec], CheckResult]
 
@@ -37,12 +40,25 @@ def _on_machine(f: Callable[[Machine], CheckResult]) -> Analysis:
     return lambda spec, check: f(spec.machine(check.subject))
 
 
+def _on_subject(f: Callable[[Subject], CheckResult]) -> Analysis:
+    """For analyses that take a system as such (not its flattened machine)."""
+    return lambda spec, check: f(subject_of(spec, check.subject))
+
+
+def _expr(check: CheckSpec) -> Expr:
+    assert not isinstance(check.arg, str) and check.arg is not None
+    return check.arg
+
+
 # One entry per kind of check line (`check KIND ...`). An analysis receives the whole
 # spec (for checks that name another machine) and the check line, and returns the
 # verdict on the property itself; `not` is applied by `run_check`.
 _ANALYSES: dict[str, Analysis] = {
-    "deterministic": _on_machine(check_deterministic),
-    "receptive": _on_machine(check_receptive),
+    "deterministic": _on_subject(check_deterministic_reachable),
+    "receptive": _on_subject(check_receptive_reachable),
+    "never": lambda spec, c: check_never(subject_of(spec, c.subject), _expr(c)),
+    "always": lambda spec, c: check_always(subject_of(spec, c.subject), _expr(c)),
+    "reachable": lambda spec, c: check_reachable(subject_of(spec, c.subject), _expr(c)),
     "refines": _between(check_refines),
     "simulates": _between(check_simulates),
     "equivalent": _between(check_equivalent),
