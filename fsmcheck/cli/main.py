@@ -16,8 +16,10 @@ from .. import __version__
 from ..errors import FsmError
 from . import (
     check_cmd,
+    compose_cmd,
     conform_cmd,
     exit_codes,
+    info_cmd,
     minimise_cmd,
     refines_cmd,
     render_cmd,
@@ -35,6 +37,8 @@ COMMANDS = [
     refines_cmd,
     minimise_cmd,
     conform_cmd,
+    info_cmd,
+    compose_cmd,
 ]
 
 

@@ -9,7 +9,7 @@ import sys
 from ..analyses.simulate import NondeterministicRunError, all_traces, random_trace, run
 from ..errors import Diagnostic, FsmUsageError
 from ..lang.loader import load_file
-from ..model.machine import Machine, Symbol
+from ..model.machine import Machine, ProductState, Symbol
 from ..model.trace import Trace, format_symbol, trace_table
 from . import exit_codes, jsonout
 from .inputs import parse_inputs, read_inputs_file, validate_inputs
@@ -111,6 +111,8 @@ def format_trace(machine: Machine, trace: Trace, indent: str = "") -> str:
     header = ["step", "state", "input", "output"] + (["vars"] if names else [])
     rows = trace_table(trace, names, machine.inputs, machine.outputs)
     out = [format_table(header, rows, indent)] if rows else [f"{indent}(no reactions)"]
+    if isinstance(trace.final, ProductState):  # a system: say whose states the tuples hold
+        out.insert(0, f"{indent}state = ({', '.join(m for m, _s in trace.final.parts)})")
     final = trace.final
     if trace.final_vars:
         final += " with " + ", ".join(f"{k}={str(v).lower()}" for k, v in trace.final_vars)

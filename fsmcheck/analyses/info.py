@@ -1,0 +1,102 @@
+"""What ``fsmcheck info`` reports: signals, states, the reachable part and its diameter."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ..compose.system import System
+from ..engine.model import StateSpace
+from ..engine.search import Limits, current_limits, explore
+from ..model.machine import Machine
+from ..model.trace import state_json
+from .statespace import Subject
+
+
+@dataclass(frozen=True, slots=True)
+class Info:
+    """The size of a machine or system and of its reachable state space.
+
+    ``states`` counts declared modes (for a system, the product of its members');
+    ``reachable`` counts reachable states (modes with valuations; system states);
+    ``transitions`` the reachable (state, input cube, successor) edges explored;
+    ``diameter`` the largest distance, in reactions, from an initial state to a
+    reachable state. ``complete`` is False when a limit stopped the exploration.
+    """
+
+    name: str
+    kind: str  # "machine" or "system"
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    hidden: tuple[str, ...]
+    members: tuple[tuple[str, str], ...]  # (member, machine) for a system
+    variables: tuple[str, ...]
+    states: int
+    valuations: int
+    initial: tuple[str, ...]
+    reachable: int
+    transitions: int
+    diameter: int
+    violations: int
+    complete: bool
+    limit: str | None
+    seconds: float
+
+    def to_json(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "name": self.name, "kind": self.kind, "inputs": list(self.inputs),
+            "outputs": list(self.outputs), "states": self.states,
+            "initial": [state_json(s) for s in self.initial],
+            "reachable": self.reachable, "transitions": self.transitions,
+            "diameter": self.diameter, "variables": list(self.variables),
+            "valuations": self.valuations, "range_violations": self.violations,
+            "complete": self.complete,
+        }
+        if self.kind == "system":
+            out["members"] = {m: machine for m, machine in self.members}
+            out["hidden"] = list(self.hidden)
+        if self.limit is not None:
+            out["limit"] = self.limit
+        return out
+
+
+def describe(subject: Subject, limits: Limits | None = None) -> Info:
+    """Explore ``subject`` completely (or up to the limits) and summarise it.
+
+    Examples
+    --------
+    >>> from fsmcheck.lang.loader import load_file
+    >>> i = describe(load_file("specs/intersection.fsm").systems["Intersection"])
+    >>> i.states, i.reachable, i.diameter
+    (24, 16, 15)
+    """
+    space = StateSpace(subject)
+    violations = 0
+
+    def count(_code: int, e: object) -> bool:
+        nonlocal violations
+        if getattr(e, "target", 0) is None:
+            violations += 1
+        return False
+
+    search = explore(space, limits or current_limits(), edge_goal=count,
+                     stop_on_violation=False)
+    modes = 1
+    valuations = 1
+    for c in space.components:
+        modes *= len(c.modes)
+        valuations *= c.valuations
+    initial = tuple(space.show(code)[0] for code in space.initial())
+    if isinstance(subject, System):
+        members = tuple((m.name, m.machine.name) for m in subject.members)
+        hidden = tuple(sorted(subject.hidden))
+        kind = "system"
+        variables = tuple(f"{m.name}.{v.name}" for m in subject.members
+                          for v in m.machine.variables)
+    else:
+        assert isinstance(subject, Machine)
+        members, hidden, kind = (), (), "machine"
+        variables = tuple(v.name for v in subject.variables)
+    return Info(subject.name, kind, subject.inputs, subject.outputs, hidden, members,
+                variables, modes, valuations, initial, search.count, search.transitions,
+                search.depth, violations, search.complete, search.limit, search.seconds)

@@ -1,0 +1,46 @@
+"""``fsmcheck compose FILE SYSTEM``: the composed system, flattened, as ``.fsm`` text."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..compose.as_text import system_fsm_text
+from ..errors import Diagnostic, FsmUsageError, did_you_mean
+from ..lang.loader import load_file
+from . import exit_codes
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser("compose", help="the composed system, flattened, as .fsm text",
+                       description="Print SYSTEM of FILE flattened into one machine, as "
+                                   ".fsm text that loads back to a machine with the same "
+                                   "behaviors.")
+    p.add_argument("file", metavar="FILE")
+    p.add_argument("system", metavar="SYSTEM")
+    p.add_argument("-o", "--output", metavar="OUT", default=None,
+                   help="write the text to OUT instead of stdout")
+    p.set_defaults(execute=execute)
+
+
+def execute(args: argparse.Namespace) -> int:
+    spec = load_file(args.file)
+    system = spec.systems.get(args.system)
+    if system is None:
+        hint = did_you_mean(args.system, spec.systems) or (
+            f"{args.system} is a machine, not a system" if args.system in spec.machines
+            else f"the systems of {args.file} are {', '.join(spec.systems)}"
+            if spec.systems else f"{args.file} defines no system")
+        raise FsmUsageError(Diagnostic(f"no system '{args.system}' in {args.file}", None,
+                                       hint))
+    text = system_fsm_text(system)
+    if args.output:
+        try:
+            with open(args.output, "w", encoding="utf-8") as f:
+                f.write(text)
+        except OSError as err:
+            raise FsmUsageError(Diagnostic(f"cannot write: {err.strerror}", None,
+                                           path=args.output)) from None
+    else:
+        sys.stdout.write(text)
+    return exit_codes.OK

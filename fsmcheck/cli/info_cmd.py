@@ -1,0 +1,64 @@
+"""``fsmcheck info FILE NAME``: signals, states, reachable states, transitions, diameter."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..analyses.info import Info, describe
+from ..analyses.statespace import subject_of
+from ..lang.loader import load_file
+from . import exit_codes, jsonout
+from .check_cmd import limits_of
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser("info", help="signals, states, reachable states and transitions",
+                       description="Explore the state space of a machine or system and "
+                                   "print its size: declared states, reachable states "
+                                   "(modes with valuations), transitions and diameter.")
+    p.add_argument("file", metavar="FILE")
+    p.add_argument("name", metavar="NAME", help="a machine or a system of FILE")
+    p.add_argument("--format", choices=["text", "json"], default="text")
+    p.add_argument("--max-states", type=int, default=None, metavar="N",
+                   help="stop exploring after N states (exit 3)")
+    p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
+                   help="stop exploring after SECONDS (exit 3)")
+    p.set_defaults(execute=execute)
+
+
+def execute(args: argparse.Namespace) -> int:
+    limits = limits_of(args)
+    subject = subject_of(load_file(args.file), args.name)
+    info = describe(subject, limits)
+    if args.format == "json":
+        jsonout.dump(info.to_json(), sys.stdout)
+    else:
+        print(format_info(info))
+    return exit_codes.OK if info.complete else exit_codes.INCONCLUSIVE
+
+
+def format_info(i: Info) -> str:
+    def names(xs: tuple[str, ...]) -> str:
+        return ", ".join(xs) if xs else "(none)"
+
+    lines = [f"{i.kind} {i.name}"]
+    if i.members:
+        lines.append("  members:     " + ", ".join(
+            m if m == machine else f"{m} = {machine}" for m, machine in i.members))
+    lines.append(f"  inputs:      {names(i.inputs)}")
+    lines.append(f"  outputs:     {names(i.outputs)}")
+    if i.hidden:
+        lines.append(f"  hidden:      {names(i.hidden)}")
+    if i.variables:
+        lines.append(f"  variables:   {names(i.variables)} ({i.valuations:,} valuations)")
+    lines.append(f"  states:      {i.states:,} declared"
+                 + (" (the product of the members')" if i.members else ""))
+    lines.append(f"  initial:     {names(i.initial)}")
+    more = "" if i.complete else f" so far (stopped by {i.limit})"
+    lines.append(f"  reachable:   {i.reachable:,} states{more}")
+    lines.append(f"  transitions: {i.transitions:,} (state, input cube, successor)")
+    lines.append(f"  diameter:    {i.diameter} reactions from an initial state")
+    if i.violations:
+        lines.append(f"  violations:  {i.violations:,} reactions leave a variable's range")
+    return "\n".join(lines)

@@ -1,0 +1,228 @@
+"""Random compositions of small random machines against a brute-force reference.
+
+The reference composes the members directly with the simulator
+(:func:`fsmcheck.analyses.simulate.reactions`), enumerating every input symbol; the engine,
+the flattened machine and its ``.fsm`` text must agree with it: reachable state counts,
+``never`` verdicts and shortest counterexample lengths, and behaviors.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections import deque
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fsmcheck.analyses.invariants import check_never
+from fsmcheck.analyses.simulate import behaviors, is_trace, reactions
+from fsmcheck.compose.as_text import system_fsm_text
+from fsmcheck.compose.flatten import flatten
+from fsmcheck.compose.replay import is_system_trace
+from fsmcheck.compose.system import Member, System, make_system
+from fsmcheck.engine.model import StateSpace
+from fsmcheck.engine.search import explore
+from fsmcheck.lang.loader import load_text
+from fsmcheck.model import expr as E
+from fsmcheck.model.machine import Assignment, Machine, Symbol, Transition, Variable
+
+EXTERNAL = ("a", "b")
+
+
+def guard_over(signals: list[str], var: bool) -> st.SearchStrategy[E.Expr]:
+    atoms: list[E.Expr] = [E.Signal(s) for s in signals] + [E.TRUE]
+    if var:
+        atoms += [E.Compare("<", E.Var("n"), E.IntLit(2)), E.Compare("==", E.Var("n"),
+                                                                     E.IntLit(0))]
+    leaf = st.sampled_from(atoms)
+    return st.recursive(leaf, lambda sub: st.one_of(
+        sub.map(E.Not), st.lists(sub, min_size=2, max_size=2).map(lambda x: E.And(tuple(x))),
+        st.lists(sub, min_size=2, max_size=2).map(lambda x: E.Or(tuple(x)))), max_leaves=3)
+
+
+@st.composite
+def member_machine(draw: st.DrawFn, index: int, readable: list[str]) -> Machine:
+    inputs = draw(st.lists(st.sampled_from(readable), unique=True, max_size=3)) \
+        if readable else []
+    outputs = [f"o{index}{k}" for k in range(draw(st.integers(1, 2)))]
+    states = [f"s{index}{k}" for k in range(draw(st.integers(1, 3)))]
+    has_var = draw(st.booleans())
+    transitions = []
+    for s in states:
+        for _ in range(draw(st.integers(0 if len(states) > 1 else 1, 3))):
+            assigns: tuple[Assignment, ...] = ()
+            if has_var and draw(st.booleans()):
+                rhs = draw(st.sampled_from([E.IntLit(0), E.Arith("+", E.Var("n"),
+                                                                 E.IntLit(1))]))
+                assigns = (Assignment("n", rhs),)
+            transitions.append(Transition(
+                s, draw(st.sampled_from(states)), draw(guard_over(inputs, has_var)),
+                frozenset(draw(st.lists(st.sampled_from(outputs), unique=True))), False,
+                assigns, 10 + len(transitions)))
+    variables = (Variable("n", 0, 2, 0),) if has_var else ()
+    stutter = draw(st.booleans()) and draw(st.booleans())
+    initial = draw(st.lists(st.sampled_from(states), min_size=1, max_size=2, unique=True))
+    return Machine(f"M{index}", tuple(inputs), tuple(outputs), tuple(states), tuple(initial),
+                   tuple(transitions), stutter, variables)
+
+
+@st.composite
+def systems(draw: st.DrawFn) -> System:
+    asynchronous = draw(st.booleans()) and draw(st.booleans())
+    n = draw(st.integers(1, 3))
+    machines: list[Machine] = []
+    for i in range(n):
+        readable = list(EXTERNAL)
+        if not asynchronous:  # a cascade: read outputs of the members built before
+            readable += [o for m in machines for o in m.outputs]
+        machines.append(draw(member_machine(i, readable)))
+    order = draw(st.permutations(range(n)))  # declaration order need not be causal
+    members = tuple(Member(machines[i].name, machines[i]) for i in order)
+    outputs = [o for m in machines for o in m.outputs]
+    hidden = frozenset(draw(st.lists(st.sampled_from(outputs), unique=True, max_size=1)))
+    return make_system("S", members, hidden, asynchronous)
+
+
+Local = tuple[str, tuple[tuple[str, int | bool], ...]]
+
+
+@dataclass
+class Reference:
+    dist: dict[tuple[Local, ...], int]
+    edges: list[tuple[tuple[Local, ...], Symbol, Symbol, tuple[Local, ...] | None]]
+
+
+def _symbols(inputs: tuple[str, ...]) -> list[Symbol]:
+    return [frozenset(c) for k in range(len(inputs) + 1)
+            for c in itertools.combinations(inputs, k)]
+
+
+def _react(system: System, here: tuple[Local, ...], x: Symbol
+           ) -> Iterator[tuple[Symbol, tuple[Local, ...] | None]]:
+    members = system.members
+    if system.asynchronous:
+        for i, m in enumerate(members):
+            mode, vals = here[i]
+            for r in reactions(m.machine, mode, x & frozenset(m.machine.inputs), vals):
+                nxt = None if r.violation else tuple(
+                    (r.target, r.valuation) if j == i else here[j] for j in range(len(here)))
+                yield r.output - system.hidden, nxt
+        return
+
+    def go(k: int, emitted: frozenset[str], after: dict[int, Local], bad: bool
+           ) -> Iterator[tuple[Symbol, tuple[Local, ...] | None]]:
+        if k == len(members):
+            nxt = None if bad else tuple(after[i] for i in range(len(members)))
+            yield emitted - system.hidden, nxt
+            return
+        i = system.order[k]
+        m = members[i].machine
+        mode, vals = here[i]
+        for r in reactions(m, mode, (x | emitted) & frozenset(m.inputs), vals):
+            yield from go(k + 1, emitted | r.output, {**after, i: (r.target, r.valuation)},
+                          bad or r.violation is not None)
+
+    yield from go(0, frozenset(), {}, False)
+
+
+def reference(system: System) -> Reference:
+    starts = itertools.product(*(
+        [(s, tuple((v.name, v.initial) for v in m.machine.variables))
+         for s in m.machine.initial] for m in system.members))
+    dist: dict[tuple[Local, ...], int] = {}
+    queue: deque[tuple[Local, ...]] = deque()
+    for s in starts:
+        if s not in dist:
+            dist[s] = 0
+            queue.append(s)
+    edges = []
+    while queue:
+        here = queue.popleft()
+        for x in _symbols(system.inputs):
+            for out, nxt in _react(system, here, x):
+                edges.append((here, x, out, nxt))
+                if nxt is not None and nxt not in dist:
+                    dist[nxt] = dist[here] + 1
+                    queue.append(nxt)
+    return Reference(dist, edges)
+
+
+@st.composite
+def properties(draw: st.DrawFn, system: System) -> E.Expr:
+    atoms: list[E.Expr] = [E.Signal(s) for s in (*system.inputs, *system.outputs)]
+    atoms += [E.InState(s, m.name) for m in system.members for s in m.machine.states]
+    leaf = st.sampled_from(atoms)
+    return draw(st.recursive(leaf, lambda sub: st.one_of(
+        sub.map(E.Not), st.lists(sub, min_size=2, max_size=2).map(lambda x: E.And(tuple(x))),
+        st.lists(sub, min_size=2, max_size=2).map(lambda x: E.Or(tuple(x)))), max_leaves=3))
+
+
+def _holds_on_state(g: E.Expr, state: tuple[Local, ...], system: System,
+                    present: frozenset[str] = frozenset()) -> bool:
+    modes: dict[str | None, str] = {m.name: s[0] for m, s in
+                                    zip(system.members, state, strict=True)}
+    return E.holds(g, present, {}, modes)
+
+
+@settings(max_examples=60)
+@given(systems())
+def test_reachable_counts_agree_with_brute_force(system: System) -> None:
+    ref = reference(system)
+    search = explore(StateSpace(system), stop_on_violation=False)
+    assert search.complete
+    assert search.count == len(ref.dist)
+    assert search.depth == max(ref.dist.values())
+
+
+@settings(max_examples=80)
+@given(st.data())
+def test_never_verdicts_and_shortest_counterexamples_agree(data: st.DataObject) -> None:
+    system = data.draw(systems())
+    g = data.draw(properties(system))
+    ref = reference(system)
+    candidates = []
+    for here, x, out, nxt in ref.edges:
+        if nxt is None:
+            candidates.append(ref.dist[here] + 1)  # a range violation
+        elif E.signals_of(g) and _holds_on_state(g, here, system, x | out):
+            candidates.append(ref.dist[here] + 1)
+    if not E.signals_of(g):
+        candidates += [d for s, d in ref.dist.items() if _holds_on_state(g, s, system)]
+    r = check_never(system, g)
+    assert r.status == ("fails" if candidates else "holds")
+    if candidates:
+        trace = r.counterexample
+        assert trace is not None
+        n = len(trace.steps) + (1 if trace.blocked is not None else 0)
+        assert n == min(candidates)
+        assert is_system_trace(system, trace) is None
+        if trace.blocked is None:
+            assert is_trace(flatten(system), trace) is None
+
+
+@settings(max_examples=40)
+@given(st.data())
+def test_compose_text_parses_back_with_the_same_behaviors(data: st.DataObject) -> None:
+    system = data.draw(systems())
+    text = system_fsm_text(system)
+    again = load_text(text).machine("S")
+    flat = flatten(system)
+    assert len(again.states) == len(flat.states)
+    for _ in range(3):
+        xs = data.draw(st.lists(st.sampled_from(_symbols(system.inputs)), max_size=4))
+        expected = _reference_behaviors(system, xs)
+        assert behaviors(flat, xs) == expected
+        assert behaviors(again, xs) == expected
+
+
+def _reference_behaviors(system: System, xs: list[Symbol]) -> frozenset[tuple[Symbol, ...]]:
+    starts = list(itertools.product(*(
+        [(s, tuple((v.name, v.initial) for v in m.machine.variables))
+         for s in m.machine.initial] for m in system.members)))
+    runs: set[tuple[tuple[Local, ...], tuple[Symbol, ...]]] = {(s, ()) for s in starts}
+    for x in xs:
+        runs = {(nxt, (*outs, out)) for here, outs in runs
+                for out, nxt in _react(system, here, x) if nxt is not None}
+    return frozenset(outs for _s, outs in runs)
