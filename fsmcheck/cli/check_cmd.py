@@ -11,6 +11,7 @@ from ..analyses.statespace import subject_of
 from ..engine.search import Limits, use_limits
 from ..errors import Diagnostic, FsmError
 from ..lang.loader import Spec, load_file
+from ..report import REPORT_FORMATS, FileReport, Item, write_report
 from . import exit_codes, jsonout
 
 
@@ -19,7 +20,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                        description="Run every `check` line of the given files; directories "
                                    "are searched for *.fsm files.")
     p.add_argument("paths", nargs="+", metavar="PATH")
-    p.add_argument("--format", choices=["text", "json"], default="text")
+    p.add_argument("--format", choices=["text", "json", *REPORT_FORMATS], default="text")
     p.add_argument("--max-states", type=int, default=None, metavar="N",
                    help="stop a state-space exploration after N states (verdict unknown)")
     p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
@@ -71,6 +72,7 @@ def _execute(args: argparse.Namespace) -> int:
         print(d.render(), file=sys.stderr, flush=True)
     outcomes: list[CheckOutcome] = []
     had_error = bool(problems)
+    items: dict[str, list[Item]] = {d.path or "": [FsmError(d)] for d in problems}
     specs: dict[str, Spec] = {}
     for f in files:
         try:
@@ -79,6 +81,7 @@ def _execute(args: argparse.Namespace) -> int:
             sys.stdout.flush()
             print(err.render(), file=sys.stderr, flush=True)
             had_error = True
+            items[f] = [err]
             continue
         if not spec.machines and not spec.systems:
             # An empty (or comment-only) spec is a file that lost its content or was
@@ -88,21 +91,29 @@ def _execute(args: argparse.Namespace) -> int:
                              hint="nothing to check: a spec holds 'machine NAME { ... }' "
                                   "blocks").render(), file=sys.stderr, flush=True)
             had_error = True
+            items[f] = [FsmError(Diagnostic("the file defines no machine or system", None,
+                                            path=f))]
             continue
         specs[f] = spec
+        items[f] = []
         for item in run_checks(spec):
             if isinstance(item, NotImplementedCheck):
                 sys.stdout.flush()
                 print(item.render(), file=sys.stderr, flush=True)
                 had_error = True
+                items[f].append(item)
             else:
                 outcomes.append(item)
+                items[f].append(item)
                 if args.format == "text":
                     print(format_outcome(item, spec), flush=True)
     summary = {s: sum(o.status == s for o in outcomes) for s in ("holds", "fails", "unknown")}
     if args.format == "json":
         jsonout.dump({"results": [o.to_json() for o in outcomes], "summary": summary},
                      sys.stdout)
+    elif args.format in REPORT_FORMATS:
+        sys.stdout.write(write_report(args.format, [FileReport(p, specs.get(p), tuple(v))
+                                                    for p, v in items.items()]))
     else:
         if not outcomes and not had_error:
             print("no checks in " + ", ".join(files))

@@ -108,6 +108,11 @@ class _Loader:
         key = path.resolve()
         if key in self.cache:
             return self.cache[key]
+        if path.suffix == ".kiss2":  # KISS2 benchmarks load as one machine (docs/cli.md)
+            from ..importers.kiss2 import load_kiss2_spec
+
+            self.cache[key] = load_kiss2_spec(shown)
+            return self.cache[key]
         source = read_source(shown)
         spec = self.build(parse_text(source.text, shown), key, (*stack, key))
         self.cache[key] = spec
