@@ -35,8 +35,8 @@ def parse_reaction(text: str, where: str) -> Symbol:
 def parse_inputs(text: str) -> list[Symbol]:
     """``"a; a b; absent"`` as a list of input symbols.
 
-    >>> parse_inputs("timeR; timeR isCar; absent; ")
-    [frozenset({'timeR'}), frozenset({'isCar', 'timeR'}), frozenset(), frozenset()]
+    >>> [sorted(x) for x in parse_inputs("timeR; timeR isCar; absent; ")]
+    [['timeR'], ['isCar', 'timeR'], [], []]
     """
     return [parse_reaction(part, f"--inputs: reaction {i}")
             for i, part in enumerate(text.split(";"))]
