@@ -88,7 +88,9 @@ def system_fsm_text(system: System) -> str:
     'machine Intersection {'
     """
     machine, notes = writable(flatten(system))
-    how = "by interleaving (async)" if system.asynchronous else "synchronously (cascade)"
+    how = ("by interleaving (async)" if system.asynchronous else
+           "synchronously, feedback resolved constructively" if system.cycles else
+           "synchronously (cascade)")
     head = [f"The system {system.name}, flattened: {', '.join(m.name for m in system.members)}",
             f"composed {how}."]
     if system.hidden:

@@ -45,19 +45,12 @@ def _var_names(m: Member) -> dict[str, str]:
 def flatten(system: System) -> Machine:
     """The flattened product machine of ``system``.
 
-    Raises
-    ------
-    ValueError
-        For a synchronous system with a cycle of instantaneous dependencies (a feedback
-        loop has no static flattening here).
+    A system with a feedback loop has no static cascade order: it is flattened from its
+    explored reachable part instead (see :func:`_flatten_explored`).
     """
-    from .system import feedback_cycles
-
     members = system.members
-    cycles = feedback_cycles(members, system.asynchronous)
-    if cycles:
-        raise ValueError(f"{system.name} has a cycle of instantaneous dependencies: "
-                         f"{cycles[0]}")
+    if system.cycles:
+        return _flatten_explored(system)
     internal = system.internal
     hidden = system.hidden
     renames = [_var_names(m) for m in members]
@@ -137,3 +130,54 @@ def _async_parts(system: System, combo: tuple[str, ...],
             chosen[i] = t
             yield (specialise(t.guard, {}, renames[i]), chosen,
                    tuple(_assignments(t, m, renames[i], {})))
+
+
+def _flatten_explored(system: System) -> Machine:
+    """The product of a system with feedback, from the engine's constructive reactions.
+
+    Every reachable (modes, valuation) contributes one transition per reaction, guarded
+    by its valuation (``Member.x == v``) and by its input cube; assignments are the
+    members' own, with the loop signals replaced by their resolved values, so that a
+    range violation stays a violation.
+    """
+    from ..engine.model import StateSpace  # the engine builds on this module
+    from ..engine.search import explore
+
+    space = StateSpace(system)
+    search = explore(space, stop_on_violation=False)
+    members = system.members
+    renames = [_var_names(m) for m in members]
+    variables = tuple(
+        Variable(f"{m.name}.{v.name}", v.low, v.high, v.initial, v.is_bool)
+        for m in members for v in m.machine.variables)
+    states = [ProductState(tuple((m.name, s) for m, s in zip(members, combo, strict=True)))
+              for combo in itertools.product(*(m.machine.states for m in members))]
+    by_modes = {tuple(p for _m, p in s.parts): s for s in states}
+    initial = tuple(dict.fromkeys(space.show(c)[0] for c in space.initial()))
+    transitions: dict[tuple[object, ...], Transition] = {}
+    for code in search.states:
+        source, vals = space.show(code)
+        at = [E.Compare("==", E.Var(k), E.Const(v) if isinstance(v, bool) else E.IntLit(v))
+              for k, v in vals]
+        for e in space.edges(code):
+            cube = [E.Signal(s) if e.value >> space.bits[s] & 1 else E.Not(E.Signal(s))
+                    for s in space.inputs if e.care >> space.bits[s] & 1]
+            present = space.symbol(e.value & e.care)
+            assigns: list[Assignment] = []
+            targets = []
+            for m, r, rename in zip(members, e.choice, renames, strict=True):
+                assert r is not None
+                t = r.transition
+                targets.append(t.target)
+                known = {i: i in present for i in m.machine.inputs}
+                assigns.extend(Assignment(rename[a.name], specialise(a.expr, known, rename))
+                               for a in t.assignments)
+            tr = Transition(source, by_modes[tuple(targets)], E.conj(*at, *cube),
+                            frozenset(space.symbol(e.outputs & space.visible_mask)), False,
+                            tuple(assigns), 0, None,
+                            tuple((m.name, r.transition.line) for m, r in
+                                  zip(members, e.choice, strict=True) if r is not None))
+            transitions.setdefault((tr.source, tr.target, tr.guard, tr.outputs,
+                                    tr.assignments), tr)
+    return Machine(system.name, system.inputs, system.outputs, tuple(states), initial,
+                   tuple(transitions.values()), False, variables, system.span)

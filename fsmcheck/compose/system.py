@@ -40,6 +40,9 @@ class System:
     asynchronous: bool = False
     order: tuple[int, ...] = ()  # member indices, every dependency going forward
     span: Span | None = field(default=None, compare=False, hash=False)
+    # Feedback loops (named, see `describe_cycle`): their signals are resolved by a
+    # constructive fixed point in each reaction instead of by the order.
+    cycles: tuple[str, ...] = ()
 
     @property
     def driver(self) -> dict[str, int]:
@@ -201,4 +204,5 @@ def make_system(name: str, members: tuple[Member, ...], hidden: frozenset[str] =
     deps = dependencies(members, asynchronous)
     order = topological_order(list(range(len(members))), [(a, b) for a, b, _s in deps])
     return System(name, members, hidden, asynchronous,
-                  tuple(int(i) for i in order), span)  # type: ignore[call-overload]
+                  tuple(int(i) for i in order), span,  # type: ignore[call-overload]
+                  tuple(feedback_cycles(members, asynchronous)))

@@ -8,6 +8,7 @@ which local reaction every member took, so a trace can be written out from it.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -51,6 +52,16 @@ class Stuck:
     reactions: tuple[LocalReaction, ...]
 
 
+class NotConstructive(Exception):
+    """A reaction of a system with a feedback loop that no constructive fixed point
+    decides: some signal on the loop is neither known to be present nor known to be
+    absent (``unknown`` holds the signal names)."""
+
+    def __init__(self, code: int, inputs: frozenset[str], unknown: frozenset[str]):
+        self.code, self.inputs, self.unknown = code, inputs, unknown
+        super().__init__(f"not constructive on {sorted(inputs)}: {sorted(unknown)}")
+
+
 class StateSpace:
     """The reactions of a machine or of a system, on integer-encoded states.
 
@@ -69,8 +80,8 @@ class StateSpace:
     >>> space = StateSpace(load_file("specs/traffic_light.fsm").machine("TrafficLight"))
     >>> [space.show(c)[0] for c in space.initial()]
     ['red']
-    >>> len(list(space.edges(space.initial()[0])))
-    3
+    >>> len(list(space.edges(space.initial()[0])))  # red reads timeR and isCar: 4 cubes
+    4
     """
 
     def __init__(self, subject: Machine | System, observe: frozenset[str] = frozenset()):
@@ -114,6 +125,8 @@ class StateSpace:
             m_acc *= c.size
         self.mult = tuple(reversed(mult))
         self.size = m_acc  # every combination of member modes and valuations
+        self.cycles = self.system.cycles if self.system is not None else ()
+        self.internal_mask = sum(self.internal_masks)
 
     # -- encoding ------------------------------------------------------------------------
 
@@ -164,6 +177,9 @@ class StateSpace:
         if self.asynchronous:
             yield from self._async_edges(codes, stuck)
             return
+        if self.cycles:
+            yield from self._constructive_edges(code, codes, stuck)
+            return
         comps, order, n = self.components, self.order, len(self.components)
         imasks, mult = self.internal_masks, self.mult
         choice: list[LocalReaction | None] = [None] * n
@@ -191,6 +207,63 @@ class StateSpace:
             choice[i] = None
 
         yield from go(0, 0, 0, 0, 0, False)
+
+    def _constructive_edges(self, code: int, codes: tuple[int, ...],
+                            stuck: list[Stuck] | None) -> Iterator[Edge]:
+        """Reactions of a system with feedback: for each input symbol, the signals on the
+        loops are resolved by a constructive (must/may) fixed point, then every member
+        reacts to its now known inputs.
+
+        Raises
+        ------
+        NotConstructive
+            When the fixed point leaves a signal that some member reads undecided.
+        """
+        comps = self.components
+        rows = [c.cubes(x) for c, x in zip(comps, codes, strict=True)]
+        read = self.observe_mask
+        for cubes in rows:
+            for c, _v, _r in cubes:
+                read |= c & self.input_mask
+        bits = [1 << i for i in range(read.bit_length()) if read >> i & 1]
+        for pattern in range(1 << len(bits)):
+            care = read
+            value = sum(b for j, b in enumerate(bits) if pattern >> j & 1)
+            changed = True
+            while changed:  # must/may: decide a loop signal once every candidate agrees
+                changed = False
+                for i, cubes in enumerate(rows):
+                    undecided = self.internal_masks[i] & ~care
+                    if not undecided:
+                        continue
+                    possible = [r for c, v, rs in cubes if not (v ^ value) & c & care
+                                for r in rs]
+                    for b in (1 << k for k in range(undecided.bit_length())
+                              if undecided >> k & 1):
+                        emitted = [bool(r.outputs & b) for r in possible]
+                        if not any(emitted):
+                            care, changed = care | b, True
+                        elif all(emitted):
+                            care, value, changed = care | b, value | b, True
+            chosen: list[tuple[LocalReaction, ...]] = []
+            for i, cubes in enumerate(rows):
+                match = [(c, v, rs) for c, v, rs in cubes if not (v ^ value) & c & care]
+                if len(match) != 1:  # it reads a loop signal the fixed point left open
+                    raise NotConstructive(code, self.symbol(value & self.input_mask),
+                                          self.symbol(self.internal_mask & ~care))
+                _c, _v, rs = match[0]
+                if stuck is not None and len(rs) != 1:
+                    stuck.append(Stuck(i, care, value, rs))
+                chosen.append(rs)
+            for combo in itertools.product(*chosen):
+                outs = 0
+                for r in combo:
+                    outs |= r.outputs
+                if (outs ^ value) & self.internal_mask & care:
+                    continue  # these reactions would emit other loop signals than decided
+                broken = any(r.target == VIOLATION for r in combo)
+                target = None if broken else self.pack([r.target for r in combo])
+                yield from self._split(Edge(target, care, value, outs, tuple(combo)))
 
     def _async_edges(self, codes: tuple[int, ...], stuck: list[Stuck] | None) -> Iterator[Edge]:
         base = self.pack(codes)

@@ -15,7 +15,6 @@ from ..compose.system import (
     Member,
     System,
     composition_problems,
-    feedback_cycles,
     make_system,
     rename_machine,
 )
@@ -55,6 +54,35 @@ class Machines(Mapping[str, Machine]):
 
     def __contains__(self, name: object) -> bool:
         return name in self._plain or name in self._systems
+
+
+# Feedback loops are checked for constructiveness on the reachable part when the file is
+# loaded; beyond this many states the loop is reported as undecided rather than accepted.
+CONSTRUCTIVE_STATE_LIMIT = 200_000
+
+
+def _not_constructive(system: System) -> str | None:
+    """Why ``system``'s feedback loops are not constructive, or None if they are."""
+    from ..engine.model import NotConstructive, StateSpace
+    from ..engine.search import Limits, explore
+
+    space = StateSpace(system)
+    cycles = "; ".join(system.cycles)
+    try:
+        search = explore(space, Limits(max_states=CONSTRUCTIVE_STATE_LIMIT),
+                         stop_on_violation=False)
+    except NotConstructive as err:
+        state, vals = space.show(err.code)
+        where = str(state) + (" with " + ", ".join(f"{k}={str(v).lower()}" for k, v in vals)
+                              if vals else "")
+        inputs = "{" + ", ".join(sorted(err.inputs)) + "}" if err.inputs else "absent"
+        return (f"cycle of instantaneous dependencies in {system.name}: {cycles}; it is "
+                f"not constructive in state {where} on input {inputs}: "
+                f"{', '.join(sorted(err.unknown))} can be neither shown present nor absent")
+    if not search.complete:
+        return (f"cycle of instantaneous dependencies in {system.name}: {cycles}; "
+                f"constructiveness is undecided after {search.count:,} states")
+    return None
 
 
 def lower_system(s: SystemAst, visible: Mapping[str, Machine], errors_out: list[Diagnostic],
@@ -107,15 +135,17 @@ def lower_system(s: SystemAst, visible: Mapping[str, Machine], errors_out: list[
             if span is None:
                 span = next((h.span for h in s.hides if h.text in message), s.name.span)
             errors.add(message, span)
-    if not errors.items and not asynchronous:
-        for cycle in feedback_cycles(tuple(members)):
-            errors.add(f"cycle of instantaneous dependencies in {name}: {cycle}",
-                       s.compose[0][2], "break the loop, or make one of the machines on it "
-                                        "read the signal one reaction later")
     if errors.items:
         errors_out.extend(errors.items)
         return None, []
     system = make_system(name, tuple(members), hidden, asynchronous, s.span)
+    if system.cycles:
+        problem = _not_constructive(system)
+        if problem is not None:
+            errors_out.append(Diagnostic(problem, s.compose[0][2],
+                                         "break the loop, or make a machine on it emit the "
+                                         "loop signal whatever the others do"))
+            return None, []
     variables: dict[str, Variable] = {
         f"{m.name}.{v.name}": v for m in members for v in m.machine.variables}
     scope = _Scope(name, system.inputs, system.outputs, variables, (), True,

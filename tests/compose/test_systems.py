@@ -294,3 +294,52 @@ def test_reachable_fails_when_no_run_gets_there() -> None:
 def test_check_on_a_system_uses_the_deterministic_receptive_registry() -> None:
     r = check_deterministic_reachable(intersection().systems["Intersection"])
     assert r.status == "holds"
+
+
+FEEDBACK = """
+machine A {
+    input y
+    output x
+    initial a
+    a  -> a1 when y / x
+    a  -> a  else   %s
+    a1 -> a1        / x
+}
+machine B {
+    input x
+    output y
+    initial b
+    b -> b when x / y
+    b -> b else
+}
+system Loop {
+    compose A, B
+    check reachable A.a1
+    check never !x
+}
+"""
+
+
+def test_a_constructive_feedback_loop_is_resolved() -> None:
+    # A emits x whatever y is (must), so B sees x, emits y, and A then takes a -> a1.
+    spec = load_text(FEEDBACK % "/ x")
+    system = spec.systems["Loop"]
+    assert system.cycles == ("A.x -> B.y -> A",)
+    reach, never = (run_check(spec, c) for c in spec.checks)
+    assert reach.status == "holds" and never.status == "holds"
+    trace = reach.result.counterexample
+    assert trace is not None and len(trace.steps) == 1
+    assert trace.steps[0].output == {"x", "y"}
+    assert is_system_trace(system, trace) is None
+    flat = spec.machine("Loop")
+    assert run(flat, [frozenset()] * 2).outputs == ({"x", "y"}, {"x", "y"})
+    assert is_trace(flat, trace) is None
+
+
+def test_a_feedback_loop_that_is_not_constructive_is_an_error_naming_it() -> None:
+    # Both "x and y present" and "both absent" are consistent; neither is constructive.
+    with pytest.raises(FsmError) as err:
+        load_text(FEEDBACK % "")
+    text = err.value.render()
+    assert ("cycle of instantaneous dependencies in Loop: A.x -> B.y -> A; it is not "
+            "constructive in state (a, b) on input absent: x, y can be neither") in text
