@@ -309,24 +309,35 @@ def _branching_evidence(a: Machine, b: Machine, ta: CubeTable, tb: CubeTable, g:
             if block[o1 + s1] in others:
                 continue
             s2 = t2.initial[0]
-            for lab, move in g.moves[o1 + s1]:
-                reach = {block[o2 + mv.target] for lb, mv in g.moves[o2 + s2] if lb == lab}
-                if block[o1 + move.target] in reach:
-                    continue
-                pos, out = g.labels[lab]
-                x = t1.symbol(pos)
-                trace = Trace((Step(t1.states[s1], x & set(m1.inputs), move.full_output, (),
-                                    move.line),), t1.states[move.target])
-                why = is_trace(m1, trace)
-                if why is not None:
-                    raise AssertionError(f"bisimulation evidence does not replay: {why}")
-                msg = (f"{a.name} and {b.name} have the same behaviors but are not "
-                       f"bisimilar: {m1.name} in {t1.states[s1]} can react to "
-                       f"{format_symbol(x, m1.inputs)} with {format_symbol(out, m1.outputs)}"
-                       f" into {t1.states[move.target]}, and every matching reaction of "
-                       f"{m2.name} in {t2.states[s2]} leads to a state not bisimilar to it")
-                return BisimulationResult("fails", msg, shown, trace, m1.name)
+            # Either state of the pair may make the move the other cannot match.
+            pair = ((m1, t1, o1, s1, m2, t2, o2, s2), (m2, t2, o2, s2, m1, t1, o1, s1))
+            for mm, tm, om, sm, mo, to, oo, so in pair:
+                for lab, move in g.moves[om + sm]:
+                    reach = {block[oo + mv.target] for lb, mv in g.moves[oo + so]
+                             if lb == lab}
+                    if block[om + move.target] in reach:
+                        continue
+                    return _evidence(a, b, mm, tm, sm, mo, to, so, g.labels[lab], move,
+                                     shown)
     raise AssertionError("non-bisimilar initial states without a distinguishing move")
+
+
+def _evidence(a: Machine, b: Machine, mm: Machine, tm: CubeTable, sm: int, mo: Machine,
+              to: CubeTable, so: int, label: tuple[int, frozenset[str]], move: Move,
+              shown: tuple[tuple[str, ...], ...]) -> BisimulationResult:
+    pos, out = label
+    x = tm.symbol(pos)
+    trace = Trace((Step(tm.states[sm], x & set(mm.inputs), move.full_output, (), move.line),),
+                  tm.states[move.target])
+    why = is_trace(mm, trace)
+    if why is not None:
+        raise AssertionError(f"bisimulation evidence does not replay: {why}")
+    msg = (f"{a.name} and {b.name} have the same behaviors but are not bisimilar: "
+           f"{mm.name} in {tm.states[sm]} can react to {format_symbol(x, mm.inputs)} with "
+           f"{format_symbol(out, mm.outputs)} into {tm.states[move.target]}, and "
+           f"{mo.name} in {to.states[so]} has no matching reaction into a state "
+           "bisimilar to that one")
+    return BisimulationResult("fails", msg, shown, trace, mm.name)
 
 
 def check_equivalent(a: Machine, b: Machine) -> CheckResult:
