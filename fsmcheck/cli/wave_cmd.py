@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import io
-import json
 import random
 import sys
 
@@ -19,7 +18,7 @@ from ..errors import Diagnostic, FsmUsageError
 from ..lang.loader import load_file
 from ..model.machine import Machine, Symbol
 from ..model.trace import Trace, format_symbol
-from ..render.wave import Wave, to_svg, to_wavedrom, wave_of_trace, write_vcd
+from ..render.wave import Wave, to_svg, wave_of_trace, wavedrom_text, write_vcd
 from . import exit_codes
 from .render_cmd import check_writable, output_format, write_output
 from .run_cmd import read_sequence
@@ -73,7 +72,7 @@ def execute(args: argparse.Namespace) -> int:
     if fmt == "svg":
         data = to_svg(wave)
     elif fmt == "json":
-        data = json.dumps(to_wavedrom(wave), indent=2) + "\n"
+        data = wavedrom_text(wave)
     else:
         data = vcd_text(wave)
     write_output(args.output, data, fmt)

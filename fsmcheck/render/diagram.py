@@ -161,6 +161,10 @@ def machine_dot(machine: Machine, highlight: Trace | None = None) -> str:
         taken, visited = _taken(machine, highlight)
 
     ids = {s: s for s in machine.states}
+    # Circles, as the seed draws states, while the names are short; long names (a
+    # system's tuples of member states) would make huge circles: rounded boxes then.
+    short = all(len(lines) == 1 and len(lines[0]) <= 8
+                for lines in map(state_lines, machine.states))
     nodes: list[DotNode] = []
     sinks = [s for s in machine.states if not machine.transitions_from(s)]
     for s in machine.states:
@@ -168,10 +172,11 @@ def machine_dot(machine: Machine, highlight: Trace | None = None) -> str:
         if s in sinks:
             attrs += [("peripheries", "2"), ("tooltip", f"{s}: no outgoing transitions")]
         if highlight is not None:
-            attrs += ([("color", _HIGHLIGHT), ("penwidth", "2"), ("style", "filled"),
+            attrs += ([("color", _HIGHLIGHT), ("penwidth", "2"),
+                       ("style", "filled" if short else "filled,rounded"),
                        ("fillcolor", _HIGHLIGHT_FILL)] if s in visited
                       else [("color", _DIM), ("fontcolor", _DIM)])
-        nodes.append(DotNode(ids[s], (s,), tuple(attrs)))
+        nodes.append(DotNode(ids[s], state_lines(s), tuple(attrs)))
 
     edges: list[DotEdge] = []
     for k, s0 in enumerate(machine.initial):
@@ -210,9 +215,19 @@ def machine_dot(machine: Machine, highlight: Trace | None = None) -> str:
         n = len(highlight.steps)
         title.append(f"highlighted: a trace of {n} step{'' if n == 1 else 's'}, "
                      f"final state {highlight.final}")
+    shape = [("shape", "circle"), ("margin", "0.04")] if short else [
+        ("shape", "box"), ("style", "rounded"), ("margin", "0.1,0.05")]
     return graph_dot(machine.name, nodes, edges, title=title,
                      graph_attrs=[("nodesep", "0.35"), ("ranksep", "0.5")],
-                     node_attrs=[("shape", "circle"), ("margin", "0.04")])
+                     node_attrs=shape)
+
+
+def state_lines(state: str) -> tuple[str, ...]:
+    """A state's label: its name, or for a system's state one line per member."""
+    parts = getattr(state, "parts", None)  # model.machine.ProductState
+    if parts:
+        return tuple(f"{member}.{s}" for member, s in parts)
+    return (state,)
 
 
 def _fresh_id(base: str, taken: set[str]) -> str:

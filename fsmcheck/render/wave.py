@@ -99,8 +99,15 @@ def wave_of_trace(machine: Machine, trace: Trace,
         raise FsmUsageError(Diagnostic(f"--signals: '{dup}' is named twice"))
 
     steps = trace.steps
-    rows = [Row(STATE_ROW, "data", "state",
-                (*(state_text(s.state) for s in steps), state_text(trace.final)))]
+    states = (*(s.state for s in steps), trace.final)
+    members = getattr(trace.final, "parts", None)  # a system's state: model.ProductState
+    if members:
+        # One state row per member, as Exercise 5 plots the lights on one time axis.
+        rows = [Row(member, "data", "state",
+                    tuple(dict(getattr(st, "parts", ())).get(member, "") for st in states))
+                for member, _s in members]
+    else:
+        rows = [Row(STATE_ROW, "data", "state", tuple(state_text(st) for st in states))]
     for name in chosen:
         if name in var_names:
             final = dict(trace.final_vars).get(name, "")
@@ -128,7 +135,7 @@ def to_wavedrom(wave: Wave) -> dict[str, Any]:
     WaveDrom has no place for the state after the last reaction: it is in the footer.
     """
     signal: list[dict[str, Any]] = []
-    final = ""
+    finals: list[str] = []
     for row in wave.rows:
         if row.kind == "bit":
             chars = ["1" if v else "0" for v in row.values]
@@ -144,10 +151,22 @@ def to_wavedrom(wave: Wave) -> dict[str, Any]:
                     data.append(v)
             signal.append({"name": row.name, "wave": "".join(chars), "data": data})
             if row.role == "state":
-                final = row.values[-1]
+                finals.append(str(row.values[-1]))
+    final = ", ".join(finals)
     return {"signal": signal,
             "head": {"text": wave.title, "tick": 0},
             "foot": {"text": f"final state: {final}"}}
+
+
+def wavedrom_text(wave: Wave) -> str:
+    """:func:`to_wavedrom` as JSON text, one signal a line (as WaveDrom sources are written)."""
+    import json
+
+    data = to_wavedrom(wave)
+    signals = ",\n".join("    " + json.dumps(sig, ensure_ascii=False) for sig in data["signal"])
+    rest = "".join(f',\n  "{k}": {json.dumps(v, ensure_ascii=False)}'
+                   for k, v in data.items() if k != "signal")
+    return '{\n  "signal": [\n' + signals + "\n  ]" + rest + "\n}\n"
 
 
 def _dots(chars: list[str]) -> str:
@@ -167,11 +186,17 @@ def write_vcd(wave: Wave, stream: IO[str]) -> None:
     """
     from vcd import VCDWriter
 
-    scope = _vcd_name(wave.title) or "machine"
+    top = _vcd_name(wave.title).replace(".", "_") or "machine"
     with VCDWriter(stream, timescale="1 s", date="", version="fsmcheck") as w:
         handles = []
         for row in wave.rows:
-            name = _vcd_name(row.name)
+            # A system's rows go into one scope per member: TOP.Member.state, .count
+            scope, name = top, _vcd_name(row.name)
+            if row.role == "state" and row.name != STATE_ROW:
+                scope, name = f"{top}.{name}", STATE_ROW
+            elif "." in name:
+                member, name = name.rsplit(".", 1)
+                scope = f"{top}.{member}"
             if row.kind == "bit":
                 handles.append(w.register_var(scope, name, "wire", size=1, init=0))
             elif row.role == "var" and all(_is_int(v) for v in row.values):

@@ -313,3 +313,13 @@ def test_render_bad_arguments(tmp_path: Path) -> None:
                                  "final": "green"}))
     assert_clean_error(fsmcheck("render", *tl, "TrafficLight", "-o", str(tmp_path / "x.dot"),
                                 "--highlight-trace", str(other)), "not a trace of TrafficLight")
+
+
+def test_a_systems_states_are_boxes_with_one_line_per_member() -> None:
+    from .test_wave import SYSTEM
+
+    m = load_text(SYSTEM).machine("S")
+    dot = machine_dot(m, run(m, [frozenset()] * 2))
+    assert 'label="A.a0\\lB.b0\\l"' in dot
+    assert "shape=box" in dot and "shape=circle" not in dot
+    assert "true / x, y [step 0]" in dot

@@ -38,11 +38,18 @@ def read_vcd(text: str) -> tuple[dict[str, tuple[str, int | None]], dict[str, li
     changes: dict[str, dict[int, object]] = {}
     time = 0
     end = 0
+    scopes: list[str] = []
     for tok in tokenize(io.BytesIO(text.encode())):
-        if tok.kind is TokenKind.VAR:
-            names[tok.var.id_code] = tok.var.reference
-            types[tok.var.reference] = (tok.var.type_.value, tok.var.size)
-            changes[tok.var.reference] = {}
+        if tok.kind is TokenKind.SCOPE:
+            scopes.append(tok.scope.ident)
+        elif tok.kind is TokenKind.UPSCOPE:
+            scopes.pop()
+        elif tok.kind is TokenKind.VAR:
+            # Named below the top scope (the machine): "sigR", or "A.state" in a system.
+            ref = ".".join([*scopes[1:], tok.var.reference])
+            names[tok.var.id_code] = ref
+            types[ref] = (tok.var.type_.value, tok.var.size)
+            changes[ref] = {}
         elif tok.kind is TokenKind.CHANGE_TIME:
             time = end = tok.time_change
         elif tok.kind is TokenKind.CHANGE_SCALAR:
@@ -221,3 +228,38 @@ def test_wave_bad_arguments(tmp_path: Path) -> None:
                                 str(tmp_path / "missing" / "w.svg")), "cannot write")
     assert_clean_error(fsmcheck(*tl, "TrafficLight", "--steps", "0", "-o",
                                 str(tmp_path / "w.svg")), "--steps must be at least 1")
+
+
+SYSTEM = """machine A {
+  output x
+  initial a0
+  a0 -> a1 / x
+  a1 -> a0
+}
+machine B {
+  input x
+  output y
+  initial b0
+  b0 -> b1 when x / y
+  b0 -> b0 else
+  b1 -> b0
+}
+system S {
+  compose A, B
+}"""
+
+
+def test_a_system_gets_one_state_row_per_member() -> None:
+    m = load_text(SYSTEM).machine("S")
+    w = wave_of_trace(m, run(m, [frozenset()] * 3))
+    rows = {r.name: r.values for r in w.rows}
+    assert [r.name for r in w.rows] == ["A", "B", "x", "y"]
+    assert rows["A"] == ("a0", "a1", "a0", "a1") and rows["B"] == ("b0", "b1", "b0", "b1")
+    # B reacts to A's x in the same reaction (cascade).
+    assert rows["y"] == rows["x"] == (True, False, True)
+    buf = io.StringIO()
+    write_vcd(w, buf)
+    _types, values = read_vcd(buf.getvalue())
+    assert values["A.state"] == ["a0", "a1", "a0", "a1"]
+    assert values["B.state"] == ["b0", "b1", "b0", "b1"]
+    assert to_wavedrom(w)["foot"]["text"] == "final state: a1, b1"
