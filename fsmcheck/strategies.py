@@ -1,0 +1,432 @@
+"""Hypothesis strategies for property-based tests of, and with, state machines.
+
+- :func:`machines` generates :class:`~fsmcheck.model.machine.Machine` values, optionally
+  guaranteed deterministic and/or receptive (or guaranteed not), with or without
+  variables. Examples shrink towards fewer states and fewer transitions.
+- :func:`input_sequences` generates input sequences for a machine; :func:`traces`
+  generates traces of a machine (every one replays through the simulator).
+- :func:`conformance_machine` builds a :class:`~hypothesis.stateful.RuleBasedStateMachine`
+  that drives an implementation (any object with ``react(inputs) -> outputs``) with
+  inputs, follows the set of states the specification machine could be in, and fails
+  as soon as an output is one the specification cannot produce; hypothesis then shrinks
+  the failure to a minimal input sequence.
+
+``st.from_type(Machine)`` draws from ``machines()`` (registered when hypothesis starts,
+through fsmcheck's ``hypothesis`` entry point, and again when this module is imported).
+
+Examples
+--------
+>>> from hypothesis import given
+>>> from fsmcheck.analyses.determinacy import check_deterministic
+>>> @given(machines(max_states=3, deterministic=True))
+... def test_generated_machines_are_deterministic(m):
+...     assert check_deterministic(m).holds
+>>> test_generated_machines_are_deterministic()
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable, Iterable, Sequence
+from typing import Any, Protocol
+
+from hypothesis import assume
+from hypothesis import strategies as st
+from hypothesis.stateful import RuleBasedStateMachine, rule
+
+from .analyses.simulate import check_symbol, reactions
+from .model import expr as E
+from .model.machine import Assignment, Machine, Symbol, Transition, Variable
+from .model.trace import Step, Trace, Valuation, format_symbol
+
+INPUT_NAMES = ("a", "b", "c", "d", "e", "f", "g", "h")
+OUTPUT_NAMES = ("x", "y", "z", "u", "v", "w", "p", "q")
+VARIABLE_NAMES = ("n", "k")
+
+# Up to this many input signals the conformance test draws only input symbols that the
+# specification can react to (found by enumeration); beyond, it draws any and assumes.
+_ENUMERATE_INPUTS = 10
+
+
+# -- argument checking ------------------------------------------------------------------
+
+def _check_int(name: str, value: object, low: int, high: int | None = None) -> int:
+    if not isinstance(value, int) or isinstance(value, bool):
+        raise TypeError(f"expected an int for {name} but got {name}={value!r} "
+                        f"({type(value).__name__})")
+    if value < low or (high is not None and value > high):
+        bound = f"between {low} and {high}" if high is not None else f"at least {low}"
+        raise ValueError(f"expected {name} {bound} but got {name}={value!r}")
+    return value
+
+
+def _check_range(lo_name: str, lo: int, hi_name: str, hi: int) -> None:
+    if lo > hi:
+        raise ValueError(f"expected {lo_name} <= {hi_name} but got {lo_name}={lo!r} and "
+                         f"{hi_name}={hi!r}")
+
+
+def _check_flag(name: str, value: object) -> bool | None:
+    if value is not None and not isinstance(value, bool):
+        raise TypeError(f"expected True, False or None for {name} but got {name}={value!r} "
+                        f"({type(value).__name__})")
+    return value
+
+
+def _check_machine(value: object) -> Machine:
+    if not isinstance(value, Machine):
+        raise TypeError(f"expected a Machine for machine but got machine={value!r} "
+                        f"({type(value).__name__})")
+    return value
+
+
+# -- machines ---------------------------------------------------------------------------
+
+@st.composite
+def _partition(draw: st.DrawFn, atoms: Sequence[tuple[E.Expr, E.Expr]],
+               depth: int) -> list[E.Expr]:
+    """Disjoint guards that together cover every input (and valuation): a decision tree
+    over ``atoms`` (pairs of a condition and its complement). Not splitting is the
+    simplest example, so the tree shrinks to one leaf: one transition."""
+    if depth == 0 or not atoms or not draw(st.booleans()):
+        return [E.TRUE]
+    i = draw(st.integers(0, len(atoms) - 1))
+    yes, no = atoms[i]
+    rest = [a for j, a in enumerate(atoms) if j != i]
+    left = draw(_partition(rest, depth - 1))
+    right = draw(_partition(rest, depth - 1))
+    return [E.conj(yes, g) for g in left] + [E.conj(no, g) for g in right]
+
+
+@st.composite
+def _cube(draw: st.DrawFn, inputs: Sequence[str]) -> E.Expr:
+    """A conjunction of literals (``true`` when empty, which is where it shrinks)."""
+    lits: list[E.Expr] = []
+    for s in inputs:
+        choice = draw(st.sampled_from(("skip", "pos", "neg")))
+        if choice == "pos":
+            lits.append(E.Signal(s))
+        elif choice == "neg":
+            lits.append(E.Not(E.Signal(s)))
+    return E.conj(*lits)
+
+
+@st.composite
+def _guard(draw: st.DrawFn, inputs: Sequence[str], variables: Sequence[Variable]) -> E.Expr:
+    parts = [draw(_cube(inputs))]
+    if len(variables) > 0 and draw(st.booleans()):
+        v = draw(st.sampled_from(list(variables)))
+        parts.append(_var_condition(v, draw(st.integers(v.low, v.high)))[0])
+    if draw(st.booleans()):
+        parts = [E.disj(E.conj(*parts), draw(_cube(inputs)))]
+    return E.conj(*parts)
+
+
+def _var_condition(v: Variable, c: int) -> tuple[E.Expr, E.Expr]:
+    if v.is_bool:
+        return E.Var(v.name), E.Not(E.Var(v.name))
+    return (E.Compare("<=", E.Var(v.name), E.IntLit(c)),
+            E.Compare(">", E.Var(v.name), E.IntLit(c)))
+
+
+@st.composite
+def _assignments(draw: st.DrawFn, variables: Sequence[Variable]) -> tuple[Assignment, ...]:
+    out: list[Assignment] = []
+    for v in variables:
+        if not draw(st.booleans()):
+            continue
+        if v.is_bool:
+            out.append(Assignment(v.name, E.Const(draw(st.booleans()))))
+        else:  # constants within the range: a generated machine never leaves it
+            out.append(Assignment(v.name, E.IntLit(draw(st.integers(v.low, v.high)))))
+    return tuple(out)
+
+
+@st.composite
+def _variables(draw: st.DrawFn) -> tuple[Variable, ...]:
+    out: list[Variable] = []
+    for name in VARIABLE_NAMES[: draw(st.integers(1, len(VARIABLE_NAMES)))]:
+        if draw(st.booleans()):
+            out.append(Variable(name, 0, 1, draw(st.booleans()), is_bool=True))
+        else:
+            high = draw(st.integers(1, 3))
+            out.append(Variable(name, 0, high, draw(st.integers(0, high))))
+    return tuple(out)
+
+
+def machines(*, min_states: int = 1, max_states: int = 4, min_inputs: int = 0,
+             max_inputs: int = 3, min_outputs: int = 0, max_outputs: int = 2,
+             deterministic: bool | None = None, receptive: bool | None = None,
+             variables: bool = False, name: str = "M") -> st.SearchStrategy[Machine]:
+    """Machines with pure signals ``a, b, ...`` (inputs) and ``x, y, ...`` (outputs).
+
+    Parameters
+    ----------
+    min_states, max_states
+        Bounds on the number of states ``s0, s1, ...``; ``s0`` is initial.
+    min_inputs, max_inputs, min_outputs, max_outputs
+        Bounds on the numbers of input and output signals (at most 8 each).
+    deterministic, receptive
+        ``True``: every example has the property; ``False``: none has it; ``None``
+        (default): any.
+    variables
+        Give the machines bounded integer or boolean variables, read by guards and
+        assigned by transitions.
+    name
+        The machines' name.
+
+    Examples
+    --------
+    >>> from hypothesis import find
+    >>> find(machines(deterministic=True, receptive=True), lambda m: True)
+    Machine('M', states=['s0'], inputs=[], outputs=[])
+    """
+    min_states = _check_int("min_states", min_states, 1)
+    max_states = _check_int("max_states", max_states, 1)
+    _check_range("min_states", min_states, "max_states", max_states)
+    min_inputs = _check_int("min_inputs", min_inputs, 0, len(INPUT_NAMES))
+    max_inputs = _check_int("max_inputs", max_inputs, 0, len(INPUT_NAMES))
+    _check_range("min_inputs", min_inputs, "max_inputs", max_inputs)
+    min_outputs = _check_int("min_outputs", min_outputs, 0, len(OUTPUT_NAMES))
+    max_outputs = _check_int("max_outputs", max_outputs, 0, len(OUTPUT_NAMES))
+    _check_range("min_outputs", min_outputs, "max_outputs", max_outputs)
+    det = _check_flag("deterministic", deterministic)
+    rec = _check_flag("receptive", receptive)
+    if not isinstance(variables, bool):
+        raise TypeError(f"expected a bool for variables but got variables={variables!r} "
+                        f"({type(variables).__name__})")
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ValueError(f"expected an identifier for name but got name={name!r}")
+
+    @st.composite
+    def build(draw: st.DrawFn) -> Machine:
+        n = draw(st.integers(min_states, max_states))
+        states = [f"s{i}" for i in range(n)]
+        inputs = INPUT_NAMES[: draw(st.integers(min_inputs, max_inputs))]
+        outputs = OUTPUT_NAMES[: draw(st.integers(min_outputs, max_outputs))]
+        vs = draw(_variables()) if variables else ()
+        atoms: list[tuple[E.Expr, E.Expr]] = [(E.Signal(s), E.Not(E.Signal(s)))
+                                              for s in inputs]
+        for v in vs:
+            atoms.append(_var_condition(v, draw(st.integers(v.low, max(v.low, v.high - 1)))))
+
+        def transition(src: str, guard: E.Expr) -> Transition:
+            dst = states[draw(st.integers(0, n - 1))]
+            outs = frozenset(draw(st.lists(st.sampled_from(outputs), unique=True))
+                             if outputs else ())
+            return Transition(src, dst, guard, outs, assignments=draw(_assignments(vs)))
+
+        ts: list[Transition] = []
+        for src in states:
+            if det is True or rec is True:
+                leaves = draw(_partition(atoms, 3))
+                for g in leaves:
+                    # deterministic only: a leaf may go without a transition (a gap)
+                    if rec is True or draw(st.booleans()):
+                        ts.append(transition(src, g))
+            if det is not True:
+                extra = draw(st.lists(_guard(inputs, vs), max_size=3))
+                ts.extend(transition(src, g) for g in extra)
+        gap: str | None = None
+        if rec is False:
+            # A state with no transition reacts to nothing: receptiveness fails there.
+            gap = states[draw(st.integers(0, n - 1))]
+            ts = [t for t in ts if t.source != gap]
+        if det is False:
+            others = [s for s in states if s != gap]
+            if others:  # two transitions enabled on every input: determinacy fails
+                src = others[draw(st.integers(0, len(others) - 1))]
+                ts += [transition(src, E.TRUE), transition(src, E.TRUE)]
+            else:
+                # The gap is the only state: overlap on one input, leave the rest uncovered
+                # (impossible without inputs, where absent is the only symbol).
+                assume(bool(inputs))
+                g = E.Signal(inputs[0])
+                assert gap is not None
+                ts += [transition(gap, g), transition(gap, g)]
+        ts = [Transition(t.source, t.target, t.guard, t.outputs, False, t.assignments,
+                         line=i + 1) for i, t in enumerate(ts)]
+        return Machine(name, tuple(inputs), tuple(outputs), tuple(states), (states[0],),
+                       tuple(ts), variables=vs)
+
+    strategy: st.SearchStrategy[Machine] = build()
+    return strategy
+
+
+# -- inputs and traces ------------------------------------------------------------------
+
+def symbols(machine: Machine) -> st.SearchStrategy[Symbol]:
+    """Input symbols of ``machine``: sets of its input signals (``frozenset()`` is absent)."""
+    machine = _check_machine(machine)
+    if not machine.inputs:
+        return st.just(frozenset())
+    return st.frozensets(st.sampled_from(machine.inputs))
+
+
+def input_sequences(machine: Machine, max_len: int = 8,
+                    min_len: int = 0) -> st.SearchStrategy[list[Symbol]]:
+    """Lists of input symbols of ``machine``, of length ``min_len`` to ``max_len``.
+
+    Examples
+    --------
+    >>> from hypothesis import find
+    >>> m = Machine.build("T", inputs=["go"], outputs=[], initial=["s"], transitions=[])
+    >>> find(input_sequences(m, max_len=3), lambda xs: frozenset({"go"}) in xs)
+    [frozenset({'go'})]
+    """
+    machine = _check_machine(machine)
+    max_len = _check_int("max_len", max_len, 0)
+    min_len = _check_int("min_len", min_len, 0)
+    _check_range("min_len", min_len, "max_len", max_len)
+    return st.lists(symbols(machine), min_size=min_len, max_size=max_len)
+
+
+def traces(machine: Machine, max_len: int = 8) -> st.SearchStrategy[Trace]:
+    """Traces of ``machine`` (as :func:`fsmcheck.analyses.simulate.is_trace` accepts them).
+
+    Each step draws an input symbol and one of the possible updates; a trace stops early
+    where the machine has no (legal) reaction.
+    """
+    machine = _check_machine(machine)
+    max_len = _check_int("max_len", max_len, 0)
+    init_vals: Valuation = tuple((v.name, v.initial) for v in machine.variables)
+
+    @st.composite
+    def build(draw: st.DrawFn) -> Trace:
+        state = draw(st.sampled_from(machine.initial))
+        vals = init_vals
+        steps: list[Step] = []
+        for _ in range(draw(st.integers(0, max_len))):
+            x = draw(symbols(machine))
+            options = [r for r in reactions(machine, state, x, vals) if r.violation is None]
+            if not options:
+                break
+            r = draw(st.sampled_from(options))
+            steps.append(Step(state, x, r.output, vals,
+                              r.transition.line if r.transition is not None else None))
+            state, vals = r.target, r.valuation
+        return Trace(tuple(steps), state, vals)
+
+    return build()
+
+
+# -- conformance of an implementation ---------------------------------------------------
+
+class Implementation(Protocol):
+    """What :func:`conformance_machine` drives: one reaction per call."""
+
+    def react(self, inputs: frozenset[str]) -> Iterable[str]:
+        """Take the present input signals, return the present output signals."""
+        ...
+
+
+def _all_symbols(inputs: Sequence[str]) -> list[Symbol]:
+    return [frozenset(c) for k in range(len(inputs) + 1)
+            for c in itertools.combinations(inputs, k)]
+
+
+class ConformanceFailure(AssertionError):
+    """The implementation produced an output the specification cannot produce."""
+
+
+def conformance_machine(spec: Machine, factory: Callable[[], Implementation], *,
+                        name: str | None = None) -> type[RuleBasedStateMachine]:
+    """A hypothesis state machine testing that ``factory()`` behaves as ``spec`` allows.
+
+    Each step draws an input symbol that ``spec`` can react to from some state it could
+    be in, calls ``react`` on the implementation, and keeps the specification states
+    that can produce the same output (a non-deterministic ``spec`` allows any of its
+    behaviors). When none can, the test fails with the behavior so far; hypothesis
+    shrinks it to a minimal input sequence.
+
+    Parameters
+    ----------
+    spec
+        The specification machine.
+    factory
+        Called once per test case: a fresh implementation object with a
+        ``react(inputs: frozenset[str]) -> Iterable[str]`` method.
+    name
+        The class name (default ``Conform<Spec>``).
+
+    Examples
+    --------
+    In a test module::
+
+        TestLight = conformance_machine(spec, TrafficLightController).TestCase
+    """
+    spec = _check_machine(spec)
+    if not callable(factory):
+        raise TypeError(f"expected a callable for factory but got factory={factory!r} "
+                        f"({type(factory).__name__})")
+    init_vals: Valuation = tuple((v.name, v.initial) for v in spec.variables)
+    enumerable = len(spec.inputs) <= _ENUMERATE_INPUTS
+    every = _all_symbols(spec.inputs) if enumerable else []
+
+    def react_rule(self: Any, data: st.DataObject) -> None:
+        possible: set[tuple[str, Valuation]] = self.possible
+        if enumerable:
+            choices = [x for x in every
+                       if any(reactions(spec, s, x, v) for s, v in possible)]
+            if not choices:
+                return  # the specification has no reaction left to compare with
+            x = data.draw(st.sampled_from(choices), label="inputs")
+        else:
+            x = data.draw(symbols(spec), label="inputs")
+            assume(any(reactions(spec, s, x, v) for s, v in possible))
+        check_symbol(spec, x)
+        got = frozenset(self.impl.react(x))
+        allowed = {r.output for s, v in possible for r in reactions(spec, s, x, v)
+                   if r.violation is None}
+        nxt = {(r.target, r.valuation) for s, v in possible for r in reactions(spec, s, x, v)
+               if r.output == got and r.violation is None}
+        self.history.append((x, got))
+        if not nxt:
+            raise ConformanceFailure(_explain(spec, self.history, possible, allowed))
+        self.possible = nxt
+
+    def init(self: Any) -> None:
+        RuleBasedStateMachine.__init__(self)
+        self.impl = factory()
+        self.possible = {(s, init_vals) for s in spec.initial}
+        self.history = []
+
+    namespace = {"__init__": init, "react": rule(data=st.data())(react_rule),
+                 "__doc__": f"Conformance of an implementation to {spec.name}."}
+    cls = type(name or f"Conform{spec.name}", (RuleBasedStateMachine,), namespace)
+    return cls
+
+
+def _explain(spec: Machine, history: Sequence[tuple[Symbol, Symbol]],
+             possible: set[tuple[str, Valuation]], allowed: set[Symbol]) -> str:
+    i = len(history) - 1
+    x, got = history[-1]
+    states = ", ".join(sorted({s for s, _v in possible}))
+    want = " or ".join(sorted(format_symbol(y, spec.outputs) for y in allowed))
+    lines = [f"the implementation does not conform to {spec.name}: at step {i}, on input "
+             f"{format_symbol(x, spec.inputs)} it output {format_symbol(got, spec.outputs)}, "
+             f"but from {states} the specification outputs {want}",
+             "behavior so far (step, input, output):"]
+    lines += [f"  {k}  {format_symbol(a, spec.inputs)}  {format_symbol(b, spec.outputs)}"
+              for k, (a, b) in enumerate(history)]
+    return "\n".join(lines)
+
+
+def _hypothesis_setup_hook() -> None:
+    """Run by hypothesis at start-up (entry point ``hypothesis``): ``from_type(Machine)``."""
+    st.register_type_strategy(Machine, machines())
+
+
+_hypothesis_setup_hook()
+
+__all__ = [
+    "INPUT_NAMES",
+    "OUTPUT_NAMES",
+    "ConformanceFailure",
+    "Implementation",
+    "conformance_machine",
+    "input_sequences",
+    "machines",
+    "symbols",
+    "traces",
+]
