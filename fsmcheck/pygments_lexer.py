@@ -54,7 +54,7 @@ class FsmLexer(RegexLexer):  # type: ignore[misc]  # pygments ships no type hint
             (r"#.*?$", Comment.Single),
             (r'"[^"\n]*"', String.Double),
             # A temporal formula runs to the end of the line (or a comment) as written.
-            (r"(ltl|ctl)([ \t]+)([^\n#]*)", bygroups(Keyword.Reserved, Whitespace,
+            (r"\b(ltl|ctl)\b([ \t]*)([^\n#]*)", bygroups(Keyword.Reserved, Whitespace,
                                                      String.Other)),
             (words(DECLARATIONS, suffix=r"\b"), Keyword.Declaration),
             (words(CHECK_KINDS, suffix=r"\b"), Keyword.Reserved),
