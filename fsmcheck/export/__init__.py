@@ -16,9 +16,15 @@ FORMATS = ("dot", "mermaid", "kiss2", "promela", "smv", "scxml")
 
 def _writer(fmt: str) -> Callable[[Machine], str]:
     if fmt == "dot":
-        from .dot import to_dot
+        # The shared state-diagram renderer draws the seed's conventions (merged
+        # parallel edges, dead states); the plain writer here is the fallback.
+        try:
+            from ..render.diagram import machine_dot
+        except ImportError:
+            from .dot import to_dot
 
-        return to_dot
+            return to_dot
+        return lambda m: machine_dot(m)
     if fmt == "mermaid":
         from .mermaid import to_mermaid
 
