@@ -17,7 +17,7 @@ from typing import Any
 from ..errors import Diagnostic, FsmUsageError
 from ..lang.loader import load_file
 from ..model.trace import Trace
-from ..render.diagram import machine_dot, render_dot
+from ..render.diagram import machine_dot, reachable_dot, render_dot
 from . import exit_codes
 
 FORMATS = ("dot", "svg", "png", "pdf")
@@ -41,6 +41,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.add_argument("--highlight-trace", metavar="TRACE.json",
                    help="emphasise the states and transitions of a trace (the JSON that "
                         "'fsmcheck run --format json' prints), with step numbers")
+    p.add_argument("--reachable", action="store_true",
+                   help="draw the reachable states (mode and variable values) instead of "
+                        "the modes: useful for systems and machines with variables")
+    p.add_argument("--max-states", type=int, default=500, metavar="N",
+                   help="with --reachable: draw at most N states (default 500; exit 3 "
+                        "when cut)")
     p.set_defaults(execute=execute)
 
 
@@ -48,6 +54,20 @@ def execute(args: argparse.Namespace) -> int:
     fmt = output_format(args.output, args.format, FORMATS, default="dot")
     check_writable(args.output)
     machine = load_file(args.file).machine(args.machine)
+    if args.reachable:
+        if args.highlight_trace:
+            raise FsmUsageError(Diagnostic("--highlight-trace draws on the modes; it cannot "
+                                           "be combined with --reachable"))
+        if args.max_states < 1:
+            raise FsmUsageError(Diagnostic(f"--max-states must be at least 1, got "
+                                           f"{args.max_states}"))
+        view = reachable_dot(machine, args.max_states)
+        write_output(args.output, view.dot if fmt == "dot" else render_dot(view.dot, fmt), fmt)
+        if view.truncated:
+            print(f"fsmcheck: cut at {view.states} reachable states (--max-states); raise "
+                  "it to draw them all", file=sys.stderr)
+            return exit_codes.INCONCLUSIVE
+        return exit_codes.OK
     trace = read_trace(args.highlight_trace, machine.name) if args.highlight_trace else None
     dot = machine_dot(machine, trace)
     write_output(args.output, dot if fmt == "dot" else render_dot(dot, fmt), fmt)

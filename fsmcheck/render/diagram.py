@@ -230,6 +230,111 @@ def state_lines(state: str) -> tuple[str, ...]:
     return (state,)
 
 
+@dataclass(frozen=True, slots=True)
+class ReachableDiagram:
+    """The reachable state graph as DOT, its number of states, and whether it was cut."""
+
+    dot: str
+    states: int
+    truncated: bool
+
+
+#: Input symbols are enumerated for the reachable view: at most 2**MAX_ENUMERATED_INPUTS.
+MAX_ENUMERATED_INPUTS = 10
+
+
+def reachable_dot(machine: Machine, max_states: int = 500) -> ReachableDiagram:
+    """The states reachable from the initial ones, with variables' values, as DOT.
+
+    Where :func:`machine_dot` draws the modes and the transitions as written, this draws
+    what a run can meet: one node per reachable (mode, valuation), one edge per
+    transition that some input symbol takes there (labelled ``guard / outputs``; just
+    ``/ outputs`` for a machine without inputs, such as a closed system). A system
+    driven by a counter (Exercise 5) becomes the cycle it runs through.
+
+    Raises
+    ------
+    FsmUsageError
+        When the machine has too many inputs to enumerate its input symbols.
+    """
+    from itertools import combinations
+
+    from ..analyses.simulate import reactions
+
+    if len(machine.inputs) > MAX_ENUMERATED_INPUTS:
+        raise FsmUsageError(Diagnostic(
+            f"{machine.name} has {len(machine.inputs)} inputs: too many input symbols to "
+            f"enumerate for the reachable view (at most {MAX_ENUMERATED_INPUTS} inputs)",
+            None, "draw the modes and transitions without --reachable"))
+    symbols = [frozenset(c) for k in range(len(machine.inputs) + 1)
+               for c in combinations(machine.inputs, k)]
+    start = tuple((v.name, v.initial) for v in machine.variables)
+    Key = tuple[str, tuple[tuple[str, int | bool], ...]]
+    order: dict[Key, str] = {}
+    queue: list[Key] = []
+    for s0 in machine.initial:
+        if (s0, start) not in order:
+            order[(s0, start)] = f"r{len(order)}"
+            queue.append((s0, start))
+    index = {t: i for i, t in enumerate(machine.transitions)}
+    # (source, target) -> transition index (-1: stuttering) -> symbols that take it
+    taken: dict[tuple[Key, Key], dict[int, set[frozenset[str]]]] = {}
+    truncated = False
+    head = 0
+    while head < len(queue):
+        key = queue[head]
+        head += 1
+        mode, vals = key
+        for x in symbols:
+            for r in reactions(machine, mode, x, vals):
+                if r.violation:
+                    continue
+                nxt = (r.target, r.valuation)
+                if nxt not in order:
+                    if len(order) >= max_states:
+                        truncated = True
+                        continue
+                    order[nxt] = f"r{len(order)}"
+                    queue.append(nxt)
+                t = index[r.transition] if r.transition is not None else -1
+                taken.setdefault((key, nxt), {}).setdefault(t, set()).add(x)
+
+    nodes = []
+    for (mode, vals), nid in order.items():
+        lines = list(state_lines(mode))
+        if vals:
+            lines.append(", ".join(f"{n.rsplit('.', 1)[-1]}={str(v).lower()}"
+                                   for n, v in vals))
+        nodes.append(DotNode(nid, tuple(lines)))
+    edges = []
+    for k, s0 in enumerate(machine.initial):
+        point = f"_init{k}"
+        nodes.append(DotNode(point, ("",), (("shape", "point"), ("width", "0.1"))))
+        edges.append(DotEdge(point, order[(s0, start)]))
+    every = len(symbols)
+    for (src, dst), by_transition in taken.items():
+        lines = []
+        for t, xs in by_transition.items():
+            if t < 0:
+                lines.append("absent / (stutter)")
+                continue
+            tr = machine.transitions[t]
+            outs = ", ".join(sorted(tr.outputs))
+            if not machine.inputs or len(xs) == every:
+                lines.append(f"/ {outs}" if outs else "/ absent")
+            else:
+                lines.append(tr.label)
+        edges.append(DotEdge(order[src], order[dst], tuple(dict.fromkeys(lines))))
+    title = [f"{machine.name}: reachable states",
+             f"{len(order)} state{'' if len(order) == 1 else 's'}"
+             + (f" (cut at {max_states})" if truncated else "")]
+    dot = graph_dot(machine.name, nodes, edges, title=title,
+                    graph_attrs=[("nodesep", "0.3"), ("ranksep", "0.45")],
+                    node_attrs=[("shape", "box"), ("style", "rounded"),
+                                ("margin", "0.1,0.05")])
+    return ReachableDiagram(dot, len(order), truncated)
+
+
 def _fresh_id(base: str, taken: set[str]) -> str:
     while base in taken:
         base = "_" + base

@@ -323,3 +323,33 @@ def test_a_systems_states_are_boxes_with_one_line_per_member() -> None:
     assert 'label="A.a0\\lB.b0\\l"' in dot
     assert "shape=box" in dot and "shape=circle" not in dot
     assert "true / x, y [step 0]" in dot
+
+
+def test_reachable_view_of_an_extended_machine() -> None:
+    m = load_text("""machine C {
+        input go
+        output tick
+        var n : 0..3 = 0
+        initial run
+        run -> run when go && n == 2 / tick do n := 0
+        run -> run when go && n != 2 do n := n + 1
+        run -> run when !go
+    }""").machine("C")
+    view = diagram.reachable_dot(m)
+    assert (view.states, view.truncated) == (3, False)  # n = 0, 1, 2; 3 is never reached
+    assert 'r2 [label="run\\ln=2\\l"]' in view.dot
+    assert "r2 -> r0" in view.dot and "go ∧ n = 2 / tick" in view.dot.replace("==", "=")
+    cut = diagram.reachable_dot(m, max_states=2)
+    assert (cut.states, cut.truncated) == (2, True)
+
+
+def test_render_reachable_command(tmp_path: Path) -> None:
+    from .test_wave import SYSTEM
+
+    spec = tmp_path / "s.fsm"
+    spec.write_text(SYSTEM)
+    done = fsmcheck("render", str(spec), "S", "--reachable")
+    assert done.returncode == 0, done.stderr
+    assert "2 states" in done.stdout and "/ x, y" in done.stdout
+    cut = fsmcheck("render", str(spec), "S", "--reachable", "--max-states", "1")
+    assert cut.returncode == 3 and "--max-states" in cut.stderr
