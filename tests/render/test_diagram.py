@@ -353,3 +353,28 @@ def test_render_reachable_command(tmp_path: Path) -> None:
     assert "2 states" in done.stdout and "/ x, y" in done.stdout
     cut = fsmcheck("render", str(spec), "S", "--reachable", "--max-states", "1")
     assert cut.returncode == 3 and "--max-states" in cut.stderr
+
+
+def test_read_trace_accepts_run_and_check_json(tmp_path: Path) -> None:
+    from fsmcheck.cli.render_cmd import read_trace
+
+    trace = run(traffic_light(), parse_inputs("timeR; timeR isCar"))
+    shapes = {
+        "run.json": trace.to_json(),
+        "all.json": {"traces": [trace.to_json()], "truncated": False},
+        "refines.json": {"subject": "TrafficLight", "counterexample": trace.to_json()},
+        "check.json": {"results": [
+            {"subject": "Other", "counterexample": {"steps": [], "final": "x"}},
+            {"subject": "TrafficLight", "counterexample": trace.to_json()}]},
+    }
+    for name, data in shapes.items():
+        path = tmp_path / name
+        path.write_text(json.dumps(data))
+        assert read_trace(str(path), "TrafficLight").states == trace.states, name
+    path = tmp_path / "two.json"
+    path.write_text(json.dumps({"traces": [trace.to_json()] * 2}))
+    with pytest.raises(FsmUsageError, match="holds 2 traces"):
+        read_trace(str(path), "TrafficLight")
+    path.write_text(json.dumps({"steps": "nope"}))
+    with pytest.raises(FsmUsageError, match="not a trace"):
+        read_trace(str(path), "TrafficLight")
