@@ -68,6 +68,17 @@ def _wave() -> str:
     return to_svg(wave_of_trace(m, run(m, parse_inputs(EXAMPLE_1_10))))
 
 
+def _cycle() -> str:
+    # docs/tour-systems.md: fsmcheck wave specs/intersection.fsm Intersection --steps 8
+    #     --signals sigR,sigY,sigG,pedG,pedR -o docs/figures/intersection-cycle.svg
+    from fsmcheck.analyses.simulate import random_trace
+    from fsmcheck.cli.wave_cmd import random_inputs
+
+    m = _machine("intersection.fsm", "Intersection")
+    trace = random_trace(m, random_inputs(m, 8, 0), 0)
+    return to_svg(wave_of_trace(m, trace, ["sigR", "sigY", "sigG", "pedG", "pedR"]))
+
+
 FIGURE_LIST = (
     Figure("traffic_light", "Figure 1.5: the traffic light controller", "dot",
            _diagram("traffic_light.fsm", "TrafficLight")),
@@ -80,6 +91,8 @@ FIGURE_LIST = (
     Figure("traffic_light_trace", "Example 1.10's trace highlighted on Figure 1.5", "dot",
            _diagram("traffic_light.fsm", "TrafficLight", EXAMPLE_1_10)),
     Figure("traffic_light_wave", "Example 1.10 as a timing diagram", "svg", _wave),
+    Figure("intersection-cycle", "Exercise 5: the intersection over one cycle", "svg",
+           _cycle),
 )
 
 

@@ -32,7 +32,8 @@ def test_committed_figures_are_current() -> None:
 def test_committed_figures_are_valid_svg_without_dates() -> None:
     folder = ROOT / "docs" / "figures"
     svgs = sorted(folder.glob("*.svg"))
-    assert len(svgs) == 6
+    known = {f"{fig.stem}.svg" for fig in make_figures().FIGURE_LIST}
+    assert {p.name for p in svgs} == known  # every figure is made by the script
     for path in svgs:
         text = path.read_text(encoding="utf-8")
         ET.fromstring(text)
