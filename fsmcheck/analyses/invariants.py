@@ -78,6 +78,9 @@ def check_always(subject: Subject, guard: E.Expr, limits: Limits | None = None) 
                                     f"{'reaction ' + str(n - 1) if n else 'the initial state'}"
                                     f" (shortest trace: {_reactions(n)})",
                            counterexample=r.counterexample)
+    if r.status == "unknown":
+        return CheckResult("unknown", f"every reaction so far satisfies {shown}; "
+                                      f"{r.message.split('; ', 1)[1]}")
     return r
 
 

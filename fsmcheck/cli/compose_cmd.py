@@ -18,6 +18,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                                    "behaviors.")
     p.add_argument("file", metavar="FILE")
     p.add_argument("system", metavar="SYSTEM")
+    p.add_argument("--all-states", action="store_true",
+                   help="every combination of member states, reachable or not")
     p.add_argument("-o", "--output", metavar="OUT", default=None,
                    help="write the text to OUT instead of stdout")
     p.set_defaults(execute=execute)
@@ -33,7 +35,7 @@ def execute(args: argparse.Namespace) -> int:
             if spec.systems else f"{args.file} defines no system")
         raise FsmUsageError(Diagnostic(f"no system '{args.system}' in {args.file}", None,
                                        hint))
-    text = system_fsm_text(system)
+    text = system_fsm_text(system, all_states=args.all_states)
     if args.output:
         try:
             with open(args.output, "w", encoding="utf-8") as f:

@@ -76,9 +76,29 @@ def _members(states: Iterable[str]) -> list[str]:
     return []
 
 
-def system_fsm_text(system: System) -> str:
+def reachable_modes(system: System, machine: Machine) -> Machine:
+    """The flattened ``machine`` of ``system`` without the combinations of member states
+    that no run reaches (the engine decides which): the same behaviors, fewer states.
+
+    A transition is kept when it leaves a reachable combination; its target is kept too.
+    """
+    from ..engine.model import StateSpace
+    from ..engine.search import explore
+
+    space = StateSpace(system)
+    search = explore(space, stop_on_violation=False)
+    reached = {space.show(code)[0] for code in search.states}
+    transitions = tuple(t for t in machine.transitions if t.source in reached)
+    keep = reached | {t.target for t in transitions}
+    return Machine(machine.name, machine.inputs, machine.outputs,
+                   tuple(st for st in machine.states if st in keep), machine.initial,
+                   transitions, machine.stutter, machine.variables, machine.span)
+
+
+def system_fsm_text(system: System, all_states: bool = False) -> str:
     """The flattened ``system`` as a ``machine`` block that parses back to a machine with
-    the same behaviors.
+    the same behaviors; only the reachable combinations of member states unless
+    ``all_states``.
 
     Examples
     --------
@@ -87,12 +107,15 @@ def system_fsm_text(system: System) -> str:
     >>> text.splitlines()[4]
     'machine Intersection {'
     """
-    machine, notes = writable(flatten(system))
+    flat = flatten(system)
+    machine, notes = writable(flat if all_states else reachable_modes(system, flat))
     how = ("by interleaving (async)" if system.asynchronous else
            "synchronously, feedback resolved constructively" if system.cycles else
            "synchronously (cascade)")
     head = [f"The system {system.name}, flattened: {', '.join(m.name for m in system.members)}",
-            f"composed {how}."]
+            f"composed {how}"
+            + ("." if all_states else "; the combinations of states that no run reaches "
+                                      "are left out.")]
     if system.hidden:
         head.append(f"hidden: {', '.join(sorted(system.hidden))}")
     return to_fsm_text(machine, [*head, *notes])

@@ -96,3 +96,22 @@ def test_compose_of_a_machine_is_a_usage_error() -> None:
     p = fsmcheck("compose", str(SPECS / "intersection.fsm"), "TrafficLight")
     assert p.returncode == 2
     assert "TrafficLight is a machine, not a system" in p.stderr
+
+
+DATA = Path(__file__).resolve().parent / "data"
+
+
+def test_the_tour_files_give_their_verdicts() -> None:
+    assert fsmcheck("check", str(DATA / "broken_intersection.fsm")).returncode == 1
+    assert fsmcheck("check", str(DATA / "feedback.fsm")).returncode == 0
+    p = fsmcheck("check", str(DATA / "not_constructive.fsm"))
+    assert p.returncode == 2
+    assert "A.x -> B.y -> A; it is not constructive in state (a, b)" in p.stderr
+
+
+def test_compose_all_states_keeps_every_combination() -> None:
+    every = fsmcheck("compose", str(SPECS / "intersection.fsm"), "Intersection",
+                     "--all-states").stdout
+    some = fsmcheck("compose", str(SPECS / "intersection.fsm"), "Intersection").stdout
+    assert len(load_text(every).machine("Intersection").states) == 24
+    assert len(load_text(some).machine("Intersection").states) == 7

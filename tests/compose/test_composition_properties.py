@@ -206,15 +206,17 @@ def test_never_verdicts_and_shortest_counterexamples_agree(data: st.DataObject) 
 @given(st.data())
 def test_compose_text_parses_back_with_the_same_behaviors(data: st.DataObject) -> None:
     system = data.draw(systems())
-    text = system_fsm_text(system)
-    again = load_text(text).machine("S")
     flat = flatten(system)
-    assert len(again.states) == len(flat.states)
+    every = load_text(system_fsm_text(system, all_states=True)).machine("S")
+    reachable = load_text(system_fsm_text(system)).machine("S")
+    assert len(every.states) == len(flat.states)
+    assert len(reachable.states) <= len(flat.states)
     for _ in range(3):
         xs = data.draw(st.lists(st.sampled_from(_symbols(system.inputs)), max_size=4))
         expected = _reference_behaviors(system, xs)
         assert behaviors(flat, xs) == expected
-        assert behaviors(again, xs) == expected
+        assert behaviors(every, xs) == expected
+        assert behaviors(reachable, xs) == expected
 
 
 def _reference_behaviors(system: System, xs: list[Symbol]) -> frozenset[tuple[Symbol, ...]]:
