@@ -59,7 +59,9 @@ def execute(args: argparse.Namespace) -> int:
         depth = len(inputs) * 3 + 100
         if depth > sys.getrecursionlimit():
             sys.setrecursionlimit(depth)
-        data = json.dumps(tree.to_json(), indent=2) + "\n"
+        # Indentation grows with depth: a long input sequence would give a file quadratic
+        # in its length, so deep trees are written compact.
+        data = json.dumps(tree.to_json(), indent=2 if len(inputs) <= 64 else None) + "\n"
     else:
         dot = tree_dot(tree)
         data = dot if fmt == "dot" else render_dot(dot, fmt)

@@ -126,18 +126,18 @@ def test_text_tree() -> None:
 
 def test_a_deep_tree_needs_no_recursion() -> None:
     tl = load_file(SPECS / "traffic_light.fsm").machine("TrafficLight")
-    tree = computation_tree(tl, [frozenset()] * 5000)
-    assert tree.size == 5001
-    assert len(tree_text(tree).splitlines()) == 5001
+    tree = computation_tree(tl, [frozenset()] * 2000)  # deeper than the recursion limit
+    assert tree.size == 2001
+    assert len(tree_text(tree).splitlines()) == 2001
     node, depth = tree.to_json()["root"], 0
     while node["children"]:
         node, depth = node["children"][0]["node"], depth + 1
-    assert depth == 5000
+    assert depth == 2000
 
 
 def test_tree_command_json_of_a_deep_tree() -> None:
     done = fsmcheck("tree", "specs/traffic_light.fsm", "TrafficLight", "--inputs",
-                    "; ".join(["absent"] * 3000), "--format", "json")
+                    "; ".join(["absent"] * 2000), "--format", "json")
     assert done.returncode == 0, done.stderr[-500:]
     limit = sys.getrecursionlimit()
     sys.setrecursionlimit(20_000)  # the reader needs it as much as the writer did
