@@ -87,6 +87,10 @@ def output_format(output: str | None, fmt: str | None, allowed: Sequence[str],
                     f"-o {output}: {what}", None,
                     f"use one of {', '.join('.' + a for a in allowed)}, or give --format"))
             return ext
+        if ext in allowed and ext != fmt:
+            raise FsmUsageError(Diagnostic(
+                f"-o {output} and --format {fmt} disagree", None,
+                f"name the file .{fmt}, or drop --format"))
     return fmt or default
 
 

@@ -378,3 +378,26 @@ def test_read_trace_accepts_run_and_check_json(tmp_path: Path) -> None:
     path.write_text(json.dumps({"steps": "nope"}))
     with pytest.raises(FsmUsageError, match="not a trace"):
         read_trace(str(path), "TrafficLight")
+
+
+def test_graphviz_pure_png_gets_the_fsm_notation(monkeypatch: pytest.MonkeyPatch) -> None:
+    import subprocess
+
+    seen: list[bytes] = []
+
+    def fake_run(cmd: list[str], input: bytes, **kw: object) -> subprocess.CompletedProcess[bytes]:
+        seen.append(input)
+        return subprocess.CompletedProcess(cmd, 0, b"\x89PNG", b"")
+
+    monkeypatch.setattr(diagram.subprocess, "run", fake_run)
+    pure = diagram.Renderer("graphviz-pure", "graphviz-pure", ("svg", "png"))
+    dot = machine_dot(traffic_light())
+    render_dot(dot, "png", pure)  # its fonts have no ∧: the PNG would show a box
+    render_dot(dot, "svg", pure)  # a browser draws SVG text with its own fonts
+    assert "timeR && isCar / sigG" in seen[0].decode()
+    assert "timeR ∧ isCar / sigG" in seen[1].decode()
+
+
+def test_output_extension_and_format_must_agree(tmp_path: Path) -> None:
+    assert_clean_error(fsmcheck("render", "specs/traffic_light.fsm", "TrafficLight", "-o",
+                                str(tmp_path / "x.svg"), "--format", "dot"), "disagree")
