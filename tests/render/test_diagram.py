@@ -21,6 +21,7 @@ from fsmcheck.render.diagram import machine_dot, render_dot
 from .conftest import (
     EXAMPLE_1_10,
     RENDERER,
+    ROOT,
     SPECS,
     assert_clean_error,
     fsmcheck,
@@ -401,3 +402,18 @@ def test_graphviz_pure_png_gets_the_fsm_notation(monkeypatch: pytest.MonkeyPatch
 def test_output_extension_and_format_must_agree(tmp_path: Path) -> None:
     assert_clean_error(fsmcheck("render", "specs/traffic_light.fsm", "TrafficLight", "-o",
                                 str(tmp_path / "x.svg"), "--format", "dot"), "disagree")
+
+
+KISS2 = ROOT.parent / "shared" / "corpora" / "kiss2" / "styr.kiss2"
+
+
+@needs_renderer
+@pytest.mark.skipif(not KISS2.is_file(), reason=f"the KISS2 corpus is not at {KISS2.parent}")
+def test_a_thirty_state_kiss2_machine_renders(tmp_path: Path) -> None:
+    m = load_file(KISS2).machine("styr")
+    assert len(m.states) == 30
+    out = tmp_path / "styr.svg"
+    done = fsmcheck("render", str(KISS2), "styr", "-o", str(out))
+    assert done.returncode == 0, done.stderr
+    texts = svg_texts(out.read_bytes())
+    assert all(s in texts for s in m.states)
