@@ -14,11 +14,14 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from ..compose.system import System
+from ..engine.component import LocalReaction
 from ..engine.model import StateSpace, Stuck
 from ..engine.search import Limits, current_limits, explore
 from ..model.machine import Machine
+from ..model.trace import format_symbol
 from ..results import CheckResult, Witness
 from .determinacy import check_deterministic, check_receptive
+from .simulate import reactions
 from .statespace import Subject, explored, replayed, stopped, trace_to
 
 
@@ -49,10 +52,50 @@ def find_on_reachable_part(subject: Subject, kind: str, limits: Limits | None = 
     symbol = space.symbol(stuck.value & stuck.care & space.input_mask)
     lines = tuple(r.transition.line for r in stuck.reactions)
     w = Witness(state, symbol, lines, vals)
-    who = (f" ({space.names[stuck.member]})" if space.system is not None and stuck.member >= 0
-           else "")
+    code = search.states[search.found.index]
+    if stuck.member >= 0:
+        _confirm(space, code, stuck)
     n = len(trace.steps)
-    return w, None, f"reached after {n} reaction{'' if n == 1 else 's'}{who}"
+    return w, None, f"{_who(space, stuck, want_many)}; reached after {n} " \
+                    f"reaction{'' if n == 1 else 's'}"
+
+
+def _confirm(space: StateSpace, code: int, stuck: Stuck) -> None:
+    """Re-derive the witness with the simulator: the member, on the input it sees there,
+    has as many reactions as the engine's table says."""
+    comp = space.components[stuck.member]
+    mode, vals = comp.decode(space.unpack(code)[stuck.member])
+    seen = space.symbol(stuck.value & stuck.care) & frozenset(comp.machine.inputs)
+    found = reactions(comp.machine, mode, seen, vals)
+    if len(found) != len(stuck.reactions):
+        raise AssertionError(f"internal error: the witness in {mode} on {sorted(seen)} does "
+                             f"not replay ({len(found)} reactions, not "
+                             f"{len(stuck.reactions)})")
+
+
+def _who(space: StateSpace, stuck: Stuck, want_many: bool) -> str:
+    """``TrafficLight can take lines 9 and 11`` / ``A (line 6) and B (line 6) can both
+    react`` / ``Picky has no enabled transition``."""
+    def owner(r: LocalReaction) -> str:
+        if stuck.member >= 0:
+            return space.names[stuck.member]
+        for name, comp in zip(space.names, space.components, strict=True):
+            if r.transition in comp.machine.transitions:
+                return name
+        return "?"  # pragma: no cover - every reaction comes from some member
+
+    def line(r: LocalReaction) -> str:
+        return f"line {r.transition.line}" if r.transition.line else "stuttering"
+
+    if not want_many:
+        if stuck.member < 0:
+            return "no member can react"
+        return f"{space.names[stuck.member]} has no enabled transition"
+    if stuck.member >= 0:
+        return (f"{space.names[stuck.member]} can take "
+                + " or ".join(line(r) for r in stuck.reactions))
+    return " and ".join(f"{owner(r)} ({line(r)})" for r in stuck.reactions) + \
+        " can each react (interleaving)"
 
 
 def check_deterministic_reachable(subject: Subject, limits: Limits | None = None
@@ -78,7 +121,8 @@ def _check(subject: Subject, kind: str, limits: Limits | None) -> CheckResult:
         elif w is None:
             note = f"on the reachable part ({summary}) it is {kind}"
         else:
-            note = f"also on the reachable part: {w.describe(subject.inputs)}, {summary}"
+            note = (f"also on the reachable part: in {_where(w)} on "
+                    f"{format_symbol(w.input, subject.inputs)}, {summary}")
         return replace(r, message=f"{r.message} over every valuation of its variables "
                                   f"within their ranges; {note}")
     return _check_system(subject, kind, decide, limits)
@@ -88,13 +132,16 @@ def _check_system(system: System, kind: str, decide: Callable[[Machine], CheckRe
                   limits: Limits | None) -> CheckResult:
     bad_members = [m.name for m in system.members
                    if decide(m.machine).status != "holds"]
-    if not bad_members:
+    interleaved = system.asynchronous and kind == "deterministic" and len(system.members) > 1
+    if not bad_members and not interleaved:
         return CheckResult("holds", f"{system.name} is {kind}: every member is {kind} "
                                     "over every valuation of its variables")
     w, unknown, summary = find_on_reachable_part(system, kind, limits)
     one = len(bad_members) == 1
     who = f"{', '.join(bad_members)} {'is' if one else 'are'} not {kind} on " \
           f"{'its' if one else 'their'} own"
+    if not bad_members:  # interleaving chooses which member reacts
+        who = "the interleaving chooses which member reacts"
     if unknown is not None:
         return CheckResult("unknown", f"{who}; on the reachable part of {system.name}: "
                                       f"{unknown.message}")
@@ -102,5 +149,11 @@ def _check_system(system: System, kind: str, decide: Callable[[Machine], CheckRe
         return CheckResult("holds", f"{system.name} is {kind} on its reachable part "
                                     f"({summary}), although {who}")
     neg = "not deterministic" if kind == "deterministic" else "not receptive"
-    return CheckResult("fails", f"{system.name} is {neg} on its reachable part: "
-                                f"{w.describe(system.inputs)}, {summary}", (w,))
+    return CheckResult("fails", f"{system.name} is {neg} on its reachable part: in "
+                                f"{_where(w)} on {format_symbol(w.input, system.inputs)}, "
+                                f"{summary}", (w,))
+
+
+def _where(w: Witness) -> str:
+    vals = ", ".join(f"{k}={str(v).lower()}" for k, v in w.vars)
+    return f"{w.state}" + (f" with {vals}" if vals else "")

@@ -32,7 +32,15 @@ def state_map(space: StateSpace, code: int) -> dict[str | None, str]:
     """Current state by member, as :func:`fsmcheck.model.expr.value_of` reads it."""
     modes = [c.decode(x)[0] for c, x in zip(space.components, space.unpack(code),
                                              strict=True)]
-    out: dict[str | None, str] = dict(zip(space.names, modes, strict=True))
+    out: dict[str | None, str] = {}
+
+    def add(path: str, mode: str) -> None:
+        out[path] = mode
+        for sub, part in getattr(mode, "parts", ()):  # a member that is itself a system
+            add(f"{path}.{sub}", part)
+
+    for name, mode in zip(space.names, modes, strict=True):
+        add(name, mode)
     if space.system is None:
         out[None] = modes[0]
     return out

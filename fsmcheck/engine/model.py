@@ -279,9 +279,20 @@ class StateSpace:
                               else base + (r.target - codes[i]) * self.mult[i])
                     yield from self._split(Edge(target, c, v, r.outputs, tuple(choice)))
         if stuck is not None:
-            # Interleaving is blocked only when no member can react at all.
-            for c_all in self._async_blocked(codes):
-                stuck.append(c_all)
+            # Interleaving is blocked only when no member can react at all, and it is
+            # non-deterministic wherever two members can both react to one input.
+            stuck.extend(self._async_blocked(codes))
+            stuck.extend(self._async_choices(codes))
+
+    def _async_choices(self, codes: tuple[int, ...]) -> Iterator[Stuck]:
+        live = [[(c, v, rs) for c, v, rs in comp.cubes(codes[i]) if rs]
+                for i, comp in enumerate(self.components)]
+        for i, j in itertools.combinations(range(len(live)), 2):
+            for ci, vi, ri in live[i]:
+                for cj, vj, rj in live[j]:
+                    if not (vi ^ vj) & ci & cj:
+                        yield Stuck(-1, ci | cj, vi | vj, ri + rj)
+                        return  # one witness per state is enough
 
     def _async_blocked(self, codes: tuple[int, ...]) -> Iterator[Stuck]:
         # An input cube no member reacts to: intersect every member's empty cubes.

@@ -109,6 +109,9 @@ def _is_boolean(node: Node, scope: _Scope) -> bool:
     if node.kind == "name" and (len(node.value) == 1  # type: ignore[arg-type]
                                 or scope.members is not None):
         name = ".".join(node.value)  # type: ignore[arg-type]
+        if scope.members is not None and name not in scope.variables:
+            owners = [v for v in scope.variables if v.endswith("." + name)]
+            name = owners[0] if len(owners) == 1 else name
         v = scope.variables.get(name)
         return v.is_bool if v else name in scope.inputs or name in scope.outputs
     return False
@@ -120,8 +123,12 @@ def _lower_name(node: Node, scope: _Scope, errors: _Errors, want: str) -> E.Expr
         member_atom = _lower_member_name(parts, node, scope, errors)
         if member_atom is not None:
             return member_atom
-        if len(parts) == 2:
+        if len(parts) >= 2:
             parts = (".".join(parts),)  # a variable `Member.name`
+        elif parts[0] not in scope.variables:
+            owners = [v for v in scope.variables if v.endswith("." + parts[0])]
+            if len(owners) == 1:  # a variable only one member has may be written alone
+                parts = (owners[0],)
     if len(parts) > 1:
         if scope.for_check and len(parts) == 2 and parts[0] == scope.machine:
             parts = parts[1:]
@@ -170,23 +177,20 @@ def _lower_member_name(parts: tuple[str, ...], node: Node, scope: _Scope,
     """In a system's check: ``Member.state``, or a state name that only one member has
     (None when the name is something else: a signal or a ``Member.variable``)."""
     assert scope.members is not None
-    if len(parts) == 2 and parts[0] in scope.members:
-        member, name = parts
-        if f"{member}.{name}" in scope.variables:
+    if len(parts) >= 2:  # `Member.state`, `Member.Inner.state` (a nested system), or a variable
+        if ".".join(parts) in scope.variables:
             return None
+        member, name = ".".join(parts[:-1]), parts[-1]
+        if member not in scope.members:
+            errors.add(f"'{member}' is not a member of {scope.machine}", node.span,
+                       did_you_mean(member, scope.members))
+            return E.FALSE
         if name in scope.members[member]:
             return E.InState(name, member)
         pool = [*scope.members[member],
-                *(v.split(".", 1)[1] for v in scope.variables if v.startswith(member + "."))]
+                *(v[len(member) + 1:] for v in scope.variables if v.startswith(member + "."))]
         errors.add(f"'{name}' is not a state or variable of {member}", node.span,
                    did_you_mean(name, pool))
-        return E.FALSE
-    if len(parts) == 2:
-        errors.add(f"'{parts[0]}' is not a member of {scope.machine}", node.span,
-                   did_you_mean(parts[0], scope.members))
-        return E.FALSE
-    if len(parts) > 2:
-        errors.add(f"'{'.'.join(parts)}' is not a name of {scope.machine}", node.span)
         return E.FALSE
     name = parts[0]
     owners = [m for m, states in scope.members.items() if name in states]

@@ -56,6 +56,25 @@ class Machines(Mapping[str, Machine]):
         return name in self._plain or name in self._systems
 
 
+def member_states(system: System) -> dict[str, tuple[str, ...]]:
+    """The states of every member, and of the members of members that are systems
+    (``Lights.l1``), as checks can name them."""
+    out: dict[str, tuple[str, ...]] = {}
+
+    def add(path: str, states: tuple[str, ...]) -> None:
+        out[path] = states
+        inner: dict[str, dict[str, None]] = {}
+        for st in states:
+            for sub, part in getattr(st, "parts", ()):
+                inner.setdefault(sub, {})[part] = None
+        for sub, parts in inner.items():
+            add(f"{path}.{sub}", tuple(parts))
+
+    for m in system.members:
+        add(m.name, m.machine.states)
+    return out
+
+
 # Feedback loops are checked for constructiveness on the reachable part when the file is
 # loaded; beyond this many states the loop is reported as undecided rather than accepted.
 CONSTRUCTIVE_STATE_LIMIT = 200_000
@@ -149,7 +168,7 @@ def lower_system(s: SystemAst, visible: Mapping[str, Machine], errors_out: list[
     variables: dict[str, Variable] = {
         f"{m.name}.{v.name}": v for m in members for v in m.machine.variables}
     scope = _Scope(name, system.inputs, system.outputs, variables, (), True,
-                   {m.name: m.machine.states for m in members})
+                   member_states(system))
     checks = [_lower_check(c, name, scope, errors, names) for c in s.checks]
     errors_out.extend(errors.items)
     if errors.items:

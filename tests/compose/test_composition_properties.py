@@ -228,3 +228,70 @@ def _reference_behaviors(system: System, xs: list[Symbol]) -> frozenset[tuple[Sy
         runs = {(nxt, (*outs, out)) for here, outs in runs
                 for out, nxt in _react(system, here, x) if nxt is not None}
     return frozenset(outs for _s, outs in runs)
+
+
+@st.composite
+def feedback_systems(draw: st.DrawFn) -> System:
+    """Synchronous systems whose members may read each other's outputs (loops)."""
+    n = draw(st.integers(2, 3))
+    counts = [draw(st.integers(1, 2)) for _ in range(n)]
+    every_output = [f"o{i}{k}" for i in range(n) for k in range(counts[i])]
+    machines = []
+    for i in range(n):
+        own = {f"o{i}{k}" for k in range(counts[i])}
+        readable = [*EXTERNAL, *(o for o in every_output if o not in own)]
+        m = draw(member_machine(i, readable))
+        machines.append(Machine(m.name, m.inputs, tuple(sorted(own)), m.states, m.initial,
+                                tuple(Transition(t.source, t.target, t.guard,
+                                                 frozenset(o for o in t.outputs if o in own),
+                                                 False, t.assignments, t.line)
+                                      for t in m.transitions), m.stutter, m.variables))
+    return make_system("S", tuple(Member(m.name, m) for m in machines))
+
+
+def _consistent_reachable(system: System) -> set[tuple[Local, ...]]:
+    """Reachable states when loop signals may take any value the members confirm (every
+    constructive answer is among these)."""
+    starts = set(itertools.product(*(
+        [(s, tuple((v.name, v.initial) for v in m.machine.variables))
+         for s in m.machine.initial] for m in system.members)))
+    seen, todo = set(starts), list(starts)
+    internal = sorted(system.internal)
+    while todo:
+        here = todo.pop()
+        for x in _symbols(system.inputs):
+            for k in range(len(internal) + 1):
+                for guess in itertools.combinations(internal, k):
+                    g = frozenset(guess)
+                    per = [reactions(m.machine, mode, (x | g) & frozenset(m.machine.inputs),
+                                     vals) for m, (mode, vals) in zip(system.members, here,
+                                                                      strict=True)]
+                    for combo in itertools.product(*per):
+                        if frozenset().union(*(r.output for r in combo)) & system.internal \
+                                != g or any(r.violation for r in combo):
+                            continue
+                        nxt = tuple((r.target, r.valuation) for r in combo)
+                        if nxt not in seen:
+                            seen.add(nxt)
+                            todo.append(nxt)
+    return seen
+
+
+@settings(max_examples=60)
+@given(feedback_systems())
+def test_constructive_feedback_reactions_replay_and_are_consistent(system: System) -> None:
+    from fsmcheck.analyses.statespace import replayed, trace_to
+    from fsmcheck.lang.lower_system import _not_constructive
+
+    if _not_constructive(system) is not None:
+        return  # rejected when loaded; the unit tests cover that message
+    space = StateSpace(system)
+    search = explore(space, stop_on_violation=False)
+    assert search.complete
+    for i, code in enumerate(search.states):
+        for e in space.edges(code):
+            replayed(system, trace_to(search, i, e))  # raises if the simulator disagrees
+    mine = {tuple(c.decode(x) for c, x in zip(space.components, space.unpack(code),
+                                              strict=True))
+            for code in search.states}
+    assert mine <= _consistent_reachable(system)

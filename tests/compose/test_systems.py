@@ -19,7 +19,7 @@ from fsmcheck.model import expr as E
 from fsmcheck.model.machine import ProductState
 from fsmcheck.model.trace import Trace
 
-from .helpers import broken, intersection
+from .helpers import broken, intersection, lights_text
 
 A_B = """
 machine A {
@@ -343,3 +343,66 @@ def test_a_feedback_loop_that_is_not_constructive_is_an_error_naming_it() -> Non
     text = err.value.render()
     assert ("cycle of instantaneous dependencies in Loop: A.x -> B.y -> A; it is not "
             "constructive in state (a, b) on input absent: x, y can be neither") in text
+
+
+def test_async_composition_of_two_members_is_not_deterministic() -> None:
+    spec = load_text(A_B + """
+system S {
+    compose async A, second = A(go -> go2, x -> x2)
+    check deterministic
+    check receptive
+}
+""")
+    det, rec = (run_check(spec, c) for c in spec.checks)
+    assert det.status == "fails"
+    assert "A (line 7) and second (line 7) can each react (interleaving)" in det.message
+    assert rec.status == "holds"
+
+
+def test_a_system_composes_again() -> None:
+    spec = load_text(lights_text(2, 2) + """
+machine Watch {
+    input sigG1, sigG2
+    output both
+    initial w
+    w -> w when sigG1 && sigG2 / both
+    w -> w else
+}
+system Both {
+    compose Lights, Watch
+    check reachable Lights.l2.green
+    check never both && Lights.l1.t == 1
+}
+""")
+    both = spec.systems["Both"]
+    assert explore(StateSpace(both)).count == 36
+    reach, never = (run_check(spec, c) for c in spec.checks)
+    assert reach.status == "holds"
+    assert never.status == "fails"  # light 1 green for a step already while 2 turns green
+    assert never.result.counterexample is not None
+    assert is_system_trace(both, never.result.counterexample) is None
+
+
+def test_a_variable_only_one_member_has_may_be_written_alone() -> None:
+    text = """
+machine Count {
+    output tick
+    var n : 0..3 = 0
+    initial s
+    s -> s when n < 3 do n := n + 1
+    s -> s when n == 3 / tick do n := 0
+}
+machine Idle {
+    initial i
+    i -> i
+}
+system S {
+    compose Count, Idle
+    check always n <= 3
+    check never n == 3 && !tick
+    check reachable i
+}
+"""
+    spec = load_text(text)
+    assert spec.checks[0].arg == E.Compare("<=", E.Var("Count.n"), E.IntLit(3))
+    assert [run_check(spec, c).status for c in spec.checks] == ["holds", "holds", "holds"]
