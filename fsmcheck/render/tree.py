@@ -14,7 +14,7 @@ red
 from __future__ import annotations
 
 from ..analyses.tree import ComputationTree, TreeNode
-from .diagram import DotEdge, DotNode, graph_dot
+from .diagram import DotEdge, DotNode, graph_dot, state_lines
 
 _CUT = "… (not unfolded: --max-nodes reached)"
 
@@ -57,10 +57,21 @@ def tree_dot(tree: ComputationTree) -> str:
     nodes: list[DotNode] = []
     edges: list[DotEdge] = []
     ids: dict[int, str] = {}
-    for root in tree.roots:
+    if len(tree.roots) > 1:
+        # dot lays unconnected trees out in no particular order: an invisible common
+        # parent keeps the roots top to bottom in the order of the initial states.
+        nodes.append(DotNode("_roots", ("",), (("style", "invis"), ("shape", "point"),
+                                               ("width", "0"))))
+    for k, root in enumerate(tree.roots):
+        # The roots are the initial states: an arrow from a point, as in the diagrams.
+        point = f"_init{k}"
+        nodes.append(DotNode(point, ("",), (("shape", "point"), ("width", "0.1"))))
+        if len(tree.roots) > 1:
+            edges.append(DotEdge("_roots", point, (), (("style", "invis"),)))
+        edges.append(DotEdge(point, f"n{len(ids)}"))
         for node in root.walk():
             nid = ids[id(node)] = f"n{len(ids)}"
-            lines = [node.state]
+            lines = list(state_lines(node.state))
             if node.vars:
                 lines.append(", ".join(f"{k}={str(v).lower()}" for k, v in node.vars))
             attrs: list[tuple[str, str]] = []
@@ -83,6 +94,8 @@ def tree_dot(tree: ComputationTree) -> str:
              f"{steps} input{'' if steps == 1 else 's'}, {tree.size} nodes"
              + (" (truncated)" if tree.truncated else "")]
     return graph_dot(f"{tree.machine}_tree", nodes, edges, title=title,
-                     graph_attrs=[("nodesep", "0.15"), ("ranksep", "0.4")],
+                     # ordering=out keeps children in transition order, top to bottom
+                     graph_attrs=[("nodesep", "0.15"), ("ranksep", "0.4"),
+                                  ("ordering", "out")],
                      node_attrs=[("shape", "ellipse"), ("margin", "0.05,0.02"),
                                  ("fontsize", "12")])

@@ -150,7 +150,7 @@ def test_tree_command_json_of_a_deep_tree() -> None:
 def test_dot_has_one_node_per_tree_node_and_labelled_edges() -> None:
     tree = computation_tree(light_order(), FIRST_THREE)
     dot = tree_dot(tree)
-    assert dot.count(" -> ") == 14
+    assert dot.count(" -> ") == 14 + 1  # the tree edges and the arrow into the root
     assert 'label="{timeR, isCar} / {sigY}"' in dot
     assert "15 nodes" in dot
 
