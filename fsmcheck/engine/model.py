@@ -167,6 +167,33 @@ class StateSpace:
 
     # -- reactions -----------------------------------------------------------------------
 
+    def successors(self, code: int) -> list[int | None]:
+        """The targets of :meth:`edges` (None for a range violation), in the same order:
+        the search's fast path when no goal looks at the reactions themselves."""
+        if self.asynchronous or self.cycles or self.observe_mask:
+            return [e.target for e in self.edges(code)]
+        codes = self.unpack(code)
+        comps, imasks, mult = self.components, self.internal_masks, self.mult
+        partial: list[tuple[int, int, int, bool]] = [(0, 0, 0, False)]
+        for i in self.order:
+            imask, m = imasks[i], mult[i]
+            rows = comps[i].cubes(codes[i])
+            grown: list[tuple[int, int, int, bool]] = []
+            for care, value, packed, broken in partial:
+                for c, v, reactions in rows:
+                    if (v ^ value) & c & care:
+                        continue
+                    ncare, nvalue = care | c | imask, value | v
+                    for r in reactions:
+                        t = r.target
+                        if t == VIOLATION:
+                            grown.append((ncare, nvalue | (r.outputs & imask), packed, True))
+                        else:
+                            grown.append((ncare, nvalue | (r.outputs & imask),
+                                          packed + t * m, broken))
+            partial = grown
+        return [None if broken else packed for _c, _v, packed, broken in partial]
+
     def edges(self, code: int, stuck: list[Stuck] | None = None) -> Iterator[Edge]:
         """Every reaction from global state ``code``.
 

@@ -56,6 +56,7 @@ class Search:
     limit: str | None = None  # why it stopped early: "max-states" or "timeout"
     found: Found | None = None
     seconds: float = 0.0
+    next_report: float = 0.0  # when to call the progress callback next
 
     @property
     def count(self) -> int:
@@ -103,7 +104,9 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
             return _done(s, start)
     max_states = limits.max_states
     deadline = None if limits.timeout is None else start + limits.timeout
-    next_report = start + limits.progress_every
+    s.next_report = start + limits.progress_every
+    successors = space.successors
+    fast = edge_goal is None and on_expand is None
     level_end = len(states)
     depth = 0
     i = 0
@@ -115,6 +118,32 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
             depth += 1
             level_end = len(states)
         code = states[i]
+        if fast:
+            targets = successors(code)
+            transitions += len(targets)
+            for t in targets:
+                if t is None:
+                    if stop_on_violation:
+                        e = next(e for e in edges(code) if e.target is None)
+                        s.found = Found(i, e, "violation")
+                        s.transitions, s.depth = transitions, depth
+                        return _done(s, start)
+                    continue
+                if t not in index:
+                    index[t] = len(states)
+                    states.append(t)
+                    parent.append(i)
+                    if state_goal is not None and state_goal(t):
+                        s.found = Found(index[t])
+                        s.transitions, s.depth = transitions, depth + 1
+                        return _done(s, start)
+            i += 1
+            if i & 1023 == 0 and _stop(s, limits, start, deadline, len(states), depth):
+                break
+            if max_states is not None and len(states) >= max_states and i < len(states):
+                s.limit = "max-states"
+                break
+            continue
         stuck: list[Stuck] | None = [] if collect else None
         for e in edges(code, stuck):
             transitions += 1
@@ -142,20 +171,27 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
             s.transitions, s.depth = transitions, depth
             return _done(s, start)
         i += 1
-        if i & 1023 == 0:
-            now = time.monotonic()
-            if limits.progress is not None and now >= next_report:
-                limits.progress(len(states), depth, now - start)
-                next_report = now + limits.progress_every
-            if deadline is not None and now >= deadline:
-                s.limit = "timeout"
-                break
+        if i & 1023 == 0 and _stop(s, limits, start, deadline, len(states), depth):
+            break
         if max_states is not None and len(states) >= max_states and i < len(states):
             s.limit = "max-states"
             break
     s.transitions, s.depth = transitions, depth
     s.complete = s.limit is None
     return _done(s, start)
+
+
+def _stop(s: Search, limits: Limits, start: float, deadline: float | None, count: int,
+          depth: int) -> bool:
+    """Report progress when it is time to; True when the time limit is reached."""
+    now = time.monotonic()
+    if limits.progress is not None and now >= s.next_report:
+        limits.progress(count, depth, now - start)
+        s.next_report = now + limits.progress_every
+    if deadline is not None and now >= deadline:
+        s.limit = "timeout"
+        return True
+    return False
 
 
 def _done(s: Search, start: float) -> Search:

@@ -170,10 +170,13 @@ def _holds_on_state(g: E.Expr, state: tuple[Local, ...], system: System,
 @given(systems())
 def test_reachable_counts_agree_with_brute_force(system: System) -> None:
     ref = reference(system)
-    search = explore(StateSpace(system), stop_on_violation=False)
+    space = StateSpace(system)
+    search = explore(space, stop_on_violation=False)
     assert search.complete
     assert search.count == len(ref.dist)
     assert search.depth == max(ref.dist.values())
+    for code in search.states:  # the search's fast path agrees with the edges
+        assert space.successors(code) == [e.target for e in space.edges(code)]
 
 
 @settings(max_examples=80)
