@@ -21,8 +21,10 @@ Examples
 from __future__ import annotations
 
 from ..engine.model import Edge, StateSpace
+from ..engine.predicate import compile_guard
 from ..engine.search import Limits, Search, current_limits, explore
 from ..model import expr as E
+from ..model.trace import Trace
 from ..results import CheckResult
 from .statespace import (
     Subject,
@@ -30,7 +32,6 @@ from .statespace import (
     explored,
     replayed,
     state_map,
-    step_of,
     stopped,
     trace_to,
 )
@@ -55,6 +56,8 @@ def check_never(subject: Subject, guard: E.Expr, limits: Limits | None = None,
                                     f"({explored(search)})")
     trace = replayed(subject, trace_to(search, f.index, f.edge))
     n = len(trace.steps)
+    if f.reason != "violation":
+        _confirm(space, guard, search, trace)
     if f.reason == "violation":
         assert trace.blocked is not None
         return CheckResult("fails", f"step {n}: {trace.blocked.reason}, before {shown} "
@@ -93,14 +96,13 @@ def check_reachable(subject: Subject, target: E.Expr,
     """
     shown = E.to_text(target)
     space = StateSpace(subject)
-
-    def goal(code: int) -> bool:
-        return E.holds(target, frozenset(), env_of(space, code), state_map(space, code))
-
-    search = explore(space, limits or current_limits(), state_goal=goal,
+    test = compile_guard(target, space)
+    search = explore(space, limits or current_limits(),
+                     state_goal=lambda code: test(space.unpack(code), 0),
                      stop_on_violation=False)
     if search.found is not None:
         trace = replayed(subject, trace_to(search, search.found.index))
+        _confirm(space, target, search, trace)
         return CheckResult("holds", f"{shown} is reached after {_reactions(len(trace.steps))}",
                            counterexample=trace)
     if not search.complete:
@@ -113,21 +115,36 @@ def _reactions(n: int) -> str:
 
 
 def _search(space: StateSpace, guard: E.Expr, limits: Limits) -> Search:
+    test = compile_guard(guard, space)
+    unpack = space.unpack
     if not E.signals_of(guard):
-        def state_goal(code: int) -> bool:
-            return E.holds(guard, frozenset(), env_of(space, code), state_map(space, code))
-
-        return explore(space, limits, state_goal=state_goal)
-    cache: dict[int, tuple[dict[str, int | bool], dict[str | None, str]]] = {}
+        return explore(space, limits, state_goal=lambda code: test(unpack(code), 0))
+    shown_bits = space.input_mask
+    visible = space.visible_mask
+    last: list[tuple[int, tuple[int, ...]]] = [(-1, ())]
 
     def edge_goal(code: int, e: Edge) -> bool:
         if e.target is None:
             return False  # a range violation: reported as such by the search
-        here = cache.get(code)
-        if here is None:
-            cache.clear()
-            here = cache[code] = (env_of(space, code), state_map(space, code))
-        step = step_of(space, code, e)
-        return E.holds(guard, step.input | step.output, here[0], here[1])
+        if last[0][0] != code:
+            last[0] = (code, unpack(code))
+        return test(last[0][1], (e.value & e.care & shown_bits) | (e.outputs & visible))
 
     return explore(space, limits, edge_goal=edge_goal)
+
+
+def _confirm(space: StateSpace, guard: E.Expr, search: Search, trace: Trace) -> None:
+    """The reference semantics (:func:`fsmcheck.model.expr.holds`) agrees that the
+    reported state or reaction satisfies ``guard``."""
+    f = search.found
+    assert f is not None
+    code = search.states[f.index]
+    if f.edge is not None:
+        step = trace.steps[-1]
+        ok = E.holds(guard, step.input | step.output, env_of(space, code),
+                     state_map(space, code))
+    else:
+        ok = E.holds(guard, frozenset(), env_of(space, code), state_map(space, code))
+    if not ok:
+        raise AssertionError(f"internal error: the state search and the reference "
+                             f"semantics disagree on {E.to_text(guard)}")
