@@ -115,3 +115,21 @@ def test_compose_all_states_keeps_every_combination() -> None:
     some = fsmcheck("compose", str(SPECS / "intersection.fsm"), "Intersection").stdout
     assert len(load_text(every).machine("Intersection").states) == 24
     assert len(load_text(some).machine("Intersection").states) == 7
+
+
+def test_wave_draws_a_system() -> None:
+    p = fsmcheck("wave", str(SPECS / "intersection.fsm"), "Intersection", "--steps", "8",
+                 "--signals", "sigR,sigY,sigG,pedG,pedR", "--format", "json")
+    assert p.returncode == 0
+    names = [row.get("name") for row in json.loads(p.stdout)["signal"]
+             if isinstance(row, dict)]
+    assert {"sigR", "sigY", "sigG", "pedG", "pedR"} <= set(names)
+
+
+def test_long_searches_report_progress_and_stop_at_the_timeout(tmp_path: Path) -> None:
+    f = tmp_path / "lights.fsm"
+    f.write_text(lights_text(4, 10))  # 810,000 states: several seconds
+    p = fsmcheck("info", str(f), "Lights", "--timeout", "2.5")
+    assert p.returncode == 3
+    assert "so far (stopped by timeout)" in p.stdout
+    assert "fsmcheck: exploring: " in p.stderr and "states/s" in p.stderr
