@@ -37,7 +37,7 @@ from ..model import expr as E
 from ..model.machine import Machine, Transition, resolve_else
 from ..model.trace import Step, Trace, format_symbol
 from ..results import CheckResult, Status
-from .refinement import CubeTable, Move, check_containment, eval_on_cube, require_pure
+from .refinement import CubeGuard, CubeTable, Move, check_containment, require_pure
 from .simulate import is_trace
 
 # -- the partition refinement ---------------------------------------------------------------
@@ -175,15 +175,15 @@ class _Graph:
 def _graph(tables: Sequence[CubeTable]) -> _Graph:
     """One partition of the input symbols on which every guard of every state is
     constant, and the labelled edges of all machines over it."""
-    # (global state, guard, mask, move, number of the machine's first state)
-    guards: list[tuple[int, E.Expr, int, Move, int]] = []
+    # (global state, guard, move, number of the machine's first state)
+    guards: list[tuple[int, CubeGuard, Move, int]] = []
     offsets: list[int] = []
     n = 0
     for t in tables:
         offsets.append(n)
-        for s, items in enumerate(t.guarded):
-            for g, mask, move in items:
-                guards.append((n + s, g, mask, move, n))
+        for s in range(len(t.states)):
+            for g, move in t.guarded(s):
+                guards.append((n + s, g, move, n))
         n += len(t.states)
     index = tables[0].index
     leaves: list[tuple[int, list[int]]] = []
@@ -192,7 +192,7 @@ def _graph(tables: Sequence[CubeTable]) -> _Graph:
         still: list[int] = []
         now = list(on)
         for k in pending:
-            v = eval_on_cube(guards[k][1], pos, neg, index)
+            v = guards[k][1].on(pos, neg, index)
             if v is None:
                 still.append(k)
             elif v:
@@ -200,7 +200,7 @@ def _graph(tables: Sequence[CubeTable]) -> _Graph:
         if not still:
             leaves.append((pos, now))
             return
-        free = guards[still[0]][2] & ~(pos | neg)
+        free = guards[still[0]][1].mask & ~(pos | neg)
         bit = free & -free
         go(pos | bit, neg, still, now)
         go(pos, neg | bit, still, now)
@@ -211,7 +211,7 @@ def _graph(tables: Sequence[CubeTable]) -> _Graph:
     moves: list[list[tuple[int, Move]]] = [[] for _ in range(n)]
     for j, (_pos, on) in enumerate(leaves):
         for k in sorted(on):
-            state, _g, _m, move, base = guards[k]
+            state, _g, move, base = guards[k]
             key = (j, move.output)
             lab = label_id.setdefault(key, len(label_id))
             target = base + move.target

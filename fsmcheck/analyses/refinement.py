@@ -8,7 +8,8 @@ machine that blocks has fewer behaviors, never more.
 
 Containment is decided exactly, on the fly: breadth-first over pairs (implementation
 state, set of specification states that can have produced the same behavior), with the
-specification's subsets built only as they are reached, and the input symbols grouped
+specification's subsets built only as they are reached, pairs subsumed by a pair with a
+smaller set skipped (antichains), and the input symbols grouped
 into *cubes* (partial assignments of the signals) on which every guard involved has one
 value. A pair is expanded by intersecting the cube partitions of its states, so the work
 per step depends on the guards, not on the 2^n input symbols. The first pair whose
@@ -52,7 +53,7 @@ from dataclasses import dataclass, field
 
 from ..errors import Diagnostic, FsmUsageError
 from ..model import expr as E
-from ..model.machine import Machine, Symbol
+from ..model.machine import Machine, Symbol, Transition
 from ..model.trace import Step, Trace, format_symbol
 from ..results import CheckResult, Status
 from .simulate import is_trace, reactions
@@ -166,6 +167,54 @@ def eval_on_cube(e: E.Expr, pos: int, neg: int, index: dict[str, int]) -> bool |
     raise TypeError(f"not a pure-signal guard: {e!r}")
 
 
+@dataclass(frozen=True, slots=True)
+class CubeGuard:
+    """A guard ready for cubes: the signals it reads (``mask``) and, when it is a
+    conjunction of literals (most guards are), those literals as two masks, so that its
+    value on a cube is two bit operations instead of a walk over the tree."""
+
+    expr: E.Expr
+    mask: int
+    lits: tuple[int, int] | None
+
+    @classmethod
+    def compile(cls, e: E.Expr, index: dict[str, int]) -> CubeGuard:
+        lits = _literals(e, index)
+        if lits is not None:
+            return cls(e, lits[0] | lits[1], lits)
+        mask = 0
+        for name in E.signals_of(e):
+            mask |= 1 << index[name]
+        return cls(e, mask, None)
+
+    def on(self, pos: int, neg: int, index: dict[str, int]) -> bool | None:
+        """The guard's value on the cube, None when the cube does not decide it."""
+        if self.lits is None:
+            return eval_on_cube(self.expr, pos, neg, index)
+        p, n = self.lits
+        if p & neg or n & pos:
+            return False
+        return True if (p & ~pos) == 0 and (n & ~neg) == 0 else None
+
+
+def _literals(e: E.Expr, index: dict[str, int]) -> tuple[int, int] | None:
+    if e == E.TRUE:
+        return 0, 0
+    if isinstance(e, E.Signal):
+        return 1 << index[e.name], 0
+    if isinstance(e, E.Not) and isinstance(e.arg, E.Signal):
+        return 0, 1 << index[e.arg.name]
+    if isinstance(e, E.And):
+        p = n = 0
+        for a in e.args:
+            sub = _literals(a, index)
+            if sub is None:
+                return None
+            p, n = p | sub[0], n | sub[1]
+        return None if p & n else (p, n)  # a contradiction is left to the tree walk
+    return None
+
+
 class CubeTable:
     """A pure-signal machine over a universe of signals, its states as integers, and each
     state's partition of the input symbols into cubes, computed on first use.
@@ -187,27 +236,33 @@ class CubeTable:
         self.states = machine.states
         self.state_index = {s: i for i, s in enumerate(self.states)}
         self.initial = tuple(dict.fromkeys(self.state_index[s] for s in machine.initial))
-        keep = frozenset(machine.outputs if compared is None else compared)
-        some_input = E.disj(*(E.Signal(s) for s in machine.inputs))
-        # Per state: (guard, mask of the signals it reads, move), in transition order.
-        self.guarded: list[list[tuple[E.Expr, int, Move]]] = [[] for _ in self.states]
+        self._keep = frozenset(machine.outputs if compared is None else compared)
+        self._some_input = E.disj(*(E.Signal(s) for s in machine.inputs))
+        # Transitions by source, in order; turned into guarded moves on first use.
+        self._by_source: list[list[Transition]] = [[] for _ in self.states]
         for t in machine.transitions:
-            g = E.conj(t.guard, some_input) if machine.stutter else t.guard
-            src = self.state_index[t.source]
-            move = Move(t.outputs & keep, self.state_index[t.target], t.outputs, t.line)
-            self.guarded[src].append((g, self._mask(g), move))
-        if machine.stutter:
-            for i in range(len(self.states)):
-                g = E.negate(some_input)
-                self.guarded[i].append((g, self._mask(g), Move(frozenset(), i, frozenset(),
-                                                                None)))
+            self._by_source[self.state_index[t.source]].append(t)
+        self._guarded: list[list[tuple[CubeGuard, Move]] | None] = [None] * len(self.states)
         self._pieces: list[tuple[Piece, ...] | None] = [None] * len(self.states)
 
-    def _mask(self, g: E.Expr) -> int:
-        m = 0
-        for s in E.signals_of(g):
-            m |= 1 << self.index[s]
-        return m
+    def guarded(self, state: int) -> list[tuple[CubeGuard, Move]]:
+        """The moves of ``state`` with their compiled guards, in transition order (the
+        stuttering move last)."""
+        cached = self._guarded[state]
+        if cached is not None:
+            return cached
+        out: list[tuple[CubeGuard, Move]] = []
+        stutter = self.machine.stutter
+        for t in self._by_source[state]:
+            g = E.conj(t.guard, self._some_input) if stutter else t.guard
+            move = Move(t.outputs & self._keep, self.state_index[t.target], t.outputs, t.line)
+            out.append((CubeGuard.compile(g, self.index), move))
+        if stutter:
+            g = E.negate(self._some_input)
+            out.append((CubeGuard.compile(g, self.index),
+                        Move(frozenset(), state, frozenset(), None)))
+        self._guarded[state] = out
+        return out
 
     def pieces(self, state: int) -> tuple[Piece, ...]:
         """The partition of the input symbols by the moves enabled in ``state``.
@@ -222,22 +277,22 @@ class CubeTable:
             return cached
         out: list[Piece] = []
         index = self.index
-        guarded = self.guarded[state]
+        guarded = self.guarded(state)
 
         def split(pos: int, neg: int, pending: list[int], enabled: list[int]) -> None:
             still: list[int] = []
             on = list(enabled)
             for k in pending:
-                v = eval_on_cube(guarded[k][0], pos, neg, index)
+                v = guarded[k][0].on(pos, neg, index)
                 if v is None:
                     still.append(k)
                 elif v:
                     on.append(k)
             if not still:
                 # Moves in transition order, whatever order the splitting found them in.
-                out.append(Piece(pos, neg, tuple(guarded[k][2] for k in sorted(on))))
+                out.append(Piece(pos, neg, tuple(guarded[k][1] for k in sorted(on))))
                 return
-            free = guarded[still[0]][1] & ~(pos | neg)
+            free = guarded[still[0]][0].mask & ~(pos | neg)
             bit = free & -free
             split(pos | bit, neg, still, on)
             split(pos, neg | bit, still, on)
@@ -348,6 +403,9 @@ def check_containment(impl: Machine, spec: Machine, max_pairs: int | None = None
     nodes: list[tuple[int, int]] = []
     parent: list[tuple[int, int, Move | None]] = []
     start = intern(frozenset(st.initial))
+    # Per implementation state, the minimal specification sets reached so far.
+    minimal: dict[int, list[frozenset[int]]] = {p0: [frozenset(st.initial)]
+                                                for p0 in it.initial}
     queue: deque[int] = deque()
     for p0 in it.initial:
         key = (p0, start)
@@ -384,9 +442,19 @@ def check_containment(impl: Machine, spec: Machine, max_pairs: int | None = None
                 if not targets:
                     return _failure(impl, spec, it, nodes, subsets, parent, n, pos, m,
                                     len(nodes))
-                key = (m.target, intern(frozenset(targets)))
+                fs = frozenset(targets)
+                key = (m.target, intern(fs))
                 if key in node_id:
                     continue
+                # Subsumption (antichains): a larger set of specification states can
+                # match whatever a smaller one can, so a pair whose set contains the set
+                # of a pair already reached (no later in breadth-first order) adds no
+                # behavior to check, and the shortest counterexample is kept.
+                chain = minimal.setdefault(m.target, [])
+                if any(t <= fs for t in chain):
+                    continue
+                chain[:] = [t for t in chain if not fs <= t]
+                chain.append(fs)
                 if max_pairs is not None and len(nodes) >= max_pairs:
                     return ContainmentResult(
                         "unknown", f"stopped after {len(nodes)} (state, subset) pairs "
@@ -453,6 +521,7 @@ def check_refines(impl: Machine, spec: Machine, max_pairs: int | None = None) ->
 
 __all__ = [
     "ContainmentResult",
+    "CubeGuard",
     "CubeTable",
     "Move",
     "Piece",
