@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from hypothesis import settings
+from hypothesis import Phase, settings
 from hypothesis.stateful import run_state_machine_as_test
 from traffic_light_impl import HastyController, TrafficLightController
 
@@ -22,7 +22,9 @@ SPECS = Path(__file__).resolve().parent.parent / "specs"
 TRAFFIC_LIGHT = load_file(SPECS / "traffic_light.fsm").machine("TrafficLight")
 LIGHT_ORDER = load_file(SPECS / "light_order.fsm").machine("LightOrder")
 
-FAST = settings(max_examples=60, stateful_step_count=15, deadline=None)
+# The "explain" phase (which steps matter) replays a failure hundreds of times: skipped.
+FAST = settings(max_examples=60, stateful_step_count=15, deadline=None,
+                phases=[Phase.explicit, Phase.reuse, Phase.generate, Phase.shrink])
 
 # The controller behaves exactly as the deterministic specification (Figure 1.5)...
 TestControllerIsTrafficLight = conformance_machine(TRAFFIC_LIGHT,
@@ -38,10 +40,12 @@ TestControllerKeepsLightOrder.settings = FAST
 def test_a_buggy_controller_is_caught_with_a_minimal_input_sequence() -> None:
     conform = conformance_machine(TRAFFIC_LIGHT, HastyController)
     with pytest.raises(ConformanceFailure) as exc:
-        run_state_machine_as_test(conform, settings=settings(FAST, max_examples=300,
+        run_state_machine_as_test(conform, settings=settings(FAST, max_examples=100,
                                                              database=None))
     message = str(exc.value)
-    # The shortest failing behavior: a car makes the light green, then timeG with the
-    # car still there skips yellow.
-    assert "at step 1, on input {timeG, isCar} it output {sigR}" in message, message
+    # The shortest failing behavior has two reactions: a car makes the light green, then
+    # timeG with the car still there skips yellow.
+    steps = message.split("behavior so far (step, input, output):\n")[1].splitlines()
+    assert len(steps) == 2, message
+    assert steps == ["  0  {timeR, isCar}  {sigG}", "  1  {timeG, isCar}  {sigR}"], message
     assert "from green the specification outputs {sigY}" in message

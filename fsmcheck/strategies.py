@@ -8,8 +8,8 @@
 - :func:`conformance_machine` builds a :class:`~hypothesis.stateful.RuleBasedStateMachine`
   that drives an implementation (any object with ``react(inputs) -> outputs``) with
   inputs, follows the set of states the specification machine could be in, and fails
-  as soon as an output is one the specification cannot produce; hypothesis then shrinks
-  the failure to a minimal input sequence.
+  as soon as an output is one the specification cannot produce; hypothesis shrinks the
+  failure, and the message shows a locally minimal input sequence (:func:`minimal_inputs`).
 
 ``st.from_type(Machine)`` draws from ``machines()`` (registered when hypothesis starts,
 through fsmcheck's ``hypothesis`` entry point, and again when this module is imported).
@@ -325,8 +325,95 @@ def _all_symbols(inputs: Sequence[str]) -> list[Symbol]:
             for c in itertools.combinations(inputs, k)]
 
 
+_Possible = set[tuple[str, Valuation]]
+
+
+def _step(spec: Machine, possible: _Possible, x: Symbol,
+          got: Symbol) -> tuple[_Possible, set[Symbol]]:
+    """The specification states after ``x``/``got``, and the outputs it allowed."""
+    allowed: set[Symbol] = set()
+    nxt: _Possible = set()
+    for s, v in possible:
+        for r in reactions(spec, s, x, v):
+            if r.violation is None:
+                allowed.add(r.output)
+                if r.output == got:
+                    nxt.add((r.target, r.valuation))
+    return nxt, allowed
+
+
+def _replay(spec: Machine, factory: Callable[[], Implementation],
+            inputs: Sequence[Symbol]) -> str | None:
+    """Drive a fresh implementation with ``inputs``: the explanation of its first
+    non-conforming output, or None (it conforms, or the specification cannot take an
+    input, so the sequence says nothing)."""
+    impl = factory()
+    possible: _Possible = {(s, tuple((v.name, v.initial) for v in spec.variables))
+                           for s in spec.initial}
+    history: list[tuple[Symbol, Symbol]] = []
+    for x in inputs:
+        if not any(reactions(spec, s, x, v) for s, v in possible):
+            return None
+        got = frozenset(impl.react(x))
+        history.append((x, got))
+        nxt, allowed = _step(spec, possible, x, got)
+        if not nxt:
+            return _explain(spec, history, possible, allowed)
+        possible = nxt
+    return None
+
+
+def minimal_inputs(spec: Machine, factory: Callable[[], Implementation],
+                   inputs: Sequence[Symbol]) -> list[Symbol]:
+    """A sub-sequence of ``inputs`` (fewer reactions, then fewer present signals) on
+    which a fresh implementation still fails to conform; locally minimal: dropping any
+    one reaction or signal more makes it conform."""
+    best = list(inputs)
+    changed = True
+    while changed:
+        changed = False
+        for i in range(len(best)):
+            cand = best[:i] + best[i + 1:]
+            if _replay(spec, factory, cand) is not None:
+                best, changed = cand, True
+                break
+        if changed:
+            continue
+        for i, x in enumerate(best):
+            for sig in sorted(x):
+                cand = [*best[:i], x - {sig}, *best[i + 1:]]
+                if _replay(spec, factory, cand) is not None:
+                    best, changed = cand, True
+                    break
+            if changed:
+                break
+    return best
+
+
 class ConformanceFailure(AssertionError):
-    """The implementation produced an output the specification cannot produce."""
+    """The implementation produced an output the specification cannot produce.
+
+    The message shows a locally minimal failing input sequence (see
+    :func:`minimal_inputs`), computed when the message is first shown, on top of
+    hypothesis's own shrinking.
+    """
+
+    def __init__(self, spec: Machine, factory: Callable[[], Implementation],
+                 inputs: Sequence[Symbol], explanation: str):
+        super().__init__(explanation)
+        self.spec, self.factory = spec, factory
+        self.inputs = tuple(inputs)
+        self._found = explanation
+        self._text: str | None = None
+
+    def __str__(self) -> str:
+        if self._text is None:
+            try:
+                shortest = minimal_inputs(self.spec, self.factory, self.inputs)
+                self._text = _replay(self.spec, self.factory, shortest) or self._found
+            except Exception:  # an implementation that misbehaves on replay
+                self._text = self._found
+        return self._text
 
 
 def conformance_machine(spec: Machine, factory: Callable[[], Implementation], *,
@@ -363,26 +450,25 @@ def conformance_machine(spec: Machine, factory: Callable[[], Implementation], *,
     enumerable = len(spec.inputs) <= _ENUMERATE_INPUTS
     every = _all_symbols(spec.inputs) if enumerable else []
 
-    def react_rule(self: Any, data: st.DataObject) -> None:
+    def react_rule(self: Any, inputs: Symbol, data: st.DataObject) -> None:
         possible: set[tuple[str, Valuation]] = self.possible
-        if enumerable:
-            choices = [x for x in every
-                       if any(reactions(spec, s, x, v) for s, v in possible)]
+        x = inputs
+        if not any(reactions(spec, s, x, v) for s, v in possible):
+            if not enumerable:
+                assume(False)
+            # Only when the specification cannot react to the drawn symbol: one of those
+            # it can react to (drawn second, so that shrinking prefers the first).
+            choices = [y for y in every if any(reactions(spec, s, y, v) for s, v in possible)]
             if not choices:
                 return  # the specification has no reaction left to compare with
-            x = data.draw(st.sampled_from(choices), label="inputs")
-        else:
-            x = data.draw(symbols(spec), label="inputs")
-            assume(any(reactions(spec, s, x, v) for s, v in possible))
+            x = data.draw(st.sampled_from(choices), label="inputs the specification takes")
         check_symbol(spec, x)
         got = frozenset(self.impl.react(x))
-        allowed = {r.output for s, v in possible for r in reactions(spec, s, x, v)
-                   if r.violation is None}
-        nxt = {(r.target, r.valuation) for s, v in possible for r in reactions(spec, s, x, v)
-               if r.output == got and r.violation is None}
         self.history.append((x, got))
+        nxt, allowed = _step(spec, possible, x, got)
         if not nxt:
-            raise ConformanceFailure(_explain(spec, self.history, possible, allowed))
+            raise ConformanceFailure(spec, factory, [a for a, _b in self.history],
+                                     _explain(spec, self.history, possible, allowed))
         self.possible = nxt
 
     def init(self: Any) -> None:
@@ -391,7 +477,10 @@ def conformance_machine(spec: Machine, factory: Callable[[], Implementation], *,
         self.possible = {(s, init_vals) for s in spec.initial}
         self.history = []
 
-    namespace = {"__init__": init, "react": rule(data=st.data())(react_rule),
+    # One boolean per signal: each shrinks to absent on its own.
+    bits = st.tuples(*(st.booleans() for _ in spec.inputs)).map(
+        lambda flags: frozenset(s for s, on in zip(spec.inputs, flags, strict=True) if on))
+    namespace = {"__init__": init, "react": rule(inputs=bits, data=st.data())(react_rule),
                  "__doc__": f"Conformance of an implementation to {spec.name}."}
     cls = type(name or f"Conform{spec.name}", (RuleBasedStateMachine,), namespace)
     return cls
@@ -427,6 +516,7 @@ __all__ = [
     "conformance_machine",
     "input_sequences",
     "machines",
+    "minimal_inputs",
     "symbols",
     "traces",
 ]

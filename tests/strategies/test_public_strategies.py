@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from hypothesis import find, given, settings
+from hypothesis import Phase, find, given, settings
 from hypothesis import strategies as st
 from hypothesis.stateful import run_state_machine_as_test
 
@@ -17,6 +17,7 @@ from fsmcheck.strategies import (
     conformance_machine,
     input_sequences,
     machines,
+    minimal_inputs,
     traces,
 )
 
@@ -140,8 +141,9 @@ def test_a_conforming_implementation_passes() -> None:
 def test_a_failure_shrinks_to_the_shortest_input_sequence() -> None:
     conform = conformance_machine(COUNTER, lambda: _Counter(modulus=4))
     with pytest.raises(ConformanceFailure) as exc:
-        run_state_machine_as_test(conform, settings=settings(max_examples=200, deadline=None,
-                                                             database=None))
+        run_state_machine_as_test(conform, settings=settings(
+            max_examples=200, deadline=None, database=None,
+            phases=[Phase.generate, Phase.shrink]))
     text = str(exc.value)
     # Three ticks: the specification wraps, the modulo-4 counter does not.
     assert "at step 2, on input {tick} it output absent" in text, text
@@ -172,3 +174,14 @@ machine Either {
 
     run_state_machine_as_test(conformance_machine(spec, Alternating),
                               settings=settings(max_examples=30, deadline=None))
+
+
+def test_minimal_inputs_drops_every_reaction_and_signal_it_can() -> None:
+    tick, both = frozenset({"tick"}), frozenset({"tick", "other"})
+    spec = load_text(
+        "machine C {\n input tick, other\n output wrap\n states c0, c1\n initial c0\n"
+        " c0 -> c1 when tick\n c1 -> c0 when tick / wrap\n c0 -> c0 else\n"
+        " c1 -> c1 else\n}\n").machine("C")
+    seq = [frozenset(), both, frozenset({"other"}), both, tick, tick]
+    assert minimal_inputs(spec, lambda: _Counter(modulus=3), seq) == [tick, tick]
+    assert minimal_inputs(spec, lambda: _Counter(modulus=2), seq) == seq  # conforms: kept
