@@ -277,7 +277,7 @@ def to_machine(k: Kiss2File, name: str, dont_care: DontCare = "absent") -> Machi
             raise _error(k.source, r.line, r.columns[3], len(r.outputs),
                          f"{len(free)} unspecified output bits would make "
                          f"{2 ** len(free)} alternative transitions",
-                         "read '-' output bits as absent (dont_care='absent')")
+                         "read '-' output bits as absent instead (the default; --dont-care absent)")
         choices = ([fixed | frozenset(c) for n in range(len(free) + 1)
                     for c in itertools.combinations(free, n)]
                    if dont_care == "choice" else [fixed])
