@@ -507,9 +507,9 @@ def _failure(impl: Machine, spec: Machine, it: CubeTable, nodes: list[tuple[int,
     message = (
         f"{impl.name} does not refine {spec.name}: at step {i}, {impl.name} in "
         f"{steps[-1].state} reacts to {shown_x} with {format_symbol(y, spec.outputs)}"
-        f"{line}, but no state of {spec.name} in {_names(before)} (its possible states "
-        f"after {i} reaction{'s' if i != 1 else ''}) can: the set of matching states "
-        "becomes empty")
+        f"{line}; after {i} reaction{'s' if i != 1 else ''} {spec.name} can be in "
+        f"{_names(before)}, and no state of that set can react so: {spec.name}'s set of "
+        "matching states becomes empty")
     return ContainmentResult("fails", message, impl.name, spec.name, explored, (), trace,
                              tuple(behavior), i, before)
 

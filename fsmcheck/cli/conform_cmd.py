@@ -9,7 +9,6 @@ from typing import Any
 
 from ..analyses.conformance import check_conformance, read_log
 from ..lang.loader import load_file
-from ..model.trace import format_symbol
 from . import exit_codes
 
 
@@ -49,9 +48,4 @@ def execute(args: argparse.Namespace) -> int:
         verdict = "holds" if r.holds else "FAILS"
         print(f"{args.log}: conforms to {spec.name} ... {verdict}")
         print(f"    {r.message}")
-        if r.reaction is not None:
-            x, y = r.reaction
-            print(f"    reaction {r.failing_index}: input {format_symbol(x, spec.inputs)}, "
-                  f"output {format_symbol(y, spec.outputs)}")
-            print(f"    possible states before it: {', '.join(r.states_before)}")
     return exit_codes.OK if r.holds else exit_codes.FAILS

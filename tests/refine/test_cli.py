@@ -104,7 +104,7 @@ def test_conform(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     log.write_text('{"input": ["timeR"], "output": ["sigR"]}\n'
                    '{"input": ["timeR", "isCar"], "output": ["sigR"]}\n')
     code, out, _ = run(capsys, "conform", REF, "TrafficLight", str(log))
-    assert code == 1 and "reaction 1 (line 2)" in out and "before it: red" in out
+    assert code == 1 and "reaction 1 (line 2)" in out and "before it: {red}" in out
     code, data = run_json(capsys, "conform", REF, "LightOrder", str(log))
     assert code == 0 and data["status"] == "holds" and data["reactions"] == 2
     code, _, err = run(capsys, "conform", REF, "LightOrder", str(tmp_path / "none.csv"))
