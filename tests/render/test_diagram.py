@@ -417,3 +417,11 @@ def test_a_thirty_state_kiss2_machine_renders(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     texts = svg_texts(out.read_bytes())
     assert all(s in texts for s in m.states)
+
+
+def test_the_initial_point_never_takes_a_states_name() -> None:
+    m = Machine.build("I", inputs=[], outputs=[], states=["_init", "b"], initial=["_init"],
+                      transitions=[("_init", "b", None, [])])
+    dot = machine_dot(m)
+    assert '__init [label="" shape=point' in dot
+    assert "__init -> _init" in dot
