@@ -284,6 +284,10 @@ class Machine:
             bundle["text/vnd.graphviz"] = machine_dot(self)
         except Exception:
             return bundle
+        svg = self._repr_svg_()
+        if svg is not None:
+            bundle["image/svg+xml"] = svg
+        return bundle
 
 
 def resolve_else(transitions: list[Transition] | tuple[Transition, ...]) -> tuple[Transition, ...]:
