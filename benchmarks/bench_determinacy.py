@@ -18,7 +18,9 @@ Run: ``python benchmarks/bench_determinacy.py [--repeat N]``
 from __future__ import annotations
 
 import argparse
+import os
 import random
+import resource
 import statistics
 import subprocess
 import sys
@@ -59,48 +61,61 @@ def machine_text(name: str, overlap: bool, seed: int = 1) -> str:
     return "\n".join(lines) + "\n"
 
 
-def time_in_process(path: Path, repeat: int) -> tuple[list[float], list[float]]:
-    """(load seconds, check seconds) per repetition, in this process (z3 already loaded)."""
+def time_in_process(path: Path, repeat: int) -> tuple[list[float], list[float], list[float]]:
+    """(load seconds, check seconds, check CPU seconds) per repetition, in this process
+    (z3 already loaded)."""
     from fsmcheck.analyses.checks import run_checks
-    from fsmcheck.analyses.determinacy import find_nondeterminism  # noqa: F401  (loads z3)
+    from fsmcheck.compile import z3guards  # noqa: F401  (z3 loaded before timing)
     from fsmcheck.lang.loader import load_file
 
-    loads, checks = [], []
+    loads, checks, cpu = [], [], []
     for _ in range(repeat):
         t0 = time.perf_counter()
         spec = load_file(path)
         t1 = time.perf_counter()
+        c1 = time.process_time()
         outcomes = list(run_checks(spec))
         t2 = time.perf_counter()
+        cpu.append(time.process_time() - c1)
         assert all(getattr(o, "status", None) == "holds" for o in outcomes), outcomes
         loads.append(t1 - t0)
         checks.append(t2 - t1)
-    return loads, checks
+    return loads, checks, cpu
 
 
-def time_end_to_end(path: Path, repeat: int) -> list[float]:
-    """Wall-clock seconds of ``fsmcheck check FILE`` as a user runs it (start-up included)."""
-    out = []
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def time_end_to_end(path: Path, repeat: int) -> tuple[list[float], list[float]]:
+    """Wall-clock and CPU seconds of ``fsmcheck check FILE`` as a user runs it (start-up
+    included). CPU time is the figure to trust on a busy machine."""
+    wall, cpu = [], []
     for _ in range(repeat):
+        c0 = _children_cpu()
         t0 = time.perf_counter()
         proc = subprocess.run(["fsmcheck", "check", str(path)], capture_output=True, text=True)
-        out.append(time.perf_counter() - t0)
+        wall.append(time.perf_counter() - t0)
+        cpu.append(_children_cpu() - c0)
         assert proc.returncode == 0, proc.stdout + proc.stderr
-    return out
+    return wall, cpu
 
 
-def time_startup(repeat: int) -> list[float]:
-    out = []
+def time_startup(repeat: int) -> tuple[list[float], list[float]]:
+    wall, cpu = [], []
     for _ in range(repeat):
+        c0 = _children_cpu()
         t0 = time.perf_counter()
         subprocess.run(["fsmcheck", "--version"], capture_output=True, check=True)
-        out.append(time.perf_counter() - t0)
-    return out
+        wall.append(time.perf_counter() - t0)
+        cpu.append(_children_cpu() - c0)
+    return wall, cpu
 
 
 def _fmt(xs: list[float]) -> str:
-    return (f"median {statistics.median(xs) * 1000:7.1f} ms   "
-            f"min {min(xs) * 1000:7.1f} ms   max {max(xs) * 1000:7.1f} ms")
+    return (f"median {statistics.median(xs) * 1000:6.0f} ms   "
+            f"min {min(xs) * 1000:6.0f} ms   max {max(xs) * 1000:6.0f} ms")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -110,17 +125,22 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         print(f"machines: {N_INPUTS} input signals, {N_STATES} states, "
               f"{GUARDS_PER_STATE + 1} transitions per state "
-              f"({N_STATES * (GUARDS_PER_STATE + 1)} transitions)")
-        print(f"fsmcheck --version (start-up):     {_fmt(time_startup(args.repeat))}")
+              f"({N_STATES * (GUARDS_PER_STATE + 1)} transitions); "
+              f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
+        wall, cpu = time_startup(args.repeat)
+        print(f"fsmcheck --version (start-up):       wall {_fmt(wall)}")
+        print(f"                                     CPU  {_fmt(cpu)}")
         for name, overlap in (("Wide", False), ("WideOverlap", True)):
             path = Path(tmp) / f"{name.lower()}.fsm"
             path.write_text(machine_text(name, overlap), encoding="utf-8")
-            loads, checks = time_in_process(path, args.repeat)
-            e2e = time_end_to_end(path, args.repeat)
+            loads, checks, check_cpu = time_in_process(path, args.repeat)
+            e2e, e2e_cpu = time_end_to_end(path, args.repeat)
             print(f"{name}:")
-            print(f"  load (parse + lower), in-process: {_fmt(loads)}")
-            print(f"  both checks, in-process:          {_fmt(checks)}")
-            print(f"  fsmcheck check FILE, end to end:  {_fmt(e2e)}")
+            print(f"  load (parse + lower), in-process:  wall {_fmt(loads)}")
+            print(f"  both checks, in-process:           wall {_fmt(checks)}")
+            print(f"                                     CPU  {_fmt(check_cpu)}")
+            print(f"  fsmcheck check FILE, end to end:   wall {_fmt(e2e)}")
+            print(f"                                     CPU  {_fmt(e2e_cpu)}")
     return 0
 
 

@@ -54,6 +54,7 @@ class GuardSolver:
         self._literals: dict[object, Any] = {}
         self._absent = {n: z3.Not(v) for n, v in self._sig.items()}
         self._some: Any = None
+        self._bounds: dict[tuple[str, str, int], Any] = {}
 
     def formula(self, e: E.Expr, fixed: Mapping[str, bool] | None = None,
                 state: Mapping[str | None, str] | None = None) -> Any:
@@ -125,20 +126,78 @@ class GuardSolver:
     def find(self, *constraints: E.Expr | Any, minimise: bool = True) -> Witness | None:
         """An input symbol (and valuation) satisfying every constraint, or None.
 
-        Constraints are fsmcheck expressions or z3 terms. With ``minimise``, as few
-        signals as possible are present (greedily), so that witnesses read well:
-        ``{timeR, isCar}`` rather than every signal at once.
+        Constraints are fsmcheck expressions or z3 terms. With ``minimise`` the witness
+        is the canonical one: signals are decided in declaration order, each absent when
+        it can be (given the earlier decisions), then each variable takes its least
+        possible value (``false`` before ``true``). So no present signal can be dropped
+        (``{timeR, isCar}``, not every signal at once), and the answer depends only on
+        the constraints, never on which model z3 happened to find first (that depends on
+        everything asked before in the process).
         """
         s = self._solver
         assumed = [self._literal(c) for c in constraints]
         if s.check(*assumed) != z3.sat:
             return None
         model = s.model()
-        exprs = [c for c in constraints if not z3.is_expr(c)]
-        in_python = minimise and len(exprs) == len(constraints) and not any(
-            isinstance(n, E.InState) for c in exprs for n in E.walk(c))
-        if minimise and not in_python:
-            model = self._minimise_with_z3(model, assumed)
+        if not minimise:
+            return self._read(model)
+        if all(not z3.is_expr(c) for c in constraints):
+            relevant = frozenset().union(*(E.signals_of(c) for c in constraints))
+        else:
+            relevant = frozenset(self.signals)
+        present: list[str] = []
+        for name in self.signals:
+            var = self._sig[name]
+            # A signal no constraint reads is absent in some witness: no query needed.
+            # Otherwise the current model answers "can it be absent?" when it already
+            # has it absent; only the remaining case needs z3.
+            if name in relevant and z3.is_true(model.eval(var, model_completion=True)):
+                if s.check(*assumed, self._absent[name]) == z3.sat:
+                    model = s.model()
+                else:
+                    assumed.append(var)
+                    present.append(name)
+                    continue
+            assumed.append(self._absent[name])
+        vals: list[tuple[str, int | bool]] = []
+        for v in self.variables:
+            x = self._var[v.name]
+            if v.is_bool:
+                value: int | bool = z3.is_true(model.eval(x, model_completion=True))
+                if value and s.check(*assumed, self._value_is(v.name, False)) == z3.sat:
+                    model, value = s.model(), False
+                assumed.append(self._value_is(v.name, value))
+            else:
+                low, high = v.low, model.eval(x, model_completion=True).as_long()
+                while low < high:  # the least value: binary search below the model's
+                    mid = (low + high) // 2
+                    if s.check(*assumed, self._bound(v.name, mid)) == z3.sat:
+                        model = s.model()
+                        high = model.eval(x, model_completion=True).as_long()
+                    else:
+                        low = mid + 1
+                value = low
+                assumed.append(self._value_is(v.name, value))
+            vals.append((v.name, value))
+        return frozenset(present), tuple(vals)
+
+    def _bound(self, name: str, value: int) -> Any:
+        """The literal for ``name <= value`` (kept, so that repeated queries reuse it)."""
+        key = ("<=", name, value)
+        if key not in self._bounds:
+            self._bounds[key] = self._literal(self._var[name] <= value)
+        return self._bounds[key]
+
+    def _value_is(self, name: str, value: int | bool) -> Any:
+        """The literal for ``name == value``."""
+        key = ("==", name, int(value))
+        if key not in self._bounds:
+            x = self._var[name]
+            term = (x if value else z3.Not(x)) if isinstance(value, bool) else x == value
+            self._bounds[key] = self._literal(term)
+        return self._bounds[key]
+
+    def _read(self, model: Any) -> Witness:
         present = frozenset(
             n for n, v in self._sig.items() if z3.is_true(model.eval(v, model_completion=True))
         )
@@ -146,38 +205,7 @@ class GuardSolver:
         for v in self.variables:
             val = model.eval(self._var[v.name], model_completion=True)
             vals.append((v.name, z3.is_true(val) if v.is_bool else val.as_long()))
-        if in_python:
-            # Dropping one signal at a time and re-evaluating the guards in Python gives
-            # the same kind of minimal witness as asking z3 again, at a fraction of the
-            # cost (a z3 query and model per signal add up over hundreds of witnesses).
-            # Repeated until nothing can be dropped: with negations, dropping one
-            # signal can make another one droppable that was needed before.
-            env = dict(vals)
-            dropped = True
-            while dropped:
-                dropped = False
-                for name in self.signals:
-                    if name in present:
-                        fewer = present - {name}
-                        if all(E.holds(c, fewer, env) for c in exprs):
-                            present, dropped = fewer, True
         return present, tuple(vals)
-
-    def _minimise_with_z3(self, model: Any, assumed: list[Any]) -> Any:
-        """Greedily make signals absent, asking z3 whether the constraints still hold."""
-        s = self._solver
-        assumed = list(assumed)
-        for name in self.signals:
-            var = self._sig[name]
-            if z3.is_true(model.eval(var, model_completion=True)):
-                if s.check(*assumed, self._absent[name]) == z3.sat:
-                    model = s.model()
-                    assumed.append(self._absent[name])  # keep it absent from now on
-                else:
-                    assumed.append(var)
-            else:
-                assumed.append(self._absent[name])
-        return model
 
     def is_satisfiable(self, *constraints: E.Expr | Any) -> bool:
         return self.find(*constraints, minimise=False) is not None

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
-from fsmcheck.analyses.determinacy import check_deterministic, check_receptive
+from fsmcheck.analyses.determinacy import check_deterministic, check_receptive, find_unreceptive
 from fsmcheck.lang.loader import load_text
+from fsmcheck.model import expr as E
 from fsmcheck.model.expr import holds
+from fsmcheck.model.machine import Machine, Transition
 
 
 def test_witness_names_the_overlapping_lines_in_seed_notation() -> None:
@@ -107,3 +109,21 @@ def test_several_initial_states() -> None:
     assert r.message == "M is not deterministic: 2 initial states"
     assert [w.to_json() for w in r.witnesses] == [
         {"state": None, "input": [], "transitions": [], "initial": ["a", "b"]}]
+
+
+
+
+def test_witnesses_do_not_depend_on_earlier_queries() -> None:
+    """z3's first model depends on everything asked before in the process (in this loop
+    the witness of M used to flip between {a} and {c} after a few rounds); witnesses are
+    canonical, so the same machine always gets the same one."""
+    a, b, c = E.Signal("a"), E.Signal("b"), E.Signal("c")
+    m = Machine("M", ("a", "b", "c"), ("x", "y"), ("s0",), ("s0",),
+                (Transition("s0", "s0", E.Not(E.Or((a, c, E.FALSE)))),), stutter=True)
+    seen = set()
+    for k in range(30):
+        seen.add(find_unreceptive(m)[0].input)
+        g = E.And((a, E.Not(b))) if k % 2 else E.Or((c, b))
+        find_unreceptive(Machine("P", ("a", "b", "c"), (), ("s",), ("s",),
+                                 (Transition("s", "s", g),)))
+    assert seen == {frozenset({"c"})}  # a is decided first: absent whenever it can be

@@ -7,6 +7,8 @@ evaluate every guard with ``holds``, count the enabled transitions (on ``absent`
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from hypothesis import given, settings
 
 from fsmcheck.analyses.determinacy import (
@@ -107,3 +109,42 @@ def test_witnesses_are_minimal(m: Machine) -> None:
         for sig in w.input:
             fewer = w.input - {sig}
             assert enabled(m, w.state, fewer) or stutters(m, fewer), (w, sig)
+
+
+def canonical(machine: Machine, wanted: Callable[[Symbol], bool]) -> Symbol:
+    """The witness fsmcheck promises: signals decided in declaration order, each absent
+    whenever some wanted symbol agrees with the decisions so far (brute force)."""
+    symbols = [x for x in all_symbols(machine.inputs) if wanted(x)]
+    present: set[str] = set()
+    for k, sig in enumerate(machine.inputs):
+        decided = machine.inputs[:k]
+
+        def agrees(x: Symbol, with_sig: bool, decided: tuple[str, ...] = decided,
+                   sig: str = sig) -> bool:
+            return (all((d in x) == (d in present) for d in decided)
+                    and (sig in x) == with_sig)
+
+        if not any(agrees(x, False) for x in symbols):
+            present.add(sig)
+    return frozenset(present)
+
+
+def overlap_at(m: Machine, state: str, a: int, b: int) -> Callable[[Symbol], bool]:
+    return lambda x: not stutters(m, x) and {a, b} <= set(enabled(m, state, x))
+
+
+def gap_at(m: Machine, state: str) -> Callable[[Symbol], bool]:
+    return lambda x: not stutters(m, x) and not enabled(m, state, x)
+
+
+@settings(max_examples=300)
+@given(machines())
+def test_witnesses_are_canonical(m: Machine) -> None:
+    """The witness depends only on the machine, never on which model z3 found first."""
+    for w in find_nondeterminism(m):
+        if w.state is not None:
+            a, b = w.transitions
+            assert w.input == canonical(m, overlap_at(m, w.state, a, b))
+    for w in find_unreceptive(m):
+        assert w.state is not None
+        assert w.input == canonical(m, gap_at(m, w.state))
