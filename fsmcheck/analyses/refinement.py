@@ -73,8 +73,8 @@ def require_pure(machine: Machine, analysis: str) -> None:
         raise UnsupportedMachine(Diagnostic(
             f"{analysis} of machines with variables is not supported yet: {machine.name} "
             f"has {names}", machine.span,
-            "the check is not reported as holding; remove the variables or check a "
-            "pure-signal abstraction"))
+            f"{analysis} takes pure-signal machines for now; nothing is reported as "
+            "holding"))
 
 
 # -- type refinement -------------------------------------------------------------------------
