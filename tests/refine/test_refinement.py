@@ -196,3 +196,47 @@ machine Counter {
     m = spec.machine("Counter")
     with pytest.raises(UnsupportedMachine, match="not supported yet"):
         check_containment(m, m)
+
+
+def test_check_lines_report_failures_with_a_replayable_counterexample() -> None:
+    from fsmcheck.analyses.checks import CheckOutcome, NotImplementedCheck, run_checks
+    from fsmcheck.model.trace import Trace
+
+    spec = load_text("""
+machine Spec {
+    input go
+    output a
+    initial s
+    s -> s when go / a
+    s -> s else
+}
+machine Impl {
+    input go
+    output a
+    initial s
+    s -> t when go / a
+    s -> s else
+    t -> t / a
+    check refines Spec
+    check not simulates Spec
+    check not equivalent Spec
+}
+machine Counter {
+    input go
+    output a
+    var n : 0..1 = 0
+    initial s
+    s -> s do n := 1 - n
+    check refines Spec
+}""")
+    items = list(run_checks(spec))
+    assert isinstance(items[-1], NotImplementedCheck)
+    assert "not supported yet" in items[-1].render()
+    refines, not_sim, not_eq = items[:3]
+    assert isinstance(refines, CheckOutcome) and refines.status == "fails"
+    data = refines.to_json()
+    trace = Trace.from_json(data["counterexample"])
+    assert trace.seed_notation() == "({go}, s, {a}), (absent, t, {a})"
+    assert is_trace(spec.machine("Impl"), trace) is None
+    assert isinstance(not_sim, CheckOutcome) and not_sim.status == "holds"  # t is stuck on a
+    assert isinstance(not_eq, CheckOutcome) and not_eq.status == "holds"
