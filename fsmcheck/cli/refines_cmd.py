@@ -56,6 +56,8 @@ def execute(args: argparse.Namespace) -> int:
     if args.relation == "trace":
         r = check_containment(impl, spec, args.max_states)
         status, message, trace = r.status, r.message, r.counterexample
+        if r.type_errors:
+            entry["type_errors"] = list(r.type_errors)
         if r.failing_step is not None:
             entry["failing_step"] = r.failing_step
             entry["spec_states_before"] = list(r.states_before)

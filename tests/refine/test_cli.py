@@ -109,3 +109,14 @@ def test_conform(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     assert code == 0 and data["status"] == "holds" and data["reactions"] == 2
     code, _, err = run(capsys, "conform", REF, "LightOrder", str(tmp_path / "none.csv"))
     assert code == 2 and "cannot read log" in err
+
+
+def test_type_mismatch_is_reported_by_name(capsys: pytest.CaptureFixture[str],
+                                          tmp_path: Path) -> None:
+    f = tmp_path / "types.fsm"
+    f.write_text("machine A {\n input x, z\n output o\n initial s\n s -> s / o\n}\n"
+                 "machine B {\n input x\n output o, p\n initial s\n s -> s / o\n}\n")
+    code, data = run_json(capsys, "refines", str(f), "A", "B")
+    assert code == 1 and "counterexample" not in data
+    assert data["type_errors"] == ["A requires input 'z', which B's environment does not "
+                                   "provide", "A does not produce output 'p' of B"]
