@@ -258,7 +258,7 @@ def is_trace(machine: Machine, trace: Trace) -> str | None:
         return None
     if trace.steps[0].state not in machine.initial:
         return f"step 0: {trace.steps[0].state} is not an initial state of {machine.name}"
-    if trace.steps[0].vars != _initial_valuation(machine):
+    if dict(trace.steps[0].vars) != dict(_initial_valuation(machine)):
         return "step 0: the variables do not start at their initial values"
     for i, step in enumerate(trace.steps):
         unknown = step.input - set(machine.inputs)
@@ -269,7 +269,7 @@ def is_trace(machine: Machine, trace: Trace) -> str | None:
         target_vals = nxt.vars if nxt else (trace.final_vars or None)
         ok = any(
             r.target == target and r.output == step.output and r.violation is None
-            and (target_vals is None or r.valuation == target_vals)
+            and (target_vals is None or dict(r.valuation) == dict(target_vals))
             for r in reactions(machine, step.state, step.input, step.vars)
         )
         if not ok:

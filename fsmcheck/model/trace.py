@@ -130,12 +130,13 @@ class Trace:
         steps = tuple(
             Step(state_from_json(s["state"]), frozenset(s.get("input", ())),
                  frozenset(s.get("output", ())),
-                 tuple(sorted(dict(s.get("vars", {})).items())))
+                 tuple(dict(s.get("vars", {})).items()))
             for s in data["steps"]
         )
-        return cls(steps, state_from_json(data["final"]), tuple(sorted(dict(data.get("final_vars",
-                                                                        {})).items())),
-                   data.get("loop_start"))
+        # Variables keep the order of the JSON object, which is the order fsmcheck wrote
+        # them in (declaration order); replay compares valuations by name anyway.
+        final_vars = tuple(dict(data.get("final_vars", {})).items())
+        return cls(steps, state_from_json(data["final"]), final_vars, data.get("loop_start"))
 
 
 def trace_table(trace: Trace, variables: Sequence[str] = (),
