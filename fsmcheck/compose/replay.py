@@ -14,7 +14,7 @@ from collections.abc import Iterator
 from ..analyses.simulate import Reaction, reactions
 from ..model.machine import ProductState, Symbol
 from ..model.trace import Trace, Valuation, format_symbol
-from .system import System, feedback_cycles
+from .system import System
 
 
 def _split(system: System, state: str, vals: Valuation) -> list[tuple[str, Valuation]] | None:
@@ -79,7 +79,7 @@ def is_system_trace(system: System, trace: Trace) -> str | None:
     A trace that ends ``blocked`` by a range violation must end with a reaction whose
     assignments do leave a range.
     """
-    cyclic = not system.asynchronous and bool(feedback_cycles(system.members))
+    cyclic = not system.asynchronous and bool(system.cycles)
     states = [s.state for s in trace.steps] + [trace.final]
     vals = [s.vars for s in trace.steps] + [trace.final_vars]
     parts = [_split(system, s, v) for s, v in zip(states, vals, strict=True)]

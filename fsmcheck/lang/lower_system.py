@@ -18,7 +18,7 @@ from ..compose.system import (
     make_system,
     rename_machine,
 )
-from ..errors import Diagnostic, FsmUsageError, did_you_mean
+from ..errors import Diagnostic, did_you_mean
 from ..model.machine import Machine, Variable
 from .ast import SystemAst
 from .lower import CheckSpec, _Errors, _lower_check, _Scope
@@ -37,11 +37,7 @@ class Machines(Mapping[str, Machine]):
             return self._plain[name]
         if name in self._systems:
             if name not in self._flat:
-                try:
-                    self._flat[name] = flatten(self._systems[name])
-                except ValueError as err:
-                    raise FsmUsageError(Diagnostic(str(err), self._systems[name].span)) \
-                        from None
+                self._flat[name] = flatten(self._systems[name])
             return self._flat[name]
         raise KeyError(name)
 

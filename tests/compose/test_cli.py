@@ -133,3 +133,10 @@ def test_long_searches_report_progress_and_stop_at_the_timeout(tmp_path: Path) -
     assert p.returncode == 3
     assert "so far (stopped by timeout)" in p.stdout
     assert "fsmcheck: exploring: " in p.stderr and "states/s" in p.stderr
+
+
+def test_bad_limits_are_usage_errors() -> None:
+    p = fsmcheck("check", str(SPECS / "intersection.fsm"), "--max-states", "0")
+    assert p.returncode == 2 and "--max-states must be at least 1, got 0" in p.stderr
+    p = fsmcheck("info", str(SPECS / "intersection.fsm"), "Intersection", "--timeout", "-1")
+    assert p.returncode == 2 and "--timeout must be positive" in p.stderr
