@@ -71,16 +71,7 @@ def describe(subject: Subject, limits: Limits | None = None) -> Info:
     (24, 16, 15)
     """
     space = StateSpace(subject)
-    violations = 0
-
-    def count(_code: int, e: object) -> bool:
-        nonlocal violations
-        if getattr(e, "target", 0) is None:
-            violations += 1
-        return False
-
-    search = explore(space, limits or current_limits(), edge_goal=count,
-                     stop_on_violation=False)
+    search = explore(space, limits or current_limits(), stop_on_violation=False)
     modes = 1
     valuations = 1
     for c in space.components:
@@ -99,4 +90,4 @@ def describe(subject: Subject, limits: Limits | None = None) -> Info:
         variables = tuple(v.name for v in subject.variables)
     return Info(subject.name, kind, subject.inputs, subject.outputs, hidden, members,
                 variables, modes, valuations, initial, search.count, search.transitions,
-                search.depth, violations, search.complete, search.limit, search.seconds)
+                search.depth, search.violations, search.complete, search.limit, search.seconds)

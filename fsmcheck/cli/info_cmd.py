@@ -60,5 +60,7 @@ def format_info(i: Info) -> str:
     lines.append(f"  transitions: {i.transitions:,} (state, input cube, successor)")
     lines.append(f"  diameter:    {i.diameter} reactions from an initial state")
     if i.violations:
-        lines.append(f"  violations:  {i.violations:,} reactions leave a variable's range")
+        n = i.violations
+        lines.append(f"  violations:  {n:,} reaction{'' if n == 1 else 's'} "
+                     f"leave{'s' if n == 1 else ''} a variable's range")
     return "\n".join(lines)

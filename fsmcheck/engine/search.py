@@ -57,6 +57,7 @@ class Search:
     found: Found | None = None
     seconds: float = 0.0
     next_report: float = 0.0  # when to call the progress callback next
+    violations: int = 0  # reactions found whose assignments leave a variable's range
 
     @property
     def count(self) -> int:
@@ -123,6 +124,7 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
             transitions += len(targets)
             for t in targets:
                 if t is None:
+                    s.violations += 1
                     if stop_on_violation:
                         e = next(e for e in edges(code) if e.target is None)
                         s.found = Found(i, e, "violation")
@@ -153,6 +155,7 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
                 return _done(s, start)
             t = e.target
             if t is None:
+                s.violations += 1
                 if stop_on_violation:
                     s.found = Found(i, e, "violation")
                     s.transitions, s.depth = transitions, depth

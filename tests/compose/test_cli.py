@@ -140,3 +140,14 @@ def test_bad_limits_are_usage_errors() -> None:
     assert p.returncode == 2 and "--max-states must be at least 1, got 0" in p.stderr
     p = fsmcheck("info", str(SPECS / "intersection.fsm"), "Intersection", "--timeout", "-1")
     assert p.returncode == 2 and "--timeout must be positive" in p.stderr
+
+
+def test_info_counts_range_violations(tmp_path: Path) -> None:
+    f = tmp_path / "m.fsm"
+    f.write_text("machine M {\n input go\n var n : 0..2 = 0\n initial s\n"
+                 " s -> s when go do n := n + 1\n s -> s else\n}\n")
+    p = fsmcheck("info", str(f), "M")
+    assert "reachable:   3 states" in p.stdout
+    assert "violations:  1 reaction leaves a variable's range" in p.stdout
+    assert json.loads(fsmcheck("info", str(f), "M", "--format", "json").stdout)[
+        "range_violations"] == 1
