@@ -150,3 +150,33 @@ def test_every_corpus_file_loads_and_prints_as_fsm(path: Path) -> None:
         assert len(m.transitions) == len(rows)
     back = load_text(to_fsm_text(m)).machine(m.name)
     assert without_lines(back) == without_lines(m)
+
+
+def test_a_spec_can_import_a_kiss2_machine(tmp_path: Path) -> None:
+    (tmp_path / "toggle.kiss2").write_text(".i 1\n.o 1\n1 off on 1\n0 off off 0\n"
+                                           "1 on off 0\n0 on on 0\n")
+    (tmp_path / "spec.fsm").write_text("""import "toggle.kiss2"
+machine Toggle {
+    input in0
+    output out0
+    initial off
+    off -> on when in0 / out0
+    off -> off else
+    on -> off when in0
+    on -> on else
+    check equivalent toggle
+}
+""")
+    spec = load_file(tmp_path / "spec.fsm")
+    assert "toggle" in spec.machines and spec.own == ("Toggle",)
+    r = subprocess.run([sys.executable, "-m", "fsmcheck", "check", str(tmp_path / "spec.fsm")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "check equivalent toggle ... holds" in r.stdout
+
+
+def test_machines_without_inputs_or_outputs() -> None:
+    m = parse_kiss2(".i 0\n.o 1\na b 1\nb a 0\n", "ring.kiss2")
+    assert m.inputs == () and possible_updates(m, "a", S()) == {("b", S({"out0"}))}
+    m = parse_kiss2(".i 1\n.o 0\n1 a b\n0 a a\n", "quiet.kiss2")
+    assert m.outputs == () and possible_updates(m, "a", S({"in0"})) == {("b", S())}
