@@ -1,0 +1,121 @@
+"""Console sessions in Markdown, re-run: the README shows real output.
+
+A session is a fenced code block whose first line starts with ``$ ``. Each ``$ COMMAND``
+line (continued by trailing backslashes) is run by one bash process per block, in order,
+so ``$ echo $?`` shows the exit code of the command before it; the lines up to the next
+``$ `` are that command's expected output (stdout and stderr together, in order). A line
+``...`` ends the compared part of an output. Commands run in a scratch directory where
+the repository's files are linked, so files they write
+land there, not in the repository (every top-level entry of the repository is linked
+there, and ``../shared`` is the shared folder beside the clone, as in CI). Durations
+such as ``1.49s`` are not compared.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+_FENCE = re.compile(r"^(```[a-z]*\n)(\$ .*?)^```", re.S | re.M)
+_MARK = "\x1eFSMCHECK-README-END\x1e"
+
+
+@dataclass(frozen=True)
+class Command:
+    text: str  # as written, continuation lines included
+    expected: list[str]
+
+
+@dataclass(frozen=True)
+class Session:
+    start: int  # offsets of the block's body in the Markdown text
+    end: int
+    fence: str
+    commands: list[Command]
+
+    @property
+    def title(self) -> str:
+        return self.commands[0].text.split("\n")[0][:70]
+
+
+def sessions(markdown: str) -> list[Session]:
+    out = []
+    for m in _FENCE.finditer(markdown):
+        commands: list[Command] = []
+        lines = m.group(2).rstrip("\n").split("\n")
+        i = 0
+        while i < len(lines):
+            cmd = [lines[i][2:]]
+            while cmd[-1].endswith("\\") and i + 1 < len(lines):
+                i += 1
+                cmd.append(lines[i])
+            i += 1
+            expected = []
+            while i < len(lines) and not lines[i].startswith("$ "):
+                expected.append(lines[i])
+                i += 1
+            commands.append(Command("\n".join(cmd), expected))
+        out.append(Session(m.start(2), m.end(2), m.group(1), commands))
+    return out
+
+
+def run_session(session: Session) -> list[list[str]]:
+    """The actual output of each command of ``session``."""
+    script = ["exec 2>&1"]
+    for c in session.commands:
+        script.append(c.text)
+        script.append(f'__rc=$?; printf "%s\\n" "{_MARK}"; (exit $__rc)')
+    with tempfile.TemporaryDirectory(prefix="fsmcheck-readme-") as tmp:
+        work = Path(tmp) / "work"
+        work.mkdir()
+        for entry in ROOT.iterdir():
+            if entry.name != ".git":
+                os.symlink(entry, work / entry.name)
+        if (ROOT.parent / "shared").exists():  # ../shared/corpora, as beside the clone
+            os.symlink(ROOT.parent / "shared", Path(tmp) / "shared")
+        proc = subprocess.run(["bash", "-c", "\n".join(script)], cwd=work, text=True,
+                              stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, timeout=600,
+                              env={**os.environ, "COLUMNS": "80"})
+    chunks = proc.stdout.split(_MARK + "\n")
+    return [chunk.rstrip("\n").split("\n") if chunk.strip() else [] for chunk in chunks][
+        : len(session.commands)]
+
+
+_DURATION = re.compile(r"\b\d+\.\d+s\b")
+
+
+def _normal(lines: list[str]) -> list[str]:
+    # Durations ("30 passed in 1.49s") differ from run to run; nothing else may.
+    return [_DURATION.sub("T", line) for line in lines]
+
+
+def compare(expected: list[str], actual: list[str]) -> bool:
+    expected, actual = _normal(expected), _normal(actual)
+    if "..." in expected:
+        prefix = expected[: expected.index("...")]
+        return actual[: len(prefix)] == prefix
+    return actual == expected
+
+
+def refreshed(markdown: str) -> str:
+    """``markdown`` with every session's outputs replaced by the real ones."""
+    pieces = []
+    last = 0
+    for s in sessions(markdown):
+        actual = run_session(s)
+        body = []
+        for c, out in zip(s.commands, actual, strict=True):
+            body.append("$ " + c.text)
+            if "..." in c.expected:
+                out = [*out[: c.expected.index("...")], "..."]
+            body.extend(out)
+        pieces.append(markdown[last: s.start])
+        pieces.append("\n".join(body) + "\n")
+        last = s.end
+    pieces.append(markdown[last:])
+    return "".join(pieces)
