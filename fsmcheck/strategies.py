@@ -441,6 +441,10 @@ def conformance_machine(spec: Machine, factory: Callable[[], Implementation], *,
     In a test module::
 
         TestLight = conformance_machine(spec, TrafficLightController).TestCase
+        TestLight.settings = settings(max_examples=100, stateful_step_count=20)
+
+    Once a failure is found, hypothesis's ``explain`` phase replays it many times to say
+    which steps matter; leave ``Phase.explain`` out of ``phases`` to skip it.
     """
     spec = _check_machine(spec)
     if not callable(factory):
