@@ -14,6 +14,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ..compose.flatten import member_transitions
+from ..compose.rewrite import specialise
 from ..model import expr as E
 from ..model.machine import Machine, Transition
 from ..model.trace import Valuation
@@ -96,23 +97,36 @@ class Component:
         return len(self._table)
 
     def _build(self, code: int) -> tuple[Cube, ...]:
+        """The input cubes of one local state, by splitting on one signal at a time until
+        every guard is decided: a guard ``timeR && isCar`` gives three cubes, not four,
+        and a machine with many inputs gets as many cubes as its guards distinguish."""
         mode, valuation = self.decode(code)
         env = dict(valuation)
         ts = member_transitions(self.machine, mode)
-        relevant = sorted(frozenset().union(*(E.signals_of(t.guard) for t in ts)),
-                          key=self.bits.__getitem__)
-        care = 0
-        for s in relevant:
-            care |= 1 << self.bits[s]
+        reads = [frozenset().union(*(E.signals_of(a.expr) for a in t.assignments))
+                 for t in ts]
         rows: list[Cube] = []
-        for pattern in range(1 << len(relevant)):
-            present = frozenset(s for j, s in enumerate(relevant) if pattern >> j & 1)
-            value = 0
-            for s in present:
-                value |= 1 << self.bits[s]
-            reactions = tuple(self._react(t, present, env) for t in ts
-                              if E.holds(t.guard, present, env))
-            rows.append((care, value, reactions))
+        rank = self.bits.__getitem__
+
+        def go(guards: list[E.Expr], fixed: dict[str, bool]) -> None:
+            undecided = [E.signals_of(g) for g in guards if not isinstance(g, E.Const)]
+            # Assignments may read signals too (`b := go`): decide those as well.
+            undecided += [r - fixed.keys() for r, g in zip(reads, guards, strict=True)
+                          if g != E.FALSE]
+            pending = frozenset().union(*undecided)
+            if not pending:
+                present = frozenset(s for s, v in fixed.items() if v)
+                care = sum(1 << self.bits[s] for s in fixed)
+                value = sum(1 << self.bits[s] for s in present)
+                rows.append((care, value, tuple(self._react(t, present, env)
+                                                for t, g in zip(ts, guards, strict=True)
+                                                if g == E.TRUE)))
+                return
+            s = min(pending, key=rank)
+            for v in (False, True):
+                go([specialise(g, {s: v}, {}, {}) for g in guards], {**fixed, s: v})
+
+        go([specialise(t.guard, {}, {}, env) for t in ts], {})
         return tuple(rows)
 
     def _react(self, t: Transition, present: frozenset[str],

@@ -80,8 +80,8 @@ class StateSpace:
     >>> space = StateSpace(load_file("specs/traffic_light.fsm").machine("TrafficLight"))
     >>> [space.show(c)[0] for c in space.initial()]
     ['red']
-    >>> len(list(space.edges(space.initial()[0])))  # red reads timeR and isCar: 4 cubes
-    4
+    >>> len(list(space.edges(space.initial()[0])))  # !timeR; timeR && !isCar; timeR && isCar
+    3
     """
 
     def __init__(self, subject: Machine | System, observe: frozenset[str] = frozenset()):

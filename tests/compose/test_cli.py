@@ -128,7 +128,7 @@ def test_wave_draws_a_system() -> None:
 
 def test_long_searches_report_progress_and_stop_at_the_timeout(tmp_path: Path) -> None:
     f = tmp_path / "lights.fsm"
-    f.write_text(lights_text(4, 10))  # 810,000 states: several seconds
+    f.write_text(lights_text(5, 10))  # 24,300,000 states: far beyond 2.5 s
     p = fsmcheck("info", str(f), "Lights", "--timeout", "2.5")
     assert p.returncode == 3
     assert "so far (stopped by timeout)" in p.stdout

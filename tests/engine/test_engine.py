@@ -19,10 +19,34 @@ def test_traffic_light_has_three_reachable_states() -> None:
     m = load_file(SPECS / "traffic_light.fsm").machine("TrafficLight")
     s = explore(StateSpace(m))
     assert s.complete and s.count == 3
-    # red reads timeR, isCar (4 cubes: 1 to green, 3 to red), green and yellow read 1
-    # signal each (2 cubes).
-    assert s.transitions == 4 + 2 + 2
+    # red splits on timeR, then isCar (3 cubes: !timeR, timeR && !isCar to red, timeR &&
+    # isCar to green); green and yellow read one signal each (2 cubes).
+    assert s.transitions == 3 + 2 + 2
     assert s.depth == 2
+
+
+def test_cubes_split_only_on_what_the_guards_distinguish() -> None:
+    m = load_text("""machine M {
+        input a, b, c, d, e, f, g, h
+        var k : 0..3 = 1
+        var on : bool = false
+        initial s
+        s -> s when a && k == 1 / x do on := h
+        s -> s when !a && (b || k > 2)
+        s -> s else
+        output x
+    }""").machine("M")
+    c = Component(m, {s: i for i, s in enumerate("abcdefghx")})
+    rows = c.cubes(c.initial_codes()[0])
+    # k == 1 leaves a (and h, read by the assignment when a holds) and b: 4 cubes, not 2^8.
+    assert sorted((care, value) for care, value, _r in rows) == [
+        (0b00000011, 0b00000000), (0b00000011, 0b00000010),
+        (0b10000001, 0b00000001), (0b10000001, 0b10000001)]
+    for _care, value, reactions in rows:
+        assert len(reactions) == 1
+        if value & 1:
+            (r,) = reactions
+            assert c.decode(r.target)[1] == (("k", 1), ("on", bool(value & 0b10000000)))
 
 
 def test_component_encoding_round_trips_every_local_state() -> None:
