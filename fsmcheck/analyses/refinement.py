@@ -443,18 +443,17 @@ def check_containment(impl: Machine, spec: Machine, max_pairs: int | None = None
                     return _failure(impl, spec, it, nodes, subsets, parent, n, pos, m,
                                     len(nodes))
                 fs = frozenset(targets)
-                key = (m.target, intern(fs))
-                if key in node_id:
-                    continue
                 # Subsumption (antichains): a larger set of specification states can
                 # match whatever a smaller one can, so a pair whose set contains the set
                 # of a pair already reached (no later in breadth-first order) adds no
-                # behavior to check, and the shortest counterexample is kept.
+                # behavior to check, and the shortest counterexample is kept. (Equal
+                # sets are the pairs already reached.)
                 chain = minimal.setdefault(m.target, [])
                 if any(t <= fs for t in chain):
                     continue
                 chain[:] = [t for t in chain if not fs <= t]
                 chain.append(fs)
+                key = (m.target, intern(fs))
                 if max_pairs is not None and len(nodes) >= max_pairs:
                     return ContainmentResult(
                         "unknown", f"stopped after {len(nodes)} (state, subset) pairs "
