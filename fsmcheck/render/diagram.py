@@ -37,8 +37,7 @@ import sys
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-
-import graphviz
+from typing import Any
 
 from ..errors import Diagnostic, FsmUsageError
 from ..model.expr import to_text
@@ -52,6 +51,14 @@ _FONT = "Helvetica,Arial,sans-serif"
 _HIGHLIGHT = "#1f6feb"
 _HIGHLIGHT_FILL = "#dbeafe"
 _DIM = "gray55"
+def _gv() -> Any:
+    """The ``graphviz`` package, imported on first use: it pulls in urllib and http,
+    which every other command would otherwise pay for at start-up."""
+    import graphviz
+
+    return graphviz
+
+
 _INSTALL_HINT = ("install Graphviz (Debian/Ubuntu: 'apt-get install graphviz'; macOS: "
                  "'brew install graphviz') or the pip fallback 'pip install graphviz-pure'; "
                  ".dot output needs no renderer")
@@ -91,7 +98,7 @@ def graph_dot(name: str, nodes: Sequence[DotNode], edges: Sequence[DotEdge], *,
     >>> print(dot.splitlines()[-2].strip())
     "<x>" -> "<x>" [label="a\\"b"]
     """
-    g = graphviz.Digraph(graphviz.escape(name))
+    g = _gv().Digraph(_gv().escape(name))
     gattrs = {"fontname": _FONT, "rankdir": "LR", **dict(graph_attrs)}
     if title:
         gattrs.update(label=_label(title, justify=False), labelloc="t", labeljust="c",
@@ -100,31 +107,31 @@ def graph_dot(name: str, nodes: Sequence[DotNode], edges: Sequence[DotEdge], *,
     g.attr("node", fontname=_FONT, **dict(node_attrs))
     g.attr("edge", fontname=_FONT, fontsize="11")
     for n in nodes:
-        g.node(graphviz.escape(n.id), label=_label(n.lines), **_plain(n.attrs))
+        g.node(_gv().escape(n.id), label=_label(n.lines), **_plain(n.attrs))
     for e in edges:
         attrs = _plain(e.attrs)
         if e.lines:
             attrs["label"] = _label(e.lines)
-        g.edge(graphviz.escape(e.tail), graphviz.escape(e.head), **attrs)
+        g.edge(_gv().escape(e.tail), _gv().escape(e.head), **attrs)
     source: str = g.source
     return source
 
 
 def _label(lines: Sequence[str], justify: bool = True) -> str:
     if len(lines) == 1:
-        one: str = graphviz.escape(lines[0])  # a NoHtml str: str() would drop the mark
+        one: str = _gv().escape(lines[0])  # a NoHtml str: str() would drop the mark
         return one
-    escaped = [graphviz.escape(line) for line in lines]
+    escaped = [_gv().escape(line) for line in lines]
     # Each line escaped on its own, then joined with DOT's own line breaks (``\\l`` ends
     # a left-justified line); nohtml keeps the whole from being read as an HTML label
     # should it start with '<'.
     text = "".join(e + "\\l" for e in escaped) if justify else "\\n".join(escaped)
-    joined: str = graphviz.nohtml(text)
+    joined: str = _gv().nohtml(text)
     return joined
 
 
 def _plain(attrs: Iterable[tuple[str, str]]) -> dict[str, str]:
-    return {k: graphviz.escape(v) if k in ("tooltip", "xlabel") else v for k, v in attrs}
+    return {k: _gv().escape(v) if k in ("tooltip", "xlabel") else v for k, v in attrs}
 
 
 # -- state diagrams -----------------------------------------------------------------------
