@@ -151,3 +151,11 @@ def test_info_counts_range_violations(tmp_path: Path) -> None:
     assert "violations:  1 reaction leaves a variable's range" in p.stdout
     assert json.loads(fsmcheck("info", str(f), "M", "--format", "json").stdout)[
         "range_violations"] == 1
+
+
+def test_an_overflowing_counter_is_a_violation_with_a_trace() -> None:
+    p = fsmcheck("check", str(DATA / "overflow.fsm"), "--format", "json")
+    assert p.returncode == 1
+    (r,) = json.loads(p.stdout)["results"]
+    assert r["counterexample"]["blocked"]["reason"].startswith("count := 4 leaves the range")
+    assert len(r["counterexample"]["steps"]) == 3
