@@ -19,6 +19,7 @@ from . import (
     compose_cmd,
     conform_cmd,
     exit_codes,
+    explore_cmd,
     export_cmd,
     import_cmd,
     info_cmd,
@@ -43,6 +44,7 @@ COMMANDS = [
     conform_cmd,
     info_cmd,
     compose_cmd,
+    explore_cmd,
 ]
 
 

@@ -1,0 +1,171 @@
+"""``fsmcheck explore FILE [MACHINE] -o OUT.html``: the interactive trace explorer.
+
+Without MACHINE the subject is the file's only system, else its only machine (or the
+subject of the counterexamples given). Exit code 1 when a check asked for with
+``--check`` or ``--all-failures`` fails (the page is written all the same).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..analyses.checks import CheckOutcome, NotImplementedCheck, run_check, run_checks
+from ..analyses.statespace import subject_of
+from ..errors import Diagnostic, FsmUsageError
+from ..explorer import DEFAULT_MAX_STATES, TraceInput, explorer_html
+from ..lang.loader import Spec, load_file
+from ..lang.lower import CheckSpec
+from ..model import expr as E
+from . import exit_codes
+from .render_cmd import check_writable, write_output
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser("explore", help="a self-contained HTML page to step through a "
+                                       "machine, a system or a counterexample",
+                       description="Write one HTML file (no network, no server) with the "
+                                   "state diagrams, input toggles, history, trace table, "
+                                   "waveform and watch expressions of MACHINE.")
+    p.add_argument("file", metavar="FILE")
+    p.add_argument("machine", metavar="MACHINE", nargs="?",
+                   help="machine or system (default: the file's only system or machine)")
+    p.add_argument("-o", "--output", metavar="OUT.html",
+                   help="the page to write (default: stdout)")
+    p.add_argument("--trace", action="append", default=[], metavar="FILE.json",
+                   help="a trace to replay: 'run --format json' output, an exported trace, "
+                        "or a 'check --format json' result (its counterexamples); "
+                        "may be repeated")
+    p.add_argument("--check", action="append", type=int, default=[], metavar="LINE",
+                   help="run the check on line LINE of FILE and embed its counterexample "
+                        "(or witness); may be repeated")
+    p.add_argument("--all-failures", action="store_true",
+                   help="run every check of FILE and embed the counterexamples of those "
+                        "that fail")
+    p.add_argument("--max-states", type=int, default=DEFAULT_MAX_STATES, metavar="N",
+                   help=f"explore at most N reachable states (default {DEFAULT_MAX_STATES:,}); "
+                        "the page says when the bound is reached")
+    p.set_defaults(execute=execute)
+
+
+def execute(args: argparse.Namespace) -> int:
+    if args.output is not None and Path(args.output).suffix.lower() not in (".html", ".htm"):
+        raise FsmUsageError(Diagnostic(f"-o {args.output}: the explorer is an .html file"))
+    check_writable(args.output)
+    spec = load_file(args.file)
+    traces: list[tuple[TraceInput, str]] = []  # each with the subject it is about
+    for path in args.trace:
+        traces.extend(_read_traces(spec, path))
+    failed = False
+    outcomes: list[CheckOutcome] = []
+    for line in args.check:
+        outcomes.extend(run_check(spec, c) for c in _checks_at(spec, line))
+    if args.all_failures:
+        for o in run_checks(spec):
+            if isinstance(o, NotImplementedCheck):
+                print(f"fsmcheck: note: {o.diagnostics[0].message}", file=sys.stderr)
+            elif o.status == "fails":
+                outcomes.append(o)
+    for o in outcomes:
+        failed = failed or o.status == "fails"
+        trace = o.result.counterexample
+        if trace is None:
+            print(f"fsmcheck: note: {o.check.path}:{o.check.line}: check {o.check.text} "
+                  f"{o.status}, with no trace to embed", file=sys.stderr)
+            continue
+        traces.append((_from_check(o.check, trace.to_json(), o.message,
+                                   "counterexample" if o.status == "fails" else "witness"),
+                       o.check.subject))
+    owners = [owner for _t, owner in traces if owner]
+    name = args.machine or (owners[0] if owners else _default_subject(spec))
+    subject = subject_of(spec, name)
+    kept = []
+    for t, owner in traces:
+        if owner and owner != subject.name:
+            print(f"fsmcheck: note: {t.name} is about {owner}, not {subject.name}: "
+                  "left out", file=sys.stderr)
+            continue
+        kept.append(t)
+    page = explorer_html(subject, max_states=args.max_states, traces=kept, source=args.file)
+    write_output(args.output, page, "html")
+    if args.output is not None:
+        print(f"wrote {args.output} ({subject.name}, {len(kept)} trace"
+              f"{'' if len(kept) == 1 else 's'})", file=sys.stderr)
+    return exit_codes.FAILS if failed else exit_codes.OK
+
+
+def _default_subject(spec: Spec) -> str:
+    systems = [n for n in spec.own if n in spec.systems]
+    if len(systems) == 1:
+        return systems[0]
+    if len(spec.own) == 1:
+        return spec.own[0]
+    raise FsmUsageError(Diagnostic(
+        f"{spec.path} defines {len(spec.own)} machines and systems: name one",
+        None, f"for example 'fsmcheck explore {spec.path} {spec.own[-1]}'"
+        if spec.own else "the file defines no machine"))
+
+
+def _checks_at(spec: Spec, line: int) -> list[CheckSpec]:
+    found = [c for c in spec.checks if c.line == line]
+    if not found:
+        lines = sorted({c.line for c in spec.checks})
+        raise FsmUsageError(Diagnostic(
+            f"--check {line}: there is no check on line {line} of {spec.path}", None,
+            f"checks are on lines {', '.join(map(str, lines))}" if lines
+            else "the file has no check lines"))
+    return found
+
+
+def _watch_of(check: CheckSpec) -> tuple[tuple[str, E.Expr], ...]:
+    """The guard a check is about, to show at every step of its trace."""
+    arg = check.arg
+    if check.kind in ("never", "always", "reachable") and arg is not None \
+            and not isinstance(arg, str):
+        return ((E.to_text(arg), arg),)
+    return ()
+
+
+def _from_check(check: CheckSpec, data: dict[str, Any], message: str, what: str) -> TraceInput:
+    return TraceInput(f"{what}: {check.path}:{check.line}: check {check.text}", data,
+                      message, _watch_of(check))
+
+
+def _read_traces(spec: Spec, path: str) -> list[tuple[TraceInput, str]]:
+    """The traces in a JSON file, each with the subject it belongs to ('' if unknown)."""
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FsmUsageError(Diagnostic(f"--trace {path}: no such file")) from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise FsmUsageError(Diagnostic(f"--trace {path}: cannot read it: {err}")) from None
+    except json.JSONDecodeError as err:
+        raise FsmUsageError(Diagnostic(f"--trace {path}: not JSON: {err.msg} at line "
+                                       f"{err.lineno}")) from None
+    if isinstance(data, dict) and isinstance(data.get("steps"), list):
+        return [(TraceInput(f"trace: {path}", data), "")]
+    if isinstance(data, dict) and isinstance(data.get("traces"), list):
+        return [(TraceInput(f"trace {k + 1}: {path}", t), "")
+                for k, t in enumerate(data["traces"]) if isinstance(t, dict)]
+    if isinstance(data, dict) and isinstance(data.get("results"), list):
+        out = []
+        for r in data["results"]:
+            if not isinstance(r, dict) or not isinstance(r.get("counterexample"), dict):
+                continue
+            check = next((c for c in spec.checks if c.line == r.get("line")
+                          and c.subject == r.get("subject")), None)
+            name = f"{r.get('file', path)}:{r.get('line', '?')}: check {r.get('check', '')}"
+            watch = _watch_of(check) if check is not None else ()
+            out.append((TraceInput(name, r["counterexample"], str(r.get("message", "")),
+                                   watch), str(r.get("subject", ""))))
+        if not out:
+            raise FsmUsageError(Diagnostic(f"--trace {path}: no result in it has a "
+                                           "counterexample"))
+        return out
+    raise FsmUsageError(Diagnostic(
+        f"--trace {path}: not a trace (no 'steps') nor a check result (no 'results')", None,
+        "give 'fsmcheck run --format json' or 'fsmcheck check --format json' output"))
+
