@@ -118,7 +118,8 @@ def _execute(args: argparse.Namespace) -> int:
         if not outcomes and not had_error:
             print("no checks in " + ", ".join(files))
         if outcomes or not had_error:
-            print(f"{len(outcomes)} checks: {summary['holds']} hold, "
+            noun = "check" if len(outcomes) == 1 else "checks"
+            print(f"{len(outcomes)} {noun}: {summary['holds']} hold, "
                   f"{summary['fails']} fail, {summary['unknown']} unknown")
     if had_error:
         return exit_codes.ERROR
