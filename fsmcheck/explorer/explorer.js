@@ -466,6 +466,7 @@
 
   // -- rendering -----------------------------------------------------------------------
   var tableRows = [];   // the steps the table rows show, in order (identity compared)
+  var tableLoop = null; // the loop start the rows were drawn with
 
   function render() {
     var si = stateAt(cursor), n = hist.length;
@@ -552,14 +553,15 @@
       list.appendChild(li);
     });
   }
+  // A system's state takes one column per member, so "only changed" shows who moved.
+  var stateColumns = D.system ? members.map(function (m) { return m.name; }) : ["state"];
   function rowCells(pos) {
-    var si = stateAt(pos), cells = [];
+    var si = stateAt(pos), cells = [String(pos < hist.length ? pos : "final")];
+    members.forEach(function (m, k) { if (D.system || k === 0) { cells.push(modeName(si, k)); } });
     if (pos < hist.length) {
-      var e = edgeOf(hist[pos]);
-      cells.push(String(pos), stateText(si), symbolText(hist[pos].input, D.inputs),
-        symbolText(e[3], D.outputs));
+      cells.push(symbolText(hist[pos].input, D.inputs), symbolText(edgeOf(hist[pos])[3], D.outputs));
     } else {
-      cells.push("final", stateText(si), "", "");
+      cells.push("", "");
     }
     if (varNames.length) { cells.push(varsText(si)); }
     watches.forEach(function (w) {
@@ -589,7 +591,7 @@
   }
   function renderTable() {
     var head = $("trace-head");
-    var names = ["step", "state", "input", "output"].concat(varNames.length ? ["vars"] : [])
+    var names = ["step"].concat(stateColumns, ["input", "output"], varNames.length ? ["vars"] : [])
       .concat(watches.map(function (w) { return w.text; }));
     if (head.childNodes.length !== names.length ||
         names.some(function (n, j) { return head.childNodes[j].textContent !== n; })) {
@@ -598,6 +600,7 @@
       tableRows = [];
     }
     var body = $("trace-body");
+    if (tableLoop !== loopStart) { tableRows = []; tableLoop = loopStart; }  // rows mark the loop
     if (tableRows.length === 0) { body.textContent = ""; }
     var keep = 0;
     while (keep < tableRows.length && keep < hist.length && tableRows[keep] === hist[keep]) { keep++; }

@@ -245,3 +245,22 @@ def test_the_page_says_when_the_bound_was_reached(page: Page, tmp_path: Path) ->
         page.click('[data-action="react"]')
     assert "beyond the bound of 3 explored states" in page.text("[data-status]")
     assert not page.page.locator('[data-action="react"]').is_enabled()
+
+
+def test_a_lassos_loop_is_marked_and_exported(page: Page, tmp_path: Path) -> None:
+    lasso = {"steps": [{"state": "red", "input": ["isCar", "timeR"], "output": ["sigG"],
+                        "vars": {}},
+                       {"state": "green", "input": ["timeG"], "output": ["sigY"], "vars": {}},
+                       {"state": "yellow", "input": ["timeY"], "output": ["sigR"], "vars": {}}],
+             "final": "red", "loop_start": 0}
+    (tmp_path / "lasso.json").write_text(json.dumps(lasso))
+    page.open(explore(tmp_path, str(SPECS / "traffic_light.fsm"), "--trace", "lasso.json"))
+    assert page.page.locator("tr.loop").count() == 3
+    assert cells(page, "tr[data-final]")[0] == "final ↻ 0"
+    assert "the loop starts at step 0" in page.text("[data-position]")
+    assert page.page.evaluate("fsmExplorer.traceJson()") == lasso
+    page.click('[data-action="forward"]')
+    page.page.set_checked('[data-signal="timeG"]', False)
+    page.click('[data-action="react"]')  # a different future: no longer the lasso
+    assert page.page.locator("tr.loop").count() == 0
+    assert page.page.evaluate("fsmExplorer.traceJson()")["loop_start"] is None
