@@ -103,10 +103,11 @@ def _default_subject(spec: Spec) -> str:
         return systems[0]
     if len(spec.own) == 1:
         return spec.own[0]
+    if not spec.own:
+        raise FsmUsageError(Diagnostic(f"{spec.path} defines no machine to explore"))
     raise FsmUsageError(Diagnostic(
-        f"{spec.path} defines {len(spec.own)} machines and systems: name one",
-        None, f"for example 'fsmcheck explore {spec.path} {spec.own[-1]}'"
-        if spec.own else "the file defines no machine"))
+        f"{spec.path} defines {', '.join(spec.own)}: name the one to explore", None,
+        f"for example 'fsmcheck explore {spec.path} {spec.own[-1]}'"))
 
 
 def _checks_at(spec: Spec, line: int) -> list[CheckSpec]:
