@@ -76,7 +76,7 @@ def test_a_check_that_holds_embeds_its_witness(tmp_path: Path) -> None:
     (["traffic_light.fsm", "--trace", "other.json", "-o", "x.html"],
      "trace: other.json: step 0: no reaction of TrafficLight"),
     (["traffic_light.fsm", "--max-states", "0", "-o", "x.html"], "at least 1"),
-    (["refinement.fsm", "-o", "x.html"], "name one"),
+    (["refinement.fsm", "-o", "x.html"], "SkippedYellow, WrongOutput: name the one to explore"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], message: str) -> None:
     for f in SPECS.glob("*.fsm"):
