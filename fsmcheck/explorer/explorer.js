@@ -446,6 +446,13 @@
   });
   on("export-inputs", function () { download(D.subject + ".inputs.txt", inputsText(), "text/plain"); });
   on("export-vcd", function () { download(D.subject + ".vcd", vcdText(), "text/plain"); });
+  // Arrow keys step through the history (except while typing a watch expression).
+  document.addEventListener("keydown", function (ev) {
+    var t = ev.target;
+    if (t && (t.tagName === "INPUT" && t.type !== "checkbox" || t.tagName === "SELECT")) { return; }
+    if (ev.key === "ArrowLeft") { go(cursor - 1); ev.preventDefault(); }
+    else if (ev.key === "ArrowRight") { go(cursor + 1); ev.preventDefault(); }
+  });
   $("only-changed").addEventListener("change", function () {
     $("trace-table").classList.toggle("only-changed", $("only-changed").checked);
   });

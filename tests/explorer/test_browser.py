@@ -264,3 +264,28 @@ def test_a_lassos_loop_is_marked_and_exported(page: Page, tmp_path: Path) -> Non
     page.click('[data-action="react"]')  # a different future: no longer the lasso
     assert page.page.locator("tr.loop").count() == 0
     assert page.page.evaluate("fsmExplorer.traceJson()")["loop_start"] is None
+
+
+def test_a_reaction_that_leaves_a_range_is_shown_not_taken(page: Page, tmp_path: Path) -> None:
+    (tmp_path / "counter.fsm").write_text("""machine Counter {
+    input up
+    var n : 0..1 = 0
+    initial s
+    s -> s when up do n := n + 1
+    s -> s else
+    check always true
+}
+""")
+    result = fsmcheck("check", "counter.fsm", "--format", "json", cwd=tmp_path)
+    assert result.returncode == 1
+    (tmp_path / "result.json").write_text(result.stdout)
+    page.open(explore(tmp_path, "counter.fsm", "--trace", "result.json"))
+    page.page.keyboard.press("ArrowRight")
+    assert page.text("[data-current-vars]") == "n=1"
+    assert "the trace ends here: n := 2 leaves the range 0..1" in page.text("[data-status]")
+    page.page.set_checked('[data-signal="up"]', True)
+    page.click('[data-action="react"]')
+    assert "leaves a variable's range: n := 2" in page.text("[data-status]")
+    assert page.page.locator("tr[data-step]").count() == 1
+    page.page.keyboard.press("ArrowLeft")
+    assert page.text("[data-current-vars]") == "n=0"
