@@ -160,68 +160,181 @@ def coarsest_bisimulation(n: int, edges: Sequence[tuple[int, int, int]]) -> list
 # -- machines as labelled graphs -------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class _Graph:
-    """Several machines' states numbered together, edges labelled (cube, output)."""
+def _cubes_of(g: CubeGuard, index: dict[str, int]) -> list[tuple[int, int]]:
+    """The input symbols where ``g`` holds, as disjoint cubes."""
+    if g.lits is not None:
+        return [g.lits]
+    out: list[tuple[int, int]] = []
 
-    tables: tuple[CubeTable, ...]
-    offsets: tuple[int, ...]
-    n: int
-    edges: tuple[tuple[int, int, int], ...]
-    labels: tuple[tuple[int, frozenset[str]], ...]  # label -> (cube pos, output)
-    moves: tuple[tuple[tuple[int, Move], ...], ...]  # state -> (label, move)
+    def go(pos: int, neg: int) -> None:
+        v = g.on(pos, neg, index)
+        if v is None:
+            free = g.mask & ~(pos | neg)
+            bit = free & -free
+            go(pos | bit, neg)
+            go(pos, neg | bit)
+        elif v:
+            out.append((pos, neg))
+
+    go(0, 0)
+    return out
 
 
-def _graph(tables: Sequence[CubeTable]) -> _Graph:
-    """One partition of the input symbols on which every guard of every state is
-    constant, and the labelled edges of all machines over it."""
-    # (global state, guard, move, number of the machine's first state)
-    guards: list[tuple[int, CubeGuard, Move, int]] = []
-    offsets: list[int] = []
-    n = 0
-    for t in tables:
-        offsets.append(n)
-        for s in range(len(t.states)):
-            for g, move in t.guarded(s):
-                guards.append((n + s, g, move, n))
-        n += len(t.states)
+def _minus(c: tuple[int, int], d: tuple[int, int]) -> list[tuple[int, int]]:
+    """The cube ``c`` without the cube ``d``, as disjoint cubes."""
+    p, n = c
+    dp, dn = d
+    if p & dn or n & dp:
+        return [c]
+    out = []
+    for bit in _bits(dp & ~p):
+        out.append((p, n | bit))
+        p |= bit
+    for bit in _bits(dn & ~n):
+        out.append((p | bit, n))
+        n |= bit
+    return out
+
+
+def _bits(m: int) -> list[int]:
+    out = []
+    while m:
+        b = m & -m
+        out.append(b)
+        m ^= b
+    return out
+
+
+def _regions(guards: Sequence[list[tuple[int, int]]], cap: int
+             ) -> list[tuple[list[tuple[int, int]], set[int]]] | None:
+    """The coarsest partition of the input symbols on which every guard is constant:
+    each region as disjoint cubes, with the guards that hold on it.
+
+    Regions are split one guard at a time, so there are exactly as many as there are
+    distinct combinations of guard values that some symbol has (a decision tree over
+    the signals would fragment them, up to 2^n for guards of different states).
+    None when there would be more than ``cap``: guards of different states that read
+    different signals multiply their regions, and labels are then not worth having.
+    """
+    regions: list[tuple[list[tuple[int, int]], set[int]]] = [([(0, 0)], set())]
+    for gid, g in enumerate(guards):
+        nxt: list[tuple[list[tuple[int, int]], set[int]]] = []
+        for cubes, holds in regions:
+            inside = [(p | gp, n | gn) for p, n in cubes for gp, gn in g
+                      if not (p | gp) & (n | gn)]
+            if not inside:
+                nxt.append((cubes, holds))
+                continue
+            outside = list(cubes)
+            for d in g:
+                outside = [q for c in outside for q in _minus(c, d)]
+            nxt.append((inside, {*holds, gid}))
+            if outside:
+                nxt.append((outside, holds))
+        if len(nxt) > cap:
+            return None
+        regions = nxt
+    return regions
+
+
+# Above this many regions of input symbols, the labelled graph would be too large, and
+# the partition is refined by canonical signatures instead.
+MAX_REGIONS = 1024
+
+Member = tuple[int, int]  # (machine, state): the states of several machines numbered together
+
+
+def bisimulation_blocks(tables: Sequence[CubeTable], members: Sequence[Member]) -> list[int]:
+    """The block of each member in the coarsest bisimulation; ``members`` must be closed
+    under successors (every state, or the reachable ones).
+
+    The labels of the transitions are (region of input symbols, output), the regions
+    being the coarsest partition of the input symbols on which every guard is constant,
+    and Paige–Tarjan refines the partition in O(m log n). When the guards of different
+    states read different signals, the regions multiply (a machine whose states each
+    test their own few of 19 signals has hundreds of thousands); then each round
+    compares canonical signatures instead (per state, a reduced ordered decision tree
+    over the signals it reads, its leaves the outputs and blocks of the targets).
+    """
     index = tables[0].index
-    leaves: list[tuple[int, list[int]]] = []
-
-    def go(pos: int, neg: int, pending: list[int], on: list[int]) -> None:
-        still: list[int] = []
-        now = list(on)
-        for k in pending:
-            v = guards[k][1].on(pos, neg, index)
-            if v is None:
-                still.append(k)
-            elif v:
-                now.append(k)
-        if not still:
-            leaves.append((pos, now))
-            return
-        free = guards[still[0]][1].mask & ~(pos | neg)
-        bit = free & -free
-        go(pos | bit, neg, still, now)
-        go(pos, neg | bit, still, now)
-
-    go(0, 0, list(range(len(guards))), [])
+    number = {m: i for i, m in enumerate(members)}
+    gid_of: dict[object, int] = {}
+    guard_cubes: list[list[tuple[int, int]]] = []
+    entries: list[tuple[int, int, Move, int]] = []  # (member, guard id, move, machine)
+    for i, (ti, s) in enumerate(members):
+        for g, move in tables[ti].guarded(s):
+            key: object = g.lits if g.lits is not None else g.expr
+            gid = gid_of.get(key)
+            if gid is None:
+                gid = gid_of[key] = len(guard_cubes)
+                guard_cubes.append(_cubes_of(g, index))
+            entries.append((i, gid, move, ti))
+    regions = _regions(guard_cubes, MAX_REGIONS)
+    if regions is None:
+        return _signature_blocks(tables, members, number)
+    in_regions: list[list[int]] = [[] for _ in guard_cubes]
+    for j, (_cubes, holds) in enumerate(regions):
+        for gid in holds:
+            in_regions[gid].append(j)
     label_id: dict[tuple[int, frozenset[str]], int] = {}
     edges: list[tuple[int, int, int]] = []
-    moves: list[list[tuple[int, Move]]] = [[] for _ in range(n)]
-    for j, (_pos, on) in enumerate(leaves):
-        for k in sorted(on):
-            state, _g, move, base = guards[k]
-            key = (j, move.output)
-            lab = label_id.setdefault(key, len(label_id))
-            target = base + move.target
-            edges.append((state, lab, target))
-            moves[state].append((lab, move))
-    labels = [(0, frozenset[str]())] * len(label_id)
-    for (j, out), lab in label_id.items():
-        labels[lab] = (leaves[j][0], out)
-    return _Graph(tuple(tables), tuple(offsets), n, tuple(edges), tuple(labels),
-                  tuple(tuple(m) for m in moves))
+    for i, gid, move, ti in entries:
+        for j in in_regions[gid]:  # none for a guard that never holds
+            edges.append((i, label_id.setdefault((j, move.output), len(label_id)),
+                          number[(ti, move.target)]))
+    return coarsest_bisimulation(len(members), edges)
+
+
+def _signature_blocks(tables: Sequence[CubeTable], members: Sequence[Member],
+                      number: dict[Member, int]) -> list[int]:
+    index = tables[0].index
+
+    def tree(ti: int, pos: int, neg: int, pending: list[tuple[CubeGuard, Move]],
+             enabled: list[Move], block: list[int]) -> object:
+        still: list[tuple[CubeGuard, Move]] = []
+        on = list(enabled)  # decided above this cube
+        for g, m in pending:
+            v = g.on(pos, neg, index)
+            if v is None:
+                still.append((g, m))
+            elif v:
+                on.append(m)
+        if not still:
+            return frozenset((m.output, block[number[(ti, m.target)]]) for m in on)
+        # The lowest signal an undecided guard reads: canonical after reduction.
+        free = 0
+        for g, _m in still:
+            free |= g.mask
+        free &= ~(pos | neg)
+        bit = free & -free
+        low = tree(ti, pos, neg | bit, still, on, block)
+        high = tree(ti, pos | bit, neg, still, on, block)
+        return low if low == high else (bit, low, high)
+
+    block = [0] * len(members)
+    count = 1
+    while True:
+        sig = [(block[i], tree(ti, 0, 0, tables[ti].guarded(s), [], block))
+               for i, (ti, s) in enumerate(members)]
+        ids: dict[object, int] = {}
+        new = [ids.setdefault(x, len(ids)) for x in sig]
+        if len(ids) == count:
+            return new
+        block, count = new, len(ids)
+
+
+def _distinguish(tp: CubeTable, p: int, tq: CubeTable, q: int, block_p: Sequence[int],
+                 block_q: Sequence[int]) -> tuple[int, Move] | None:
+    """A symbol (cube) and a move of ``p`` that ``q`` cannot match into the same block."""
+    joint = [(cp.pos | cq.pos, cp, cq) for cp in tp.pieces(p) for cq in tq.pieces(q)
+             if not (cp.pos | cq.pos) & (cp.neg | cq.neg)]
+    joint.sort(key=lambda j: (j[0].bit_count(), j[0]))
+    for pos, cp, cq in joint:
+        theirs = {(m.output, block_q[m.target]) for m in cq.moves}
+        for m in cp.moves:
+            if (m.output, block_p[m.target]) not in theirs:
+                return pos, m
+    return None
 
 
 # -- equivalence ----------------------------------------------------------------------------
@@ -271,16 +384,17 @@ def check_bisimulation(a: Machine, b: Machine) -> BisimulationResult:
                                   "their signals differ: " + "; ".join(mismatches))
     signals = a.inputs
     ta, tb = CubeTable(a, signals), CubeTable(b, signals)
-    g = _graph([ta, tb])
-    block = coarsest_bisimulation(g.n, g.edges)
-    off = g.offsets[1]
+    members = [(0, s) for s in range(len(ta.states))] + [(1, s) for s in range(len(tb.states))]
+    block = bisimulation_blocks([ta, tb], members)
+    off = len(ta.states)
+    block_a, block_b = block[:off], block[off:]
     classes: dict[int, list[str]] = {}
-    for x in range(g.n):
+    for x in range(len(block)):
         name = f"{a.name}.{ta.states[x]}" if x < off else f"{b.name}.{tb.states[x - off]}"
         classes.setdefault(block[x], []).append(name)
     shown = tuple(tuple(c) for c in classes.values())
-    init_a = [block[s] for s in ta.initial]
-    init_b = [block[off + s] for s in tb.initial]
+    init_a = [block_a[s] for s in ta.initial]
+    init_b = [block_b[s] for s in tb.initial]
     if all(x in init_b for x in init_a) and all(y in init_a for y in init_b):
         return BisimulationResult("holds", f"{a.name} and {b.name} are bisimilar "
                                   f"({len(shown)} classes of states)", shown)
@@ -292,40 +406,28 @@ def check_bisimulation(a: Machine, b: Machine) -> BisimulationResult:
             return BisimulationResult(
                 "fails", f"{a.name} and {b.name} are not bisimilar: {r.message}", shown,
                 r.counterexample, one.name)
-    return _branching_evidence(a, b, ta, tb, g, block, shown)
-
-
-def _branching_evidence(a: Machine, b: Machine, ta: CubeTable, tb: CubeTable, g: _Graph,
-                        block: list[int], shown: tuple[tuple[str, ...], ...]
-                        ) -> BisimulationResult:
     # Same behaviors, different branching: an initial state of one with no bisimilar
-    # initial state in the other has a reaction the other's initial state cannot match
-    # into a bisimilar state (the partition is a fixpoint, so one step shows it).
-    off = g.offsets[1]
-    sides = ((a, ta, 0, b, tb, off), (b, tb, off, a, ta, 0))
-    for m1, t1, o1, m2, t2, o2 in sides:
-        others = {block[o2 + s] for s in t2.initial}
+    # initial state in the other has a reaction that the other's initial state cannot
+    # match into a bisimilar state, or the other way round (the partition is a
+    # fixpoint, so one step shows it).
+    sides = ((a, ta, block_a, b, tb, block_b), (b, tb, block_b, a, ta, block_a))
+    for m1, t1, b1, m2, t2, b2 in sides:
         for s1 in t1.initial:
-            if block[o1 + s1] in others:
+            if b1[s1] in {b2[s] for s in t2.initial}:
                 continue
             s2 = t2.initial[0]
-            # Either state of the pair may make the move the other cannot match.
-            pair = ((m1, t1, o1, s1, m2, t2, o2, s2), (m2, t2, o2, s2, m1, t1, o1, s1))
-            for mm, tm, om, sm, mo, to, oo, so in pair:
-                for lab, move in g.moves[om + sm]:
-                    reach = {block[oo + mv.target] for lb, mv in g.moves[oo + so]
-                             if lb == lab}
-                    if block[om + move.target] in reach:
-                        continue
-                    return _evidence(a, b, mm, tm, sm, mo, to, so, g.labels[lab], move,
+            for mm, tm, bm, sm, mo, to, bo, so in ((m1, t1, b1, s1, m2, t2, b2, s2),
+                                                    (m2, t2, b2, s2, m1, t1, b1, s1)):
+                found = _distinguish(tm, sm, to, so, bm, bo)
+                if found is not None:
+                    return _evidence(a, b, mm, tm, sm, mo, to, so, found[0], found[1],
                                      shown)
     raise AssertionError("non-bisimilar initial states without a distinguishing move")
 
 
 def _evidence(a: Machine, b: Machine, mm: Machine, tm: CubeTable, sm: int, mo: Machine,
-              to: CubeTable, so: int, label: tuple[int, frozenset[str]], move: Move,
+              to: CubeTable, so: int, pos: int, move: Move,
               shown: tuple[tuple[str, ...], ...]) -> BisimulationResult:
-    pos, out = label
     x = tm.symbol(pos)
     trace = Trace((Step(tm.states[sm], x & set(mm.inputs), move.full_output, (), move.line),),
                   tm.states[move.target])
@@ -334,7 +436,7 @@ def _evidence(a: Machine, b: Machine, mm: Machine, tm: CubeTable, sm: int, mo: M
         raise AssertionError(f"bisimulation evidence does not replay: {why}")
     msg = (f"{a.name} and {b.name} have the same behaviors but are not bisimilar: "
            f"{mm.name} in {tm.states[sm]} can react to {format_symbol(x, mm.inputs)} with "
-           f"{format_symbol(out, mm.outputs)} into {tm.states[move.target]}, and "
+           f"{format_symbol(move.output, mm.outputs)} into {tm.states[move.target]}, and "
            f"{mo.name} in {to.states[so]} has no matching reaction into a state "
            "bisimilar to that one")
     return BisimulationResult("fails", msg, shown, trace, mm.name)
@@ -367,19 +469,18 @@ def minimise(machine: Machine) -> Minimised:
     """
     require_pure(machine, "minimisation")
     t = CubeTable(machine, machine.inputs)
-    g = _graph([t])
     seen = set(t.initial)
     queue = deque(t.initial)
     while queue:
         s = queue.popleft()
-        for _lab, mv in g.moves[s]:
-            if mv.target not in seen:
-                seen.add(mv.target)
-                queue.append(mv.target)
+        for pc in t.pieces(s):
+            for mv in pc.moves:
+                if mv.target not in seen:
+                    seen.add(mv.target)
+                    queue.append(mv.target)
     reach = sorted(seen)
     local = {s: i for i, s in enumerate(reach)}
-    edges = [(local[x], lab, local[y]) for x, lab, y in g.edges if x in seen]
-    block = coarsest_bisimulation(len(reach), edges)
+    block = bisimulation_blocks([t], [(0, s) for s in reach])
     classes: dict[int, list[str]] = {}
     for s in reach:
         classes.setdefault(block[local[s]], []).append(t.states[s])

@@ -9,8 +9,10 @@ from fsmcheck.analyses.bisimulation import check_bisimulation, coarsest_bisimula
 from fsmcheck.analyses.simulate import is_trace
 from fsmcheck.lang.loader import load_file, load_text
 from fsmcheck.model.fsm_text import to_fsm_text, without_lines
+from fsmcheck.model.machine import Machine
 
 from ..conftest import SPECS
+from .strategies import machines
 
 
 def naive_bisimulation(n: int, edges: list[tuple[int, int, int]]) -> list[int]:
@@ -134,3 +136,22 @@ def test_minimise_keeps_the_seed_traffic_light() -> None:
     assert without_lines(r.machine) == without_lines(tl)
     cars = load_file(SPECS / "cars.fsm").machine("Cars")
     assert minimise(cars).classes == (("noCar", "car"),)
+
+
+@settings(max_examples=200)
+@given(machines(name="A"), machines(name="B"))
+def test_signature_refinement_agrees_with_paige_tarjan(a: Machine, b: Machine) -> None:
+    """The fallback for guard-rich machines gives the same partition as the labels."""
+    from fsmcheck.analyses import bisimulation as bisim
+    from fsmcheck.analyses.refinement import CubeTable
+
+    ta, tb = CubeTable(a, a.inputs), CubeTable(b, a.inputs)
+    members = [(0, s) for s in range(len(a.states))] + [(1, s) for s in range(len(b.states))]
+    labelled = bisim.bisimulation_blocks([ta, tb], members)
+    saved = bisim.MAX_REGIONS
+    bisim.MAX_REGIONS = 0
+    try:
+        signatures = bisim.bisimulation_blocks([ta, tb], members)
+    finally:
+        bisim.MAX_REGIONS = saved
+    assert _same_partition(labelled, signatures)

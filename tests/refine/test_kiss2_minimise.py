@@ -55,3 +55,17 @@ def test_minimise_kiss2(name: str) -> None:
     assert len(q.states) == naive_classes(m) <= len(m.states)
     assert check_bisimulation(m, q).holds
     assert check_containment(m, q).holds and check_containment(q, m).holds
+
+
+# Guard-rich machines (each state tests its own few of 18 to 27 signals): the regions of
+# input symbols multiply, and minimisation refines canonical signatures instead.
+@pytest.mark.parametrize(("name", "states"), [("s510", 47), ("scf", 94), ("s832", 24)])
+def test_minimise_guard_rich_kiss2(name: str, states: int) -> None:
+    path = CORPUS / f"{name}.kiss2"
+    if not path.exists():
+        pytest.skip("the KISS2 corpus is not available here")
+    m = kiss2.load_kiss2(path)
+    q = minimise(m).machine
+    assert len(q.states) == states
+    assert check_bisimulation(m, q).holds
+    assert check_containment(m, q).holds and check_containment(q, m).holds
