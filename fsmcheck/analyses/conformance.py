@@ -190,7 +190,14 @@ def _read_csv(spec: Machine, f: IO[str], path: str, ignore: frozenset[str], skip
 
 
 def _read_jsonl(spec: Machine, f: IO[str], path: str, skipped: int) -> Iterator[LogEntry]:
+    # Recorded logs repeat the same few lines; parsing each distinct line once (in a
+    # bounded cache) makes reading several times faster.
+    seen: dict[str, LogReaction] = {}
     for lineno, text in enumerate(f, start=skipped + 1):
+        hit = seen.get(text)
+        if hit is not None:
+            yield hit[0], hit[1], lineno
+            continue
         if not text.strip():
             continue
         try:
@@ -205,6 +212,9 @@ def _read_jsonl(spec: Machine, f: IO[str], path: str, skipped: int) -> Iterator[
             if not isinstance(v, list) or not all(isinstance(n, str) for n in v):
                 raise _bad(path, lineno, f"'{kind}' must be a list of signal names")
             parts.append(_check_names(spec, v, kind, path, lineno))
+        if len(seen) >= CACHE_SIZE:
+            seen.clear()
+        seen[text] = (parts[0], parts[1])
         yield parts[0], parts[1], lineno
 
 
