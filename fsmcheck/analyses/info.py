@@ -41,6 +41,8 @@ class Info:
     complete: bool
     limit: str | None
     seconds: float
+    engine: str = ""  # how the engine expanded states: "per-state" or "vector (numpy ...)"
+    memory: int = 0  # bytes of the search's visited set, states and parent links
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -50,7 +52,7 @@ class Info:
             "reachable": self.reachable, "transitions": self.transitions,
             "diameter": self.diameter, "variables": list(self.variables),
             "valuations": self.valuations, "range_violations": self.violations,
-            "complete": self.complete,
+            "complete": self.complete, "engine": self.engine, "memory": self.memory,
         }
         if self.kind == "system":
             out["members"] = {m: machine for m, machine in self.members}
@@ -90,4 +92,5 @@ def describe(subject: Subject, limits: Limits | None = None) -> Info:
         variables = tuple(v.name for v in subject.variables)
     return Info(subject.name, kind, subject.inputs, subject.outputs, hidden, members,
                 variables, modes, valuations, initial, search.count, search.transitions,
-                search.depth, search.violations, search.complete, search.limit, search.seconds)
+                search.depth, search.violations, search.complete, search.limit, search.seconds,
+                search.engine, search.memory)

@@ -21,7 +21,7 @@ Examples
 from __future__ import annotations
 
 from ..engine.model import Edge, StateSpace
-from ..engine.predicate import compile_guard
+from ..engine.predicate import compile_guard, compile_state_guard_array
 from ..engine.search import Limits, Search, current_limits, explore
 from ..model import expr as E
 from ..model.trace import Trace
@@ -99,6 +99,7 @@ def check_reachable(subject: Subject, target: E.Expr,
     test = compile_guard(target, space)
     search = explore(space, limits or current_limits(),
                      state_goal=lambda code: test(space.unpack(code), 0),
+                     state_goal_array=compile_state_guard_array(target, space),
                      stop_on_violation=False)
     if search.found is not None:
         trace = replayed(subject, trace_to(search, search.found.index))
@@ -118,7 +119,8 @@ def _search(space: StateSpace, guard: E.Expr, limits: Limits) -> Search:
     test = compile_guard(guard, space)
     unpack = space.unpack
     if not E.signals_of(guard):
-        return explore(space, limits, state_goal=lambda code: test(unpack(code), 0))
+        return explore(space, limits, state_goal=lambda code: test(unpack(code), 0),
+                       state_goal_array=compile_state_guard_array(guard, space))
     shown_bits = space.input_mask
     visible = space.visible_mask
     last: list[tuple[int, tuple[int, ...]]] = [(-1, ())]

@@ -116,5 +116,6 @@ def explored(search: Search) -> str:
 def stopped(search: Search) -> str:
     """Why a search stopped before it was complete."""
     why = {"max-states": "the state limit (--max-states)",
-           "timeout": "the time limit (--timeout)"}.get(search.limit or "", "a limit")
+           "timeout": "the time limit (--timeout)",
+           "max-memory": "the memory limit (--max-memory)"}.get(search.limit or "", "a limit")
     return f"stopped at {why} after {explored(search)}"

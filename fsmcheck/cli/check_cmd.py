@@ -25,7 +25,32 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                    help="stop a state-space exploration after N states (verdict unknown)")
     p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
                    help="stop after SECONDS (verdict unknown)")
+    add_max_memory(p)
     p.set_defaults(execute=execute)
+
+
+def add_max_memory(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--max-memory", default=None, metavar="SIZE",
+                   help="stop a state-space exploration when its visited states and parent "
+                        "links need more than SIZE bytes (K, M, G suffixes; verdict unknown)")
+
+
+_UNITS = {"": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30, "T": 1 << 40}
+
+
+def parse_size(text: str) -> int:
+    """``512M`` -> bytes (``K``/``M``/``G``/``T`` are powers of 1024; ``B`` optional)."""
+    t = text.strip().upper().removesuffix("IB").removesuffix("B")
+    unit = t[-1:] if t[-1:] in _UNITS else ""
+    number = t[:len(t) - len(unit)]
+    try:
+        value = float(number)
+    except ValueError:
+        value = -1.0
+    if not value > 0:
+        raise FsmError(Diagnostic(f"--max-memory must be a positive size such as 512M or 2G, "
+                                  f"got {text!r}"))
+    return int(value * _UNITS[unit])
 
 
 def collect_files(paths: list[str]) -> tuple[list[str], list[Diagnostic]]:
@@ -47,12 +72,15 @@ def collect_files(paths: list[str]) -> tuple[list[str], list[Diagnostic]]:
 
 
 def limits_of(args: argparse.Namespace) -> Limits:
-    """``--max-states`` and ``--timeout``, with progress on stderr for long searches."""
+    """``--max-states``, ``--timeout`` and ``--max-memory``, with progress on stderr for
+    long searches."""
     if args.max_states is not None and args.max_states < 1:
         raise FsmError(Diagnostic(f"--max-states must be at least 1, got {args.max_states}"))
     if args.timeout is not None and not args.timeout > 0:
         raise FsmError(Diagnostic(f"--timeout must be positive, got {args.timeout}"))
-    return Limits(args.max_states, args.timeout, progress=print_progress)
+    raw = getattr(args, "max_memory", None)
+    memory = None if raw is None else parse_size(raw)
+    return Limits(args.max_states, args.timeout, progress=print_progress, max_memory=memory)
 
 
 def print_progress(states: int, depth: int, seconds: float) -> None:

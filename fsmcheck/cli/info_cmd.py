@@ -9,7 +9,7 @@ from ..analyses.info import Info, describe
 from ..analyses.statespace import subject_of
 from ..lang.loader import load_file
 from . import exit_codes, jsonout
-from .check_cmd import limits_of
+from .check_cmd import add_max_memory, limits_of
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -24,6 +24,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                    help="stop exploring after N states (exit 3)")
     p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
                    help="stop exploring after SECONDS (exit 3)")
+    add_max_memory(p)
     p.set_defaults(execute=execute)
 
 
@@ -59,6 +60,8 @@ def format_info(i: Info) -> str:
     lines.append(f"  reachable:   {i.reachable:,} states{more}")
     lines.append(f"  transitions: {i.transitions:,} (state, input cube, successor)")
     lines.append(f"  diameter:    {i.diameter} reactions from an initial state")
+    lines.append(f"  engine:      {i.engine}, {i.memory:,} bytes "
+                 f"({i.memory / max(i.reachable, 1):.1f} per state), {i.seconds:.2f} s")
     if i.violations:
         n = i.violations
         lines.append(f"  violations:  {n:,} reaction{'' if n == 1 else 's'} "

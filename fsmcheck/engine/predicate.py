@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import operator
 from collections.abc import Callable
+from typing import Any
 
 from ..model import expr as E
 from .model import StateSpace
@@ -126,3 +127,72 @@ def _compile(e: E.Expr, space: StateSpace) -> Compiled:
         args = [_compile(a, space) for a in e.args]
         return lambda codes, bits: any(f(codes, bits) for f in args)
     raise TypeError(f"not an expression: {e!r}")
+
+
+def compile_state_guard_array(e: E.Expr, space: StateSpace) -> Callable[[Any], Any]:
+    """``e`` over a numpy array of packed states at once (signals read as absent): the
+    frontier-at-a-time search tests a state property on a level's new states without a
+    Python call per state. Agrees with :func:`compile_guard` with no signal present.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fsmcheck.lang.loader import load_file
+    >>> space = StateSpace(load_file("specs/traffic_light.fsm").machine("TrafficLight"))
+    >>> f = compile_state_guard_array(E.InState("green"), space)
+    >>> codes = np.array([space.components[0].encode(s) for s in ("red", "green")])
+    >>> f(codes).tolist()
+    [False, True]
+    """
+    import numpy as np  # only the vector search calls this, and it has numpy loaded
+
+    def digits(codes: Any, i: int) -> Any:
+        return (codes // space.mult[i]) % space.components[i].size
+
+    def go(x: E.Expr) -> Callable[[Any], Any]:
+        if isinstance(x, E.Const | E.IntLit):
+            value = x.value
+            return lambda codes: np.full(len(codes), value)
+        if isinstance(x, E.Signal):
+            return lambda codes: np.zeros(len(codes), dtype=bool)
+        if isinstance(x, E.InState):
+            i, inner = _member(space, x.member)
+            comp = space.components[i]
+            modes = np.array([k for k, mode in enumerate(comp.modes)
+                              if _part(mode, inner) == x.state], dtype=np.int64)
+            size = comp.valuations
+            return lambda codes: np.isin(digits(codes, i) // size, modes)
+        if isinstance(x, E.Var):
+            i, div, radix, low, is_bool = _variable(space, x.name)
+            if is_bool:
+                return lambda codes: (digits(codes, i) // div) % radix == 1
+            return lambda codes: (digits(codes, i) // div) % radix + low
+        if isinstance(x, E.Neg):
+            a = go(x.arg)
+            return lambda codes: -a(codes).astype(np.int64)
+        if isinstance(x, E.Arith):
+            left, right = go(x.left), go(x.right)
+            op = {"+": operator.add, "-": operator.sub, "*": operator.mul}[x.op]
+            return lambda codes: op(left(codes).astype(np.int64), right(codes).astype(np.int64))
+        if isinstance(x, E.Compare):
+            left, right = go(x.left), go(x.right)
+            cmp = _CMP[x.op]
+            return lambda codes: cmp(left(codes), right(codes))
+        if isinstance(x, E.Not):
+            a = go(x.arg)
+            return lambda codes: ~a(codes).astype(bool)
+        if isinstance(x, E.And | E.Or):
+            args = [go(a) for a in x.args]
+            join = np.logical_and if isinstance(x, E.And) else np.logical_or
+            start = isinstance(x, E.And)
+
+            def fold(codes: Any) -> Any:
+                out = np.full(len(codes), start)
+                for f in args:
+                    out = join(out, f(codes).astype(bool))
+                return out
+            return fold
+        raise TypeError(f"not an expression: {x!r}")
+
+    f = go(e)
+    return lambda codes: np.asarray(f(codes)).astype(bool)

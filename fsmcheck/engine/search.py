@@ -3,16 +3,24 @@
 Breadth first, so the first state (or reaction) found that satisfies a goal is at the
 smallest depth: counterexamples are shortest. States are numbered in the order they are
 found; ``parent[i]`` is the number of the state from which ``i`` was first reached.
+
+Two ways of expanding, one numbering: state by state in Python (every kind of space and
+goal), or a frontier at a time with numpy (:mod:`.vector`), which a search switches to at
+a level boundary once it has :data:`SWITCH_AT` states, when no goal looks at reactions and
+the space is one :func:`.vector.unsupported` accepts. Both number states identically, so
+which one ran changes the time taken and the memory used, never the answer.
 """
 
 from __future__ import annotations
 
+import sys
 import time
 from array import array
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import dataclass, field
+from typing import Any
 
 from .model import Edge, StateSpace, Stuck
 
@@ -20,6 +28,7 @@ Progress = Callable[[int, int, float], None]  # states, depth, seconds elapsed
 StateGoal = Callable[[int], bool]  # packed state -> found?
 EdgeGoal = Callable[[int, Edge], bool]  # packed source, edge -> found?
 ExpandHook = Callable[[int, list[Stuck]], bool]  # packed state, stuck members -> stop?
+StateGoalArray = Callable[[Any], Any]  # numpy array of packed states -> boolean mask
 
 
 @dataclass(frozen=True, slots=True)
@@ -30,6 +39,7 @@ class Limits:
     timeout: float | None = None
     progress: Progress | None = None
     progress_every: float = 1.0  # seconds between progress reports
+    max_memory: int | None = None  # bytes for the visited set, states and parent links
 
 
 @dataclass(slots=True)
@@ -47,17 +57,23 @@ class Search:
     """The explored part of a state space, and how the exploration ended."""
 
     space: StateSpace
-    states: list[int]
-    parent: array  # type: ignore[type-arg]
-    index: dict[int, int]
+    states: Sequence[int]  # packed codes, by state number
+    parent: Sequence[int]  # state number of each state's parent (-1 for initial states)
+    index: Mapping[int, int]  # packed code -> state number
     transitions: int = 0
     depth: int = 0
     complete: bool = False
-    limit: str | None = None  # why it stopped early: "max-states" or "timeout"
+    limit: str | None = None  # why it stopped early: "max-states", "timeout", "max-memory"
     found: Found | None = None
     seconds: float = 0.0
     next_report: float = 0.0  # when to call the progress callback next
     violations: int = 0  # reactions found whose assignments leave a variable's range
+    engine: str = "per-state"  # how states were expanded (see the module docstring)
+    memory: int = 0  # bytes held for the visited set, states and parent links at the end
+
+    @property
+    def bytes_per_state(self) -> float:
+        return self.memory / len(self.states) if len(self.states) else 0.0
 
     @property
     def count(self) -> int:
@@ -81,19 +97,27 @@ class Search:
 
 def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGoal | None = None,
             edge_goal: EdgeGoal | None = None, on_expand: ExpandHook | None = None,
-            stop_on_violation: bool = True) -> Search:
+            stop_on_violation: bool = True, vector: bool | None = None,
+            state_goal_array: StateGoalArray | None = None) -> Search:
     """Explore ``space`` breadth first from its initial states.
 
     The search stops at the first state satisfying ``state_goal``, the first reaction
     satisfying ``edge_goal``, the first range violation (``stop_on_violation``), when
     ``on_expand`` asks it to, or at a limit; otherwise it explores everything
-    (``complete``).
+    (``complete``). ``vector`` forces the numpy expansion on (from the first level,
+    where the space allows it) or off; by default it is used for large searches.
+    ``state_goal_array``, the same test as ``state_goal`` on a numpy array of packed
+    states (:func:`.predicate.compile_state_guard_array`), spares that expansion a Python
+    call per new state.
     """
     start = time.monotonic()
     index: dict[int, int] = {}
     states: list[int] = []
     parent = array("q")
     s = Search(space, states, parent, index)
+    vectorise = vector is not False and edge_goal is None and on_expand is None \
+        and _vector_reason(space) is None
+    switch_at = 0 if vector else SWITCH_AT
     for code in space.initial():
         if code in index:
             continue
@@ -114,8 +138,22 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
     transitions = 0
     edges = space.edges
     collect = on_expand is not None
+    max_memory = limits.max_memory
+    if vectorise and switch_at == 0:
+        from .vector import continue_search
+        return continue_search(s, limits, start, level_start=0, level_end=level_end,
+                               depth=0, transitions=0, state_goal=state_goal,
+                               state_goal_array=state_goal_array,
+                               stop_on_violation=stop_on_violation)
     while i < len(states):
         if i == level_end:
+            if vectorise and len(states) >= switch_at:
+                from .vector import continue_search
+                return continue_search(s, limits, start, level_start=i, level_end=i,
+                                       depth=depth, transitions=transitions,
+                                       state_goal=state_goal,
+                                       state_goal_array=state_goal_array,
+                                       stop_on_violation=stop_on_violation)
             depth += 1
             level_end = len(states)
         code = states[i]
@@ -141,6 +179,10 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
                         return _done(s, start)
             i += 1
             if i & 1023 == 0 and _stop(s, limits, start, deadline, len(states), depth):
+                break
+            if i & 1023 == 0 and max_memory is not None and i < len(states) \
+                    and _memory(states, index, parent) > max_memory:
+                s.limit = "max-memory"
                 break
             if max_states is not None and len(states) >= max_states and i < len(states):
                 s.limit = "max-states"
@@ -176,6 +218,10 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
         i += 1
         if i & 1023 == 0 and _stop(s, limits, start, deadline, len(states), depth):
             break
+        if i & 1023 == 0 and max_memory is not None and i < len(states) \
+                and _memory(states, index, parent) > max_memory:
+            s.limit = "max-memory"
+            break
         if max_states is not None and len(states) >= max_states and i < len(states):
             s.limit = "max-states"
             break
@@ -199,7 +245,49 @@ def _stop(s: Search, limits: Limits, start: float, deadline: float | None, count
 
 def _done(s: Search, start: float) -> Search:
     s.seconds = time.monotonic() - start
+    if s.engine == "per-state":
+        assert isinstance(s.states, list) and isinstance(s.index, dict)
+        assert isinstance(s.parent, array)
+        s.memory = _memory(s.states, s.index, s.parent)
     return s
+
+
+SWITCH_AT = 2_000  # states after which a search moves to numpy (importing it: ~50 ms)
+
+
+def _memory(states: list[int], index: dict[int, int], parent: array) -> int:  # type: ignore[type-arg]
+    """Bytes of the per-state search's structures: the dict, the list, the int objects
+    (shared by both) and the parent array."""
+    ints = 32 * len(states)  # a packed code above 2**30 is a 32-byte int object
+    return (sys.getsizeof(index) + sys.getsizeof(states) + ints
+            + parent.itemsize * len(parent))
+
+
+MAX_LOCAL = 1 << 22  # local codes per member that the numpy tables may cover
+
+
+def _vector_reason(space: StateSpace) -> str | None:
+    """Why ``space`` needs the per-state expansion, or None when numpy can do it."""
+    if space.asynchronous:
+        return "interleaving (async) composition"
+    if space.cycles:
+        return "a feedback loop resolved constructively"
+    if space.observe_mask:
+        return "a property that reads inputs the guards do not"
+    if len(space.signals) > 62:
+        return "more than 62 signals"
+    if space.size >= 1 << 62:
+        return "a packed state space beyond 62 bits"
+    if any(c.size > MAX_LOCAL for c in space.components):
+        return f"a member with more than {MAX_LOCAL:,} local states"
+    return None
+
+
+def expansion_of(space: StateSpace) -> str:
+    """Which expansion a complete search of ``space`` uses when it grows large, and why
+    (for ``fsmcheck info``)."""
+    reason = _vector_reason(space)
+    return "vector (numpy)" if reason is None else f"per-state ({reason})"
 
 
 _LIMITS: ContextVar[Limits | None] = ContextVar("fsmcheck_limits", default=None)

@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 
 from fsmcheck.analyses.statespace import env_of, state_map
 from fsmcheck.engine.model import StateSpace
-from fsmcheck.engine.predicate import compile_guard
+from fsmcheck.engine.predicate import compile_guard, compile_state_guard_array
 from fsmcheck.engine.search import explore
 from fsmcheck.lang.loader import load_text
 from fsmcheck.model import expr as E
@@ -61,3 +61,20 @@ def test_compiled_guards_agree_with_holds(data: st.DataObject) -> None:
         present = space.symbol(bits)
         assert f(space.unpack(code), bits) == E.holds(g, present, env_of(space, code),
                                                       state_map(space, code))
+
+
+@settings(max_examples=40)
+@given(st.data())
+def test_array_guards_agree_with_the_scalar_ones(data: st.DataObject) -> None:
+    import numpy as np
+
+    subject = data.draw(st.sampled_from(SUBJECTS))
+    space = StateSpace(subject)
+    leaf = st.sampled_from(atoms(space))
+    g = data.draw(st.recursive(leaf, lambda sub: st.one_of(
+        sub.map(E.Not), st.lists(sub, min_size=2, max_size=3).map(lambda x: E.And(tuple(x))),
+        st.lists(sub, min_size=2, max_size=3).map(lambda x: E.Or(tuple(x)))), max_leaves=5))
+    f = compile_guard(g, space)
+    codes = list(explore(space).states)
+    got = compile_state_guard_array(g, space)(np.array(codes, dtype=np.int64)).tolist()
+    assert got == [f(space.unpack(c), 0) for c in codes]

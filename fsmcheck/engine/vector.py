@@ -1,0 +1,400 @@
+"""Breadth-first expansion a frontier at a time, with numpy.
+
+The per-state search (:mod:`.search`) spends its time in Python, once per reaction. Here
+the Python work is per *chunk of frontier*: every member's successor table is a set of
+flat arrays (per local code, a run of (care, value, target, outputs) entries, one per
+input cube and reaction), and the successors of a whole chunk are computed with array
+operations in the same nested order as :meth:`StateSpace.successors` (member by member
+in the system's order, cube by cube, reaction by reaction). Duplicates are removed keeping
+the first occurrence, so states are numbered exactly as the per-state search numbers
+them, and parent links, depths and counterexamples are the same.
+
+The visited set is a bitmap over the packed state space when that space is small enough
+(one bit per *possible* state), else a sorted array of packed codes (8 bytes per reached
+state), merged chunk by chunk.
+
+numpy is imported by this module only: the search switches here when a search grows
+large (see :data:`SWITCH_AT`), so small models never pay for the import.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, overload
+
+import numpy as np
+
+from .component import VIOLATION
+
+if TYPE_CHECKING:
+    from .model import StateSpace
+    from .search import Limits, Search
+
+I64 = Any  # numpy int64 arrays (numpy's own generic aliases add nothing to read here)
+
+CHUNK = 1 << 17  # frontier states expanded at once: bounds the temporaries (~50 MB)
+BITMAP_BITS = 1 << 30  # largest packed space tracked by a bitmap (128 MiB)
+
+
+class _Table:
+    """One member's successor table as flat arrays, grown as local codes are reached."""
+
+    def __init__(self, space: StateSpace, i: int):
+        self.comp = space.components[i]
+        self.imask = space.internal_masks[i]
+        self.mult = space.mult[i]
+        self.size = self.comp.size
+        self.built = np.zeros(self.size, dtype=bool)
+        self.count = np.zeros(self.size, dtype=np.int64)
+        self.offset = np.zeros(self.size, dtype=np.int64)
+        self.rows: dict[int, list[tuple[int, int, int, int]]] = {}
+        self.care = self.value = self.target = self.outs = np.zeros(0, dtype=np.int64)
+        self.violates = False
+
+    def ensure(self, digits: I64) -> None:
+        missing = digits[~self.built[digits]]
+        if missing.size == 0:
+            return
+        for code in np.unique(missing).tolist():
+            entries = []
+            for c, v, reactions in self.comp.cubes(code):
+                for r in reactions:
+                    entries.append((c, v, r.target, r.outputs))
+            self.rows[code] = entries
+            self.built[code] = True
+        self._flatten()
+
+    def _flatten(self) -> None:
+        flat: list[tuple[int, int, int, int]] = []
+        for code in sorted(self.rows):
+            self.offset[code] = len(flat)
+            self.count[code] = len(self.rows[code])
+            flat.extend(self.rows[code])
+        a = np.array(flat, dtype=np.int64).reshape(-1, 4)
+        self.care, self.value, self.target, self.outs = (a[:, k].copy() for k in range(4))
+        self.violates = bool((self.target == VIOLATION).any())
+        self.outs &= self.imask  # only what feeds later members matters here
+
+    @property
+    def nbytes(self) -> int:
+        return int(self.built.nbytes + self.count.nbytes + self.offset.nbytes
+                   + 4 * self.care.nbytes)
+
+
+class _Column(Sequence[int]):
+    """An int array in fixed-size blocks, read back as Python ints (``Search.states`` and
+    ``parent``): growing it never copies what is stored (a growing numpy array would, and
+    would hold up to twice the memory while it does)."""
+
+    BLOCK = 1 << 20
+
+    def __init__(self, values: Sequence[int], dtype: Any):
+        self.dtype = dtype
+        self.block = self.BLOCK  # fixed for this column's life
+        self.blocks: list[I64] = []
+        self.n = 0
+        self.extend(np.array(values, dtype=dtype))
+
+    def extend(self, more: I64) -> None:
+        k = 0
+        while k < len(more):
+            used = self.n % self.block
+            if used == 0:
+                self.blocks.append(np.empty(min(len(more) - k, self.block), dtype=self.dtype))
+            last = self.blocks[-1]
+            take = min(self.block - used, len(more) - k)
+            if used + take > len(last):  # only the last block grows, doubling up to BLOCK
+                grown = np.empty(min(self.block, max(used + take, 2 * len(last))),
+                                 dtype=self.dtype)
+                grown[:used] = last[:used]
+                self.blocks[-1] = last = grown
+            last[used:used + take] = more[k:k + take]
+            self.n += take
+            k += take
+
+    def span(self, start: int, stop: int) -> I64:
+        """Entries ``start:stop`` as one array (a copy only when it spans blocks)."""
+        stop = min(stop, self.n)
+        if stop <= start:
+            return np.zeros(0, dtype=self.dtype)
+        b0, b1 = start // self.block, (stop - 1) // self.block
+        base = b0 * self.block
+        if b0 == b1:
+            return self.blocks[b0][start - base:stop - base]
+        return np.concatenate([
+            self.blocks[b][max(start - b * self.block, 0):min(stop - b * self.block,
+                                                              self.block)]
+            for b in range(b0, b1 + 1)])
+
+    def view(self) -> I64:
+        return self.span(0, self.n)
+
+    def __len__(self) -> int:
+        return self.n
+
+    @overload
+    def __getitem__(self, i: int) -> int: ...
+    @overload
+    def __getitem__(self, i: slice) -> list[int]: ...
+
+    def __getitem__(self, i: int | slice) -> int | list[int]:
+        if isinstance(i, slice):
+            return list(self.view()[i].tolist())
+        if i < 0:
+            i += self.n
+        if not 0 <= i < self.n:
+            raise IndexError(i)
+        return int(self.blocks[i // self.block][i % self.block])
+
+    def __iter__(self) -> Iterator[int]:
+        for b, block in enumerate(self.blocks):
+            yield from block[:min(self.block, self.n - b * self.block)].tolist()
+
+    @property
+    def nbytes(self) -> int:
+        return sum(int(b.nbytes) for b in self.blocks)
+
+
+class _Index(Mapping[int, int]):
+    """``Search.index`` (packed code -> state number), built on first use."""
+
+    def __init__(self, states: _Column):
+        self.states = states
+        self._order: I64 | None = None
+        self._sorted: I64 | None = None
+
+    def _lookup(self, code: int) -> int | None:
+        if self._order is None or self._sorted is None:
+            self._order = np.argsort(self.states.view(), kind="stable")
+            self._sorted = self.states.view()[self._order]
+        k = int(np.searchsorted(self._sorted, code))
+        if k < len(self._sorted) and int(self._sorted[k]) == code:
+            return int(self._order[k])
+        return None
+
+    def __getitem__(self, code: int) -> int:
+        found = self._lookup(code)
+        if found is None:
+            raise KeyError(code)
+        return found
+
+    def __contains__(self, code: object) -> bool:
+        return isinstance(code, int) and self._lookup(code) is not None
+
+    def __iter__(self) -> Iterator[int]:
+        return iter(self.states)
+
+    def __len__(self) -> int:
+        return len(self.states)
+
+
+class _Visited:
+    """Packed codes already reached: a bitmap, or a sorted array when the space is big."""
+
+    def __init__(self, space_size: int, codes: I64, budget: int | None):
+        bitmap_bytes = (space_size + 7) // 8
+        self.bitmap = space_size <= BITMAP_BITS and (budget is None or bitmap_bytes <= budget)
+        if self.bitmap:
+            self.bits = np.zeros(bitmap_bytes, dtype=np.uint8)
+            self.add(codes)
+        else:
+            self.sorted = np.sort(codes)
+
+    def fresh(self, codes: I64) -> I64:
+        """A mask of the codes not yet visited."""
+        if self.bitmap:
+            return (self.bits[codes >> 3] >> (codes & 7).astype(np.uint8)) & 1 == 0
+        if len(self.sorted) == 0:
+            return np.ones(len(codes), dtype=bool)
+        pos: I64 = np.minimum(np.searchsorted(self.sorted, codes), len(self.sorted) - 1)
+        return self.sorted[pos] != codes
+
+    def add(self, codes: I64) -> None:
+        """Mark ``codes`` (distinct, none visited before) as visited."""
+        if self.bitmap:
+            np.bitwise_or.at(self.bits, codes >> 3,
+                             np.left_shift(1, codes & 7).astype(np.uint8))
+        else:
+            new = np.sort(codes)
+            self.sorted = np.insert(self.sorted, np.searchsorted(self.sorted, new), new)
+
+    @property
+    def nbytes(self) -> int:
+        return int(self.bits.nbytes if self.bitmap else self.sorted.nbytes)
+
+    @property
+    def kind(self) -> str:
+        return "bitmap" if self.bitmap else "sorted array"
+
+
+class _Expansion:
+    """The reactions of a chunk of frontier states, in the per-state search's order."""
+
+    def __init__(self, space: StateSpace):
+        self.space = space
+        self.order = space.order
+        self.tables = [_Table(space, i) for i in range(len(space.components))]
+        # Care and value bits need tracking only when some member reads a signal that an
+        # earlier member decided (a shared input, or an output fed forward).
+        bits = space.bits
+        decided = 0
+        self.check: list[bool] = []
+        for i in self.order:
+            m = space.components[i].machine
+            reads = sum(1 << bits[s] for s in m.inputs if s in bits)
+            self.check.append(bool(reads & decided))
+            decided |= reads | space.internal_masks[i]
+        self.track = any(self.check)
+
+    def __call__(self, frontier: I64) -> tuple[I64, I64]:
+        """(source position in ``frontier``, packed target or -1 for a range violation)."""
+        n = len(frontier)
+        src = np.arange(n, dtype=np.int64)
+        packed = np.zeros(n, dtype=np.int64)
+        broken = np.zeros(n, dtype=bool)
+        care = value = np.zeros(n, dtype=np.int64)
+        for k, i in enumerate(self.order):
+            t = self.tables[i]
+            digits = (frontier[src] // t.mult) % t.size
+            t.ensure(digits)
+            cnt = t.count[digits]
+            rep = np.repeat(np.arange(len(src), dtype=np.int64), cnt)
+            starts = np.cumsum(cnt) - cnt
+            e = np.arange(len(rep), dtype=np.int64) - starts[rep] + t.offset[digits][rep]
+            if self.track:
+                c, v = t.care[e], t.value[e]
+                ca, va = care[rep], value[rep]
+                if self.check[k]:
+                    ok = ((v ^ va) & c & ca) == 0
+                    if not ok.all():
+                        rep, e, c, v, ca, va = rep[ok], e[ok], c[ok], v[ok], ca[ok], va[ok]
+                care = ca | c | t.imask
+                value = va | v | t.outs[e]
+            target = t.target[e]
+            if t.violates:
+                bad = target == VIOLATION
+                packed = packed[rep] + np.where(bad, 0, target) * t.mult
+                broken = broken[rep] | bad
+            else:  # no reaction of this member leaves a range: skip the masking
+                packed = packed[rep] + target * t.mult
+                broken = broken[rep]
+            src = src[rep]
+        return src, np.where(broken, -1, packed)
+
+
+def continue_search(s: Search, limits: Limits, start: float, *, level_start: int,
+                    level_end: int, depth: int, transitions: int,
+                    state_goal: Callable[[int], bool] | None,
+                    state_goal_array: Callable[[Any], Any] | None = None,
+                    stop_on_violation: bool) -> Search:
+    """Go on with search ``s`` (made per state so far) frontier by frontier, from the
+    level that starts at state number ``level_start`` (every state before it expanded).
+    The result is the search the per-state loop would have made."""
+    from .search import Found
+
+    space = s.space
+    budget = limits.max_memory
+    states = _Column(s.states, np.int64)
+    parent = _Column(s.parent, np.int64 if len(s.states) >= 1 << 31 else np.int32)
+    visited = _Visited(space.size, states.view(), None if budget is None else budget // 2)
+    expand = _Expansion(space)
+    s.states, s.parent, s.index = states, parent, _Index(states)
+    s.engine = f"vector (numpy, {visited.kind} visited set)"
+    max_states = limits.max_states
+    deadline = None if limits.timeout is None else start + limits.timeout
+    i = level_start
+
+    def memory() -> int:
+        return (visited.nbytes + states.nbytes + parent.nbytes
+                + sum(t.nbytes for t in expand.tables))
+
+    def finish(limit: str | None = None, complete: bool = False) -> Search:
+        s.transitions, s.depth, s.limit, s.complete = transitions, depth, limit, complete
+        s.memory = memory()
+        s.seconds = time.monotonic() - start
+        return s
+
+    while i < len(states):
+        if i == level_end:
+            depth += 1
+            level_end = len(states)
+        stop = min(level_end, i + CHUNK)
+        all_src, targets = expand(states.span(i, stop))
+        all_src += i
+        bad = targets < 0
+        vrow: int | None = None  # the first reaction that leaves a variable's range
+        if stop_on_violation and bad.any():
+            vrow = int(np.argmax(bad))
+            src, tg = all_src[:vrow], targets[:vrow]
+        elif bad.any():
+            src, tg = all_src[~bad], targets[~bad]
+        else:
+            src, tg = all_src, targets
+        fresh = visited.fresh(tg)
+        cand, cand_src = tg[fresh], src[fresh]
+        _u, firsts = np.unique(cand, return_index=True)
+        firsts.sort()  # first occurrences, in the order the per-state loop meets them
+        new, new_src = cand[firsts], cand_src[firsts]
+        event: str | None = None
+        last = stop - 1  # the last state number the per-state loop would expand
+        if state_goal_array is not None and state_goal is not None and len(new):
+            hits = np.flatnonzero(state_goal_array(new))
+            if hits.size:
+                k = int(hits[0])
+                if not state_goal(int(new[k])):  # the two compilations must agree
+                    raise AssertionError("internal error: state goals disagree")
+                new, new_src = new[:k + 1], new_src[:k + 1]
+                event, last = "goal", int(new_src[k])
+        elif state_goal is not None:
+            for k, code in enumerate(new.tolist()):
+                if state_goal(code):
+                    new, new_src = new[:k + 1], new_src[:k + 1]
+                    event, last = "goal", int(new_src[k])
+                    break
+        if event is None and vrow is not None:
+            event, last = "violation", int(all_src[vrow])
+        if max_states is not None:
+            # The per-state loop checks the limit after each state it expands; a goal
+            # or a violation met while expanding that state comes first.
+            need = max_states - len(states)
+            j: int | None = None
+            if need <= 0:  # already there: it stops after this state if more remain
+                if i + 1 < len(states) + int(np.count_nonzero(new_src <= i)):
+                    j = i
+            elif need <= len(new):
+                j = int(new_src[need - 1])
+            if j is not None and (event is None or j < last):
+                keep = new_src <= j
+                new, new_src = new[keep], new_src[keep]
+                event, last = "max-states", j
+        stop = last + 1
+        transitions += int(np.searchsorted(all_src, stop))
+        if event == "violation":
+            s.violations += 1
+        elif not stop_on_violation:
+            s.violations += int(np.count_nonzero(bad[:int(np.searchsorted(all_src, stop))]))
+        visited.add(new)
+        states.extend(new)
+        parent.extend(new_src)
+        if event == "goal":
+            s.found = Found(len(states) - 1)
+            depth += 1
+            return finish()
+        if event == "violation":
+            code = states[last]
+            e = next(e for e in space.edges(code) if e.target is None)
+            s.found = Found(last, e, "violation")
+            return finish()
+        if event == "max-states":
+            return finish("max-states")
+        i = stop
+        if budget is not None and memory() > budget and i < len(states):
+            return finish("max-memory")
+        now = time.monotonic()
+        if limits.progress is not None and now >= s.next_report:
+            limits.progress(len(states), depth, now - start)
+            s.next_report = now + limits.progress_every
+        if deadline is not None and now >= deadline and i < len(states):
+            return finish("timeout")
+    return finish(complete=True)
