@@ -14,7 +14,7 @@ from . import exit_codes
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    p = sub.add_parser("minimise", aliases=["minimize"],
+    p = sub.add_parser("minimise",
                        help="the machine with bisimilar states merged, as .fsm text",
                        description="Print MACHINE with its unreachable states dropped and "
                                    "its bisimilar states merged (for a deterministic machine: "
