@@ -28,7 +28,7 @@ from pygments.token import (
 )
 
 # The language's words (fsmcheck.model.fsm_text.KEYWORDS), grouped by role.
-DECLARATIONS = ("machine", "system", "input", "output", "states", "initial", "stutter",
+DECLARATIONS = ("machine", "system", "input", "output", "states", "initial", "stutter", "fair",
                 "var", "import", "compose", "hide")
 KEYWORDS = ("when", "else", "do", "async", "check", "not")
 CHECK_KINDS = ("deterministic", "receptive", "never", "always", "reachable", "refines",

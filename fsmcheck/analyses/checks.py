@@ -15,6 +15,7 @@ from ..lang.lower import CheckSpec
 from ..model.expr import Expr
 from ..model.machine import Machine
 from ..results import CheckResult, Status
+from ..temporal.checks import check_ctl_line, check_ltl_line
 from .bisimulation import check_equivalent
 from .invariants import check_always, check_never, check_reachable
 from .reachable_part import check_deterministic_reachable, check_receptive_reachable
@@ -23,6 +24,10 @@ from .simulation import check_simulates
 from .statespace import Subject, subject_of
 
 Analysis = Callable[[Spec, CheckSpec], CheckResult]
+
+
+def _on_machine(f: Callable[[Machine], CheckResult]) -> Analysis:
+    return lambda spec, check: f(spec.machine(check.subject))
 
 
 def _between(f: Callable[[Machine, Machine], CheckResult]) -> Analysis:
@@ -34,10 +39,6 @@ def _between(f: Callable[[Machine, Machine], CheckResult]) -> Analysis:
             raise NotImplementedCheck(Diagnostic(err.diagnostics[0].message, check.span,
                                                  err.diagnostics[0].hint)) from None
     return analysis
-
-
-def _on_machine(f: Callable[[Machine], CheckResult]) -> Analysis:
-    return lambda spec, check: f(spec.machine(check.subject))
 
 
 def _on_subject(f: Callable[[Subject], CheckResult]) -> Analysis:
@@ -62,6 +63,8 @@ _ANALYSES: dict[str, Analysis] = {
     "refines": _between(check_refines),
     "simulates": _between(check_simulates),
     "equivalent": _between(check_equivalent),
+    "ltl": lambda spec, c: check_ltl_line(subject_of(spec, c.subject), c),
+    "ctl": lambda spec, c: check_ctl_line(subject_of(spec, c.subject), c),
 }
 
 

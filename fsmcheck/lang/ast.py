@@ -80,6 +80,7 @@ class MachineAst:
     transitions: tuple[TransitionAst, ...]
     checks: tuple[CheckAst, ...]
     span: Span
+    fairness: tuple[Node, ...] = ()  # `fair GUARD` declarations
 
 
 @dataclass(frozen=True, slots=True)
@@ -97,6 +98,7 @@ class SystemAst:
     hides: tuple[Name, ...]
     checks: tuple[CheckAst, ...]
     span: Span
+    fairness: tuple[Node, ...] = ()  # `fair GUARD` declarations
 
 
 @dataclass(frozen=True, slots=True)

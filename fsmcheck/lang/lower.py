@@ -7,11 +7,12 @@ gets three diagnostics in one run.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..errors import Diagnostic, ModelError, Span, did_you_mean
 from ..model import expr as E
 from ..model.machine import Assignment, Machine, Transition, Variable, resolve_else
+from ..temporal.ltl_syntax import Formula, parse_formula
 from .ast import CheckAst, MachineAst, Name, Node
 
 
@@ -25,6 +26,8 @@ class CheckSpec:
     arg: E.Expr | str | None
     text: str
     span: Span
+    formula: Formula | None = None  # `ltl` and `ctl`: the formula, its atoms resolved
+    fairness: tuple[E.Expr, ...] = ()  # the `fair` declarations of the block
 
     @property
     def path(self) -> str:
@@ -353,7 +356,8 @@ def lower_machine(
                                       t.is_else, tuple(assignments), t.span.line, t.span))
 
     check_scope = _Scope(name, scope.inputs, scope.outputs, variables, tuple(states), True)
-    checks = [_lower_check(c, name, check_scope, errors, visible) for c in m.checks]
+    checks = with_fairness([_lower_check(c, name, check_scope, errors, visible)
+                            for c in m.checks], m.fairness, check_scope, errors)
 
     errors_out.extend(errors.items)
     if errors.items:
@@ -366,6 +370,15 @@ def lower_machine(
         errors_out.extend(Diagnostic(d.message, m.name.span) for d in err.diagnostics)
         return None, []
     return machine, [c for c in checks if c is not None]
+
+
+def with_fairness(checks: list[CheckSpec | None], fairness: Iterable[Node], scope: _Scope,
+                  errors: _Errors) -> list[CheckSpec | None]:
+    """``checks``, each with the block's ``fair`` guards (read like a check's atoms)."""
+    guards = tuple(_lower_expr(g, scope, errors) for g in fairness)
+    if not guards:
+        return checks
+    return [None if c is None else replace(c, fairness=guards) for c in checks]
 
 
 def _lower_check(c: CheckAst, subject: str, scope: _Scope, errors: _Errors,
@@ -400,4 +413,7 @@ def _lower_check(c: CheckAst, subject: str, scope: _Scope, errors: _Errors,
         arg = c.arg.text
     elif c.kind in ("ltl", "ctl"):
         arg = str(c.arg)
+        formula = parse_formula(arg, c.kind, c.arg_span,
+                                lambda node: _lower_expr(node, scope, errors), errors.add)
+        return CheckSpec(subject, c.kind, c.negated, arg, c.text, c.span, formula)
     return CheckSpec(subject, c.kind, c.negated, arg, c.text, c.span)

@@ -377,6 +377,7 @@ class _Builder:
         variables: list[VarDecl] = []
         transitions: list[TransitionAst] = []
         checks: list[CheckAst] = []
+        fairness: list[Node] = []
         for m in members:
             if not isinstance(m, Tree):
                 continue
@@ -386,6 +387,8 @@ class _Builder:
                 decls.append(Decl(str(kind).removesuffix("_decl"), names, self.span(m)))
             elif kind == "stutter_decl":
                 decls.append(Decl("stutter", (), self.span(m)))
+            elif kind == "fair_decl":
+                fairness.append(self.expr(m.children[0]))
             elif kind == "var_decl":
                 variables.append(self.var_decl(m))
             elif kind == "transition":
@@ -393,7 +396,7 @@ class _Builder:
             elif kind == "check":
                 checks.append(self.check(m))
         return MachineAst(self.name(name_tok), tuple(decls), tuple(variables),
-                          tuple(transitions), tuple(checks), self.span(tree))
+                          tuple(transitions), tuple(checks), self.span(tree), tuple(fairness))
 
     def var_decl(self, tree: Any) -> VarDecl:
         name_tok, vtype, vinit = tree.children
@@ -470,6 +473,7 @@ class _Builder:
         compose: list[tuple[bool, tuple[InstanceAst, ...], Span]] = []
         hides: list[Name] = []
         checks: list[CheckAst] = []
+        fairness: list[Node] = []
         for m in members:
             if not isinstance(m, Tree):
                 continue
@@ -479,10 +483,12 @@ class _Builder:
                 compose.append((is_async, instances, self.span(m)))
             elif m.data == "hide_decl":
                 hides.extend(self.name(t) for t in m.children)
+            elif m.data == "fair_decl":
+                fairness.append(self.expr(m.children[0]))
             elif m.data == "check":
                 checks.append(self.check(m))
         return SystemAst(self.name(name_tok), tuple(compose), tuple(hides), tuple(checks),
-                         self.span(tree))
+                         self.span(tree), tuple(fairness))
 
     def instance(self, tree: Any) -> InstanceAst:
         toks = [c for c in tree.children if isinstance(c, Token)]

@@ -42,7 +42,7 @@ KEYWORDS = frozenset({
     "import", "machine", "system", "input", "output", "states", "initial", "stutter", "var",
     "bool", "true", "false", "when", "else", "do", "compose", "async", "hide", "check", "not",
     "deterministic", "receptive", "never", "always", "reachable", "refines", "simulates",
-    "equivalent", "ltl", "ctl",
+    "equivalent", "ltl", "ctl", "fair",
 })
 
 

@@ -25,16 +25,16 @@ def test_seed_specs_hold() -> None:
     assert "specs/cars.fsm:12: Cars: check not deterministic ... holds" in lines
     assert "    update(noCar, absent) enables lines 7 and 8" in lines
     assert "    several initial states: noCar, car" in lines
-    assert lines[-1] == "6 checks: 6 hold, 0 fail, 0 unknown"
+    assert lines[-1] == "11 checks: 11 hold, 0 fail, 0 unknown"
 
 
 def test_json_shape() -> None:
     code, data = fsmcheck_json("check", *SEED_SPECS)
     assert code == 0
     assert set(data) == {"results", "summary"}
-    assert data["summary"] == {"holds": 6, "fails": 0, "unknown": 0}
+    assert data["summary"] == {"holds": 11, "fails": 0, "unknown": 0}
     by_key = {(r["file"], r["check"]): r for r in data["results"]}
-    assert len(by_key) == 6
+    assert len(by_key) == 11
     for r in data["results"]:
         assert set(r) >= RESULT_KEYS
         assert isinstance(r["line"], int) and r["status"] in ("holds", "fails", "unknown")
@@ -127,7 +127,7 @@ def test_bad_file(name: str) -> None:
 def test_bad_file_with_json_keeps_stdout_json(tmp_path: Path) -> None:
     code, data = fsmcheck_json("check", str(BAD / "two_else.fsm"), *SEED_SPECS)
     assert code == 2
-    assert data["summary"] == {"holds": 6, "fails": 0, "unknown": 0}
+    assert data["summary"] == {"holds": 11, "fails": 0, "unknown": 0}
 
 
 def test_help_and_version() -> None:

@@ -1,0 +1,459 @@
+"""CTL model checking by fixpoint labelling of the reachable reaction graph.
+
+Positions are reactions, as in LTL and invariants: the nodes of the graph are the
+reachable reactions ``(state, reaction)``, and a node's successors are the reactions of
+the state it leads to. An atom holds at a node when the guard holds on the state,
+variables and signals of that reaction. Path quantifiers range over infinite runs (with
+``fair`` declarations, over fair runs only), so a reaction into a state without
+reactions starts no path; ``EX``, ``E[f U g]`` and ``EG`` are computed over fair nodes
+(Clarke, Emerson and Sistla's fair ``EG`` by strongly connected components) and the
+universal operators by duality. A formula holds when it holds at every initial reaction
+that starts a fair run, except that an existential formula at the top (``EF green``,
+``EG red``) is about some run from each initial state, its first reaction included.
+
+A failing universal formula at the top (``AG``, ``AF``, ``AX``, ``A[f U g]``) comes
+with a counterexample (a path, or a lasso for ``AF``/``A[f U g]`` failures), and a
+holding existential one (``EF``, ``EG``, ``EX``, ``E[f U g]``) with a witness, both
+replayed through the simulator.
+
+Examples
+--------
+>>> from fsmcheck.lang.loader import load_file
+>>> from fsmcheck.temporal.ltl_syntax import parse, states_named
+>>> light = load_file("specs/traffic_light.fsm").machine("TrafficLight")
+>>> states = states_named(light.states)
+>>> check_ctl(light, parse("AG EF green", "ctl", atom=states)).status
+'holds'
+>>> r = check_ctl(light, parse("AF green", "ctl", atom=states))
+>>> r.status, r.counterexample.loop_start
+('fails', 0)
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable, Sequence
+
+from ..analyses.statespace import Subject, explored, replayed, step_of, stopped, trace_to
+from ..engine.model import Edge, StateSpace
+from ..engine.predicate import compile_guard
+from ..engine.search import Limits, current_limits, explore
+from ..model import expr as E
+from ..model.trace import Trace
+from ..results import CheckResult
+from .fairness import Fairness
+from .ltl_syntax import (
+    Always,
+    And,
+    Atom,
+    Eventually,
+    Formula,
+    Iff,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Quantified,
+    Until,
+    atoms,
+    to_string,
+)
+
+Sat = bytearray  # one flag per node
+
+
+class ReactionGraph:
+    """The reachable reactions of a state space and the fixpoint operators over them.
+
+    Parameters
+    ----------
+    space
+        The state space.
+    states
+        Its reachable states (packed), in the order of a complete exploration.
+    fairness
+        The guards fair runs satisfy infinitely often.
+    """
+
+    def __init__(self, space: StateSpace, states: Sequence[int], fairness: Fairness):
+        self.space = space
+        self.codes = list(states)
+        index = {c: i for i, c in enumerate(self.codes)}
+        self.first: list[int] = []
+        self.state: list[int] = []
+        self.edge: list[Edge] = []
+        self.target: list[int] = []
+        self.incoming: list[list[int]] = [[] for _ in self.codes]
+        for i, code in enumerate(self.codes):
+            self.first.append(len(self.edge))
+            for e in space.edges(code):
+                assert e.target is not None, "range violations are reported before"
+                n = len(self.edge)
+                self.state.append(i)
+                self.edge.append(e)
+                t = index[e.target]
+                self.target.append(t)
+                self.incoming[t].append(n)
+        self.first.append(len(self.edge))
+        self.size = len(self.edge)
+        self.fair_sets = [self.atom(g) for g in fairness.guards]
+        self.sccs: list[list[int]] = []  # the fair SCCs of the last `eg`
+        self.fair = self.eg(bytearray(b"\x01") * self.size)
+
+    def nodes_of(self, state: int) -> range:
+        return range(self.first[state], self.first[state + 1])
+
+    def successors(self, n: int) -> range:
+        return self.nodes_of(self.target[n])
+
+    def initial(self) -> list[int]:
+        index = {c: i for i, c in enumerate(self.codes)}
+        return [n for c in self.space.initial() for n in self.nodes_of(index[c])]
+
+    def atom(self, e: E.Expr) -> Sat:
+        test = compile_guard(e, self.space)
+        space = self.space
+        shown, visible = space.input_mask, space.visible_mask
+        out = bytearray(self.size)
+        for i, code in enumerate(self.codes):
+            codes = space.unpack(code)
+            for n in self.nodes_of(i):
+                e2 = self.edge[n]
+                out[n] = test(codes, (e2.value & e2.care & shown) | (e2.outputs & visible))
+        return out
+
+    # -- fixpoints ---------------------------------------------------------------------
+
+    def ex(self, x: Sat) -> Sat:
+        """Nodes with a fair successor in ``x``."""
+        good = bytearray(len(self.codes))
+        fair = self.fair
+        for m in range(self.size):
+            if x[m] and fair[m]:
+                good[self.state[m]] = 1
+        return bytearray(good[t] for t in self.target)
+
+    def eu(self, a: Sat, b: Sat, fair_goal: bool = True) -> Sat:
+        """``E[a U b]``: nodes from which a path through ``a`` reaches ``b`` (a fair
+        node of ``b``, unless ``fair_goal`` is False)."""
+        out = bytearray(self.size)
+        done = bytearray(len(self.codes))  # states whose incoming nodes are queued
+        queue: deque[int] = deque()
+        for m in range(self.size):
+            if b[m] and (self.fair[m] if fair_goal else True):
+                out[m] = 1
+                queue.append(m)
+        while queue:
+            m = queue.popleft()
+            s = self.state[m]
+            if done[s]:
+                continue
+            done[s] = 1
+            for n in self.incoming[s]:
+                if a[n] and not out[n]:
+                    out[n] = 1
+                    queue.append(n)
+        return out
+
+    def eg(self, g: Sat) -> Sat:
+        """Fair ``EG g``: nodes with a path in ``g`` to a strongly connected set of
+        ``g`` nodes that meets every fairness guard (a cycle)."""
+        self.sccs = [c for c in self._sccs(g) if self._is_fair(c)]
+        core = bytearray(self.size)
+        for c in self.sccs:
+            for n in c:
+                core[n] = 1
+        return self.eu(g, core, fair_goal=False)
+
+    def _is_fair(self, scc: list[int]) -> bool:
+        if len(scc) == 1:
+            n = scc[0]
+            if n not in self.successors(n):
+                return False
+        return all(any(f[n] for n in scc) for f in self.fair_sets)
+
+    def _sccs(self, g: Sat) -> list[list[int]]:
+        """Tarjan's algorithm, iteratively, on the subgraph of ``g`` nodes."""
+        index = [-1] * self.size
+        low = [0] * self.size
+        on = bytearray(self.size)
+        stack: list[int] = []
+        out: list[list[int]] = []
+        count = 0
+        for root in range(self.size):
+            if not g[root] or index[root] >= 0:
+                continue
+            work = [(root, iter(self.successors(root)))]
+            index[root] = low[root] = count
+            count += 1
+            stack.append(root)
+            on[root] = 1
+            while work:
+                v, it = work[-1]
+                for w in it:
+                    if not g[w]:
+                        continue
+                    if index[w] < 0:
+                        index[w] = low[w] = count
+                        count += 1
+                        stack.append(w)
+                        on[w] = 1
+                        work.append((w, iter(self.successors(w))))
+                        break
+                    if on[w]:
+                        low[v] = min(low[v], index[w])
+                else:
+                    work.pop()
+                    if work:
+                        u = work[-1][0]
+                        low[u] = min(low[u], low[v])
+                    if low[v] == index[v]:
+                        comp = []
+                        while True:
+                            w = stack.pop()
+                            on[w] = 0
+                            comp.append(w)
+                            if w == v:
+                                break
+                        out.append(comp)
+        return out
+
+    # -- paths -------------------------------------------------------------------------
+
+    def path(self, sources: list[int], goal: Callable[[int], bool],
+             within: Sat | None = None, min_one: bool = False) -> list[int] | None:
+        """A shortest node path from ``sources`` to a ``goal`` node inside ``within``."""
+        parent: dict[int, int] = {}
+        queue: deque[int] = deque()
+        for s in sources:
+            if s in parent:
+                continue
+            parent[s] = -1
+            if not min_one and goal(s):
+                return [s]
+            queue.append(s)
+        while queue:
+            v = queue.popleft()
+            for w in self.successors(v):
+                if goal(w):
+                    out = [w, v]
+                    while parent[out[-1]] >= 0:
+                        out.append(parent[out[-1]])
+                    return out[::-1]
+                if within is not None and not within[w]:
+                    continue  # the goal may lie outside `within`; the way there may not
+                if w not in parent:
+                    parent[w] = v
+                    queue.append(w)
+        return None
+
+    def lasso(self, start: int, g: Sat) -> tuple[list[int], int]:
+        """A fair path from ``start`` that stays in ``g`` forever (``start`` must satisfy
+        fair ``EG g``; :meth:`eg` has just been called on ``g``): nodes and loop start."""
+        cores = {n: k for k, c in enumerate(self.sccs) for n in c}
+        stem = self.path([start], cores.__contains__, g)
+        assert stem is not None, "the start does not satisfy EG"
+        entry = stem[-1]
+        comp = bytearray(self.size)
+        for n in self.sccs[cores[entry]]:
+            comp[n] = 1
+        cycle: list[int] = []
+        here = entry
+        for f in self.fair_sets:
+            if any(f[n] for n in [entry, *cycle]):
+                continue
+            seg = self.path([here], lambda n, f=f: bool(f[n] and comp[n]),  # type: ignore[misc]
+                            comp)
+            assert seg is not None
+            cycle += seg[1:]
+            here = seg[-1]
+        back = self.path([here], entry.__eq__, comp, min_one=True)
+        assert back is not None
+        cycle += back[1:-1]
+        nodes = stem + cycle
+        return nodes, len(stem) - 1
+
+
+def check_ctl(subject: Subject, formula: Formula, fairness: Fairness | None = None,
+              limits: Limits | None = None, text: str | None = None) -> CheckResult:
+    """Whether ``formula`` holds at every initial reaction of ``subject`` that starts a
+    fair run (for ``E...`` at the top: at some such reaction of every initial state)."""
+    shown = text or to_string(formula)
+    limits = limits or current_limits()
+    fairness = fairness or Fairness()
+    observed = frozenset().union(*(E.signals_of(a) for a in [*atoms(formula),
+                                                              *fairness.guards]))
+    space = StateSpace(subject, observed)
+    search = explore(space, limits)
+    f = search.found
+    if f is not None:  # a range violation: the model breaks before the property matters
+        broken = replayed(subject, trace_to(search, f.index, f.edge))
+        assert broken.blocked is not None
+        return CheckResult("fails", f"step {len(broken.steps)}: {broken.blocked.reason}, "
+                                    f"before {shown} could be decided", counterexample=broken)
+    if not search.complete:
+        return CheckResult("unknown", f"{shown} not decided; {stopped(search)}")
+    graph = ReactionGraph(space, search.states, fairness)
+    sat = _Labeller(graph).sat(formula)
+    runs = fairness.describe()
+    size = f"{graph.size:,} reachable reactions, {explored(search)}"
+    some = isinstance(formula, Quantified) and formula.path == "E"
+    index = {c: i for i, c in enumerate(graph.codes)}
+    starts = [[n for n in graph.nodes_of(index[c]) if graph.fair[n]]
+              for c in dict.fromkeys(space.initial())]
+    starts = [ns for ns in starts if ns]
+    if not starts:
+        return CheckResult("holds", f"{shown} holds vacuously: no initial state starts "
+                                    f"an infinite run ({runs}; {size})")
+    witnesses = []
+    for k, nodes in enumerate(starts):
+        good = [n for n in nodes if sat[n]]
+        if some and not good:
+            return CheckResult("fails", f"{shown} fails: no run from initial state "
+                                        f"{_state_name(graph, nodes[0])} satisfies it "
+                                        f"({runs}; {size})")
+        if not some and len(good) < len(nodes):
+            bad = next(n for n in nodes if not sat[n])
+            trace = _evidence(graph, subject, formula, bad, holds=False)
+            return CheckResult("fails", f"{shown} fails on a run from initial state "
+                                        f"{_state_name(graph, bad)} ({runs}; {size})",
+                               counterexample=trace)
+        witnesses.append(good[0])
+        del k
+    trace = _evidence(graph, subject, formula, witnesses[0], holds=True)
+    where = "on some run from every initial state" if some else "on every run"
+    return CheckResult("holds", f"{shown} holds {where} ({runs}; {size})",
+                       counterexample=trace)
+
+
+def _state_name(graph: ReactionGraph, node: int) -> str:
+    state = graph.space.show(graph.codes[graph.state[node]])[0]
+    return str(state)
+
+
+class _Labeller:
+    """The satisfaction set of every subformula, memoised."""
+
+    def __init__(self, graph: ReactionGraph):
+        self.g = graph
+        self.memo: dict[Formula, Sat] = {}
+
+    def sat(self, f: Formula) -> Sat:
+        out = self.memo.get(f)
+        if out is None:
+            out = self._sat(f)
+            self.memo[f] = out
+        return out
+
+    def _sat(self, f: Formula) -> Sat:
+        g = self.g
+        if isinstance(f, Atom):
+            return g.atom(f.expr)
+        if isinstance(f, Not):
+            return _not(self.sat(f.arg))
+        if isinstance(f, (And, Or, Implies, Iff)):
+            a, b = self.sat(f.left), self.sat(f.right)
+            if isinstance(f, And):
+                return bytearray(x & y for x, y in zip(a, b, strict=True))
+            if isinstance(f, Or):
+                return bytearray(x | y for x, y in zip(a, b, strict=True))
+            if isinstance(f, Implies):
+                return bytearray((not x) | y for x, y in zip(a, b, strict=True))
+            return bytearray(x == y for x, y in zip(a, b, strict=True))
+        if isinstance(f, Quantified):
+            inner = f.arg
+            everywhere = bytearray(b"\x01") * g.size
+            if f.path == "E":
+                if isinstance(inner, Next):
+                    return g.ex(self.sat(inner.arg))
+                if isinstance(inner, Eventually):
+                    return g.eu(everywhere, self.sat(inner.arg))
+                if isinstance(inner, Until):
+                    return g.eu(self.sat(inner.left), self.sat(inner.right))
+                return g.eg(self.sat(inner.arg))
+            if isinstance(inner, Next):
+                return _not(g.ex(_not(self.sat(inner.arg))))
+            if isinstance(inner, Eventually):
+                return _not(g.eg(_not(self.sat(inner.arg))))
+            if isinstance(inner, Always):
+                return _not(g.eu(everywhere, _not(self.sat(inner.arg))))
+            a, b = self.sat(inner.left), self.sat(inner.right)
+            nb = _not(b)
+            stuck = g.eu(nb, bytearray(x & y for x, y in zip(_not(a), nb, strict=True)))
+            return _not(bytearray(x | y for x, y in zip(stuck, g.eg(nb), strict=True)))
+        raise ValueError(f"'{to_string(f)}' is not CTL: temporal operators need A or E")
+
+
+def _not(x: Sat) -> Sat:
+    return bytearray(1 - v for v in x)
+
+
+def _evidence(graph: ReactionGraph, subject: Subject, f: Formula, start: int,
+              holds: bool) -> Trace | None:
+    """A counterexample (``holds`` False) or witness for ``f`` at node ``start``; None
+    for formulas whose evidence is not one run (boolean combinations, atoms)."""
+    found = _evidence_nodes(graph, f, start, holds)
+    if found is None:
+        return None
+    return _trace_of(graph, subject, *found)
+
+
+def _evidence_nodes(graph: ReactionGraph, f: Formula, start: int,
+                    holds: bool) -> tuple[list[int], int | None] | None:
+    lab = _Labeller(graph)
+    if not isinstance(f, Quantified):
+        return None
+    inner = f.arg
+    fair = graph.fair
+    # Either way the run to show is one of an existential formula: for a failing `A`
+    # formula, its dual's witness.
+    if (f.path == "A") == holds:
+        return None  # holds for all (no single run shows it) / fails to exist (none)
+    nodes: list[int] | None
+    loop: int | None = None
+    if isinstance(inner, Next):
+        target = lab.sat(inner.arg) if holds else _not(lab.sat(inner.arg))
+        nodes = graph.path([start], lambda n: bool(target[n] and fair[n]), min_one=True)
+    elif isinstance(inner, (Eventually, Always)) and (isinstance(inner, Eventually) == holds):
+        # EF g (witness) or AG g (counterexample: EF !g)
+        target = lab.sat(inner.arg) if holds else _not(lab.sat(inner.arg))
+        nodes = graph.path([start], lambda n: bool(target[n] and fair[n]))
+    elif isinstance(inner, (Eventually, Always)):
+        # EG g (witness) or AF g (counterexample: EG !g)
+        g = lab.sat(inner.arg) if holds else _not(lab.sat(inner.arg))
+        graph.eg(g)
+        nodes, loop = graph.lasso(start, g)
+    else:
+        assert isinstance(inner, Until)
+        a, b = lab.sat(inner.left), lab.sat(inner.right)
+        if holds:
+            nodes = graph.path([start], lambda n: bool(b[n] and fair[n]), a)
+        else:
+            nb = _not(b)
+            goal = bytearray(x & (1 - y) for x, y in zip(nb, a, strict=True))
+            reach = graph.eu(nb, goal)
+            if reach[start]:
+                nodes = graph.path([start], lambda n: bool(goal[n] and fair[n]), nb)
+            else:
+                graph.eg(nb)
+                nodes, loop = graph.lasso(start, nb)
+    if nodes is None:
+        return None
+    if loop is None and not isinstance(inner, Until):
+        # The path ends where the inner formula fails (or holds): extend it with that
+        # formula's own evidence there, e.g. the lasso of `AF g` after `AG AF g` fails.
+        more = _evidence_nodes(graph, inner.arg, nodes[-1], holds)
+        if more is not None:
+            return nodes[:-1] + more[0], None if more[1] is None else len(nodes) - 1 + more[1]
+    return nodes, loop
+
+
+def _trace_of(graph: ReactionGraph, subject: Subject, nodes: list[int],
+              loop: int | None) -> Trace:
+    space = graph.space
+    steps = tuple(step_of(space, graph.codes[graph.state[n]], graph.edge[n]) for n in nodes)
+    last = graph.codes[graph.target[nodes[-1]]]
+    if loop is not None and graph.target[nodes[-1]] != graph.state[nodes[loop]]:
+        raise AssertionError("internal error: the lasso does not close")
+    final, vals = space.show(last)
+    return replayed(subject, Trace(steps, final, vals, loop))
