@@ -21,7 +21,7 @@ Examples
 from __future__ import annotations
 
 from ..engine.model import Edge, StateSpace
-from ..engine.predicate import compile_guard, compile_state_guard_array
+from ..engine.predicate import compile_guard, compile_guard_array, compile_state_guard_array
 from ..engine.search import Limits, Search, current_limits, explore
 from ..model import expr as E
 from ..model.trace import Trace
@@ -132,7 +132,8 @@ def _search(space: StateSpace, guard: E.Expr, limits: Limits) -> Search:
             last[0] = (code, unpack(code))
         return test(last[0][1], (e.value & e.care & shown_bits) | (e.outputs & visible))
 
-    return explore(space, limits, edge_goal=edge_goal)
+    return explore(space, limits, edge_goal=edge_goal,
+                   edge_goal_array=compile_guard_array(guard, space))
 
 
 def _confirm(space: StateSpace, guard: E.Expr, search: Search, trace: Trace) -> None:

@@ -144,55 +144,66 @@ def compile_state_guard_array(e: E.Expr, space: StateSpace) -> Callable[[Any], A
     >>> f(codes).tolist()
     [False, True]
     """
+    f = compile_guard_array(e, space)
+    return lambda codes: f(codes, codes & 0)
+
+
+def compile_guard_array(e: E.Expr, space: StateSpace) -> Callable[[Any, Any], Any]:
+    """``e`` as ``f(packed_states, present_bits) -> mask`` over numpy arrays (one entry
+    per reaction): :func:`compile_guard` for a whole chunk of reactions at once."""
     import numpy as np  # only the vector search calls this, and it has numpy loaded
 
     def digits(codes: Any, i: int) -> Any:
         return (codes // space.mult[i]) % space.components[i].size
 
-    def go(x: E.Expr) -> Callable[[Any], Any]:
+    def go(x: E.Expr) -> Callable[[Any, Any], Any]:
         if isinstance(x, E.Const | E.IntLit):
             value = x.value
-            return lambda codes: np.full(len(codes), value)
+            return lambda codes, bits: np.full(len(codes), value)
         if isinstance(x, E.Signal):
-            return lambda codes: np.zeros(len(codes), dtype=bool)
+            if x.name not in space.bits:
+                return lambda codes, bits: np.zeros(len(codes), dtype=bool)
+            b = 1 << space.bits[x.name]
+            return lambda codes, bits: bits & b != 0
         if isinstance(x, E.InState):
             i, inner = _member(space, x.member)
             comp = space.components[i]
             modes = np.array([k for k, mode in enumerate(comp.modes)
                               if _part(mode, inner) == x.state], dtype=np.int64)
             size = comp.valuations
-            return lambda codes: np.isin(digits(codes, i) // size, modes)
+            return lambda codes, bits: np.isin(digits(codes, i) // size, modes)
         if isinstance(x, E.Var):
             i, div, radix, low, is_bool = _variable(space, x.name)
             if is_bool:
-                return lambda codes: (digits(codes, i) // div) % radix == 1
-            return lambda codes: (digits(codes, i) // div) % radix + low
+                return lambda codes, bits: (digits(codes, i) // div) % radix == 1
+            return lambda codes, bits: (digits(codes, i) // div) % radix + low
         if isinstance(x, E.Neg):
             a = go(x.arg)
-            return lambda codes: -a(codes).astype(np.int64)
+            return lambda codes, bits: -a(codes, bits).astype(np.int64)
         if isinstance(x, E.Arith):
             left, right = go(x.left), go(x.right)
             op = {"+": operator.add, "-": operator.sub, "*": operator.mul}[x.op]
-            return lambda codes: op(left(codes).astype(np.int64), right(codes).astype(np.int64))
+            return lambda codes, bits: op(left(codes, bits).astype(np.int64),
+                                          right(codes, bits).astype(np.int64))
         if isinstance(x, E.Compare):
             left, right = go(x.left), go(x.right)
             cmp = _CMP[x.op]
-            return lambda codes: cmp(left(codes), right(codes))
+            return lambda codes, bits: cmp(left(codes, bits), right(codes, bits))
         if isinstance(x, E.Not):
             a = go(x.arg)
-            return lambda codes: ~a(codes).astype(bool)
+            return lambda codes, bits: ~a(codes, bits).astype(bool)
         if isinstance(x, E.And | E.Or):
             args = [go(a) for a in x.args]
             join = np.logical_and if isinstance(x, E.And) else np.logical_or
             start = isinstance(x, E.And)
 
-            def fold(codes: Any) -> Any:
+            def fold(codes: Any, bits: Any) -> Any:
                 out = np.full(len(codes), start)
                 for f in args:
-                    out = join(out, f(codes).astype(bool))
+                    out = join(out, f(codes, bits).astype(bool))
                 return out
             return fold
         raise TypeError(f"not an expression: {x!r}")
 
     f = go(e)
-    return lambda codes: np.asarray(f(codes)).astype(bool)
+    return lambda codes, bits: np.asarray(f(codes, bits)).astype(bool)

@@ -29,6 +29,7 @@ StateGoal = Callable[[int], bool]  # packed state -> found?
 EdgeGoal = Callable[[int, Edge], bool]  # packed source, edge -> found?
 ExpandHook = Callable[[int, list[Stuck]], bool]  # packed state, stuck members -> stop?
 StateGoalArray = Callable[[Any], Any]  # numpy array of packed states -> boolean mask
+EdgeGoalArray = Callable[[Any, Any], Any]  # sources, present signal bits -> boolean mask
 
 
 @dataclass(frozen=True, slots=True)
@@ -98,7 +99,8 @@ class Search:
 def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGoal | None = None,
             edge_goal: EdgeGoal | None = None, on_expand: ExpandHook | None = None,
             stop_on_violation: bool = True, vector: bool | None = None,
-            state_goal_array: StateGoalArray | None = None) -> Search:
+            state_goal_array: StateGoalArray | None = None,
+            edge_goal_array: EdgeGoalArray | None = None) -> Search:
     """Explore ``space`` breadth first from its initial states.
 
     The search stops at the first state satisfying ``state_goal``, the first reaction
@@ -108,15 +110,17 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
     where the space allows it) or off; by default it is used for large searches.
     ``state_goal_array``, the same test as ``state_goal`` on a numpy array of packed
     states (:func:`.predicate.compile_state_guard_array`), spares that expansion a Python
-    call per new state.
+    call per new state; ``edge_goal_array`` (source states, present signal bits ->
+    mask; :func:`.predicate.compile_guard_array`) likewise lets an ``edge_goal`` run on
+    that expansion.
     """
     start = time.monotonic()
     index: dict[int, int] = {}
     states: list[int] = []
     parent = array("q")
     s = Search(space, states, parent, index)
-    vectorise = vector is not False and edge_goal is None and on_expand is None \
-        and _vector_reason(space) is None
+    vectorise = vector is not False and (edge_goal is None or edge_goal_array is not None) \
+        and on_expand is None and _vector_reason(space) is None
     switch_at = 0 if vector else SWITCH_AT
     for code in space.initial():
         if code in index:
@@ -143,7 +147,8 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
         from .vector import continue_search
         return continue_search(s, limits, start, level_start=0, level_end=level_end,
                                depth=0, transitions=0, state_goal=state_goal,
-                               state_goal_array=state_goal_array,
+                               state_goal_array=state_goal_array, edge_goal=edge_goal,
+                               edge_goal_array=edge_goal_array,
                                stop_on_violation=stop_on_violation)
     while i < len(states):
         if i == level_end:
@@ -153,6 +158,7 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
                                        depth=depth, transitions=transitions,
                                        state_goal=state_goal,
                                        state_goal_array=state_goal_array,
+                                       edge_goal=edge_goal, edge_goal_array=edge_goal_array,
                                        stop_on_violation=stop_on_violation)
             depth += 1
             level_end = len(states)

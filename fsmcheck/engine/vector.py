@@ -28,7 +28,7 @@ import numpy as np
 from .component import VIOLATION
 
 if TYPE_CHECKING:
-    from .model import StateSpace
+    from .model import Edge, StateSpace
     from .search import Limits, Search
 
 I64 = Any  # numpy int64 arrays (numpy's own generic aliases add nothing to read here)
@@ -50,6 +50,7 @@ class _Table:
         self.offset = np.zeros(self.size, dtype=np.int64)
         self.rows: dict[int, list[tuple[int, int, int, int]]] = {}
         self.care = self.value = self.target = self.outs = np.zeros(0, dtype=np.int64)
+        self.emits = self.outs
         self.violates = False
 
     def ensure(self, digits: I64) -> None:
@@ -73,6 +74,7 @@ class _Table:
             flat.extend(self.rows[code])
         a = np.array(flat, dtype=np.int64).reshape(-1, 4)
         self.care, self.value, self.target, self.outs = (a[:, k].copy() for k in range(4))
+        self.emits = self.outs.copy()  # every signal emitted (what a property reads)
         self.violates = bool((self.target == VIOLATION).any())
         self.outs &= self.imask  # only what feeds later members matters here
 
@@ -231,8 +233,9 @@ class _Visited:
 class _Expansion:
     """The reactions of a chunk of frontier states, in the per-state search's order."""
 
-    def __init__(self, space: StateSpace):
+    def __init__(self, space: StateSpace, signals: bool = False):
         self.space = space
+        self.signals = signals  # also give each reaction's present signals
         self.order = space.order
         self.tables = [_Table(space, i) for i in range(len(space.components))]
         # Care and value bits need tracking only when some member reads a signal that an
@@ -245,15 +248,18 @@ class _Expansion:
             reads = sum(1 << bits[s] for s in m.inputs if s in bits)
             self.check.append(bool(reads & decided))
             decided |= reads | space.internal_masks[i]
-        self.track = any(self.check)
+        self.track = any(self.check) or signals
+        self.bits_mask = space.input_mask
+        self.shown = space.visible_mask
 
-    def __call__(self, frontier: I64) -> tuple[I64, I64]:
-        """(source position in ``frontier``, packed target or -1 for a range violation)."""
+    def __call__(self, frontier: I64) -> tuple[I64, I64, I64 | None]:
+        """(source position in ``frontier``, packed target or -1 for a range violation,
+        and with ``signals`` the bits of the inputs decided and the visible outputs)."""
         n = len(frontier)
         src = np.arange(n, dtype=np.int64)
         packed = np.zeros(n, dtype=np.int64)
         broken = np.zeros(n, dtype=bool)
-        care = value = np.zeros(n, dtype=np.int64)
+        care = value = outputs = np.zeros(n, dtype=np.int64)
         for k, i in enumerate(self.order):
             t = self.tables[i]
             digits = (frontier[src] // t.mult) % t.size
@@ -269,6 +275,8 @@ class _Expansion:
                     ok = ((v ^ va) & c & ca) == 0
                     if not ok.all():
                         rep, e, c, v, ca, va = rep[ok], e[ok], c[ok], v[ok], ca[ok], va[ok]
+                if self.signals:
+                    outputs = outputs[rep] | t.emits[e]
                 care = ca | c | t.imask
                 value = va | v | t.outs[e]
             target = t.target[e]
@@ -280,17 +288,26 @@ class _Expansion:
                 packed = packed[rep] + target * t.mult
                 broken = broken[rep]
             src = src[rep]
-        return src, np.where(broken, -1, packed)
+        bits = (value & care & self.bits_mask) | (outputs & self.shown) if self.signals \
+            else None
+        return src, np.where(broken, -1, packed), bits
 
 
 def continue_search(s: Search, limits: Limits, start: float, *, level_start: int,
                     level_end: int, depth: int, transitions: int,
                     state_goal: Callable[[int], bool] | None,
                     state_goal_array: Callable[[Any], Any] | None = None,
+                    edge_goal: Callable[[int, Edge], bool] | None = None,
+                    edge_goal_array: Callable[[Any, Any], Any] | None = None,
                     stop_on_violation: bool) -> Search:
     """Go on with search ``s`` (made per state so far) frontier by frontier, from the
     level that starts at state number ``level_start`` (every state before it expanded).
-    The result is the search the per-state loop would have made."""
+    The result is the search the per-state loop would have made.
+
+    ``edge_goal_array(source codes, present signal bits)`` is ``edge_goal`` on every
+    reaction of a chunk at once (never true of a reaction that leaves a range); with it,
+    transitions are counted up to the reaction that stops the search, as the per-state
+    loop counts them when it looks at reactions."""
     from .search import Found
 
     space = s.space
@@ -298,7 +315,8 @@ def continue_search(s: Search, limits: Limits, start: float, *, level_start: int
     states = _Column(s.states, np.int64)
     parent = _Column(s.parent, np.int64 if len(s.states) >= 1 << 31 else np.int32)
     visited = _Visited(space.size, states.view(), None if budget is None else budget // 2)
-    expand = _Expansion(space)
+    expand = _Expansion(space, signals=edge_goal_array is not None)
+    per_edge = edge_goal_array is not None
     s.states, s.parent, s.index = states, parent, _Index(states)
     s.engine = f"vector (numpy, {visited.kind} visited set)"
     max_states = limits.max_states
@@ -320,40 +338,47 @@ def continue_search(s: Search, limits: Limits, start: float, *, level_start: int
             depth += 1
             level_end = len(states)
         stop = min(level_end, i + CHUNK)
-        all_src, targets = expand(states.span(i, stop))
-        all_src += i
+        frontier = states.span(i, stop)
+        all_src, targets, bits = expand(frontier)
+        rows = np.arange(len(all_src), dtype=np.int64)
         bad = targets < 0
+        erow: int | None = None  # the first reaction satisfying the edge goal
+        if edge_goal_array is not None:
+            hits = np.asarray(edge_goal_array(frontier[all_src], bits)) & ~bad
+            if hits.any():
+                erow = int(np.argmax(hits))
+        all_src += i
         vrow: int | None = None  # the first reaction that leaves a variable's range
         if stop_on_violation and bad.any():
             vrow = int(np.argmax(bad))
-            src, tg = all_src[:vrow], targets[:vrow]
-        elif bad.any():
-            src, tg = all_src[~bad], targets[~bad]
-        else:
-            src, tg = all_src, targets
+        cut = min((r for r in (erow, vrow) if r is not None), default=len(rows))
+        keep = ~bad[:cut]
+        src, tg, rsel = all_src[:cut][keep], targets[:cut][keep], rows[:cut][keep]
         fresh = visited.fresh(tg)
-        cand, cand_src = tg[fresh], src[fresh]
+        cand, cand_src, cand_rows = tg[fresh], src[fresh], rsel[fresh]
         _u, firsts = np.unique(cand, return_index=True)
         firsts.sort()  # first occurrences, in the order the per-state loop meets them
-        new, new_src = cand[firsts], cand_src[firsts]
+        new, new_src, new_rows = cand[firsts], cand_src[firsts], cand_rows[firsts]
         event: str | None = None
         last = stop - 1  # the last state number the per-state loop would expand
+        at_row = len(rows) - 1  # the last reaction it would look at (per_edge)
         if state_goal_array is not None and state_goal is not None and len(new):
-            hits = np.flatnonzero(state_goal_array(new))
-            if hits.size:
-                k = int(hits[0])
+            found = np.flatnonzero(state_goal_array(new))
+            if found.size:
+                k = int(found[0])
                 if not state_goal(int(new[k])):  # the two compilations must agree
                     raise AssertionError("internal error: state goals disagree")
                 new, new_src = new[:k + 1], new_src[:k + 1]
-                event, last = "goal", int(new_src[k])
+                event, last, at_row = "goal", int(new_src[k]), int(new_rows[k])
         elif state_goal is not None:
             for k, code in enumerate(new.tolist()):
                 if state_goal(code):
                     new, new_src = new[:k + 1], new_src[:k + 1]
-                    event, last = "goal", int(new_src[k])
+                    event, last, at_row = "goal", int(new_src[k]), int(new_rows[k])
                     break
-        if event is None and vrow is not None:
-            event, last = "violation", int(all_src[vrow])
+        if event is None and cut < len(rows):
+            event = "edge" if cut == erow else "violation"
+            last, at_row = int(all_src[cut]), cut
         if max_states is not None:
             # The per-state loop checks the limit after each state it expands; a goal
             # or a violation met while expanding that state comes first.
@@ -369,11 +394,14 @@ def continue_search(s: Search, limits: Limits, start: float, *, level_start: int
                 new, new_src = new[keep], new_src[keep]
                 event, last = "max-states", j
         stop = last + 1
-        transitions += int(np.searchsorted(all_src, stop))
+        looked = int(np.searchsorted(all_src, stop))  # reactions of the states expanded
+        if per_edge and event in ("goal", "edge", "violation"):
+            looked = at_row + 1
+        transitions += looked
         if event == "violation":
             s.violations += 1
         elif not stop_on_violation:
-            s.violations += int(np.count_nonzero(bad[:int(np.searchsorted(all_src, stop))]))
+            s.violations += int(np.count_nonzero(bad[:looked]))
         visited.add(new)
         states.extend(new)
         parent.extend(new_src)
@@ -385,6 +413,14 @@ def continue_search(s: Search, limits: Limits, start: float, *, level_start: int
             code = states[last]
             e = next(e for e in space.edges(code) if e.target is None)
             s.found = Found(last, e, "violation")
+            return finish()
+        if event == "edge":
+            code = states[last]
+            k = at_row - int(np.searchsorted(all_src, last))
+            e = list(space.edges(code))[k]  # edges come in the order of the rows
+            if edge_goal is not None and not edge_goal(code, e):
+                raise AssertionError("internal error: edge goals disagree")
+            s.found = Found(last, e)
             return finish()
         if event == "max-states":
             return finish("max-states")

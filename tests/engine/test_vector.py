@@ -21,8 +21,8 @@ from fsmcheck.analyses.invariants import check_never
 from fsmcheck.analyses.statespace import replayed, trace_to
 from fsmcheck.compose.system import System
 from fsmcheck.engine import vector
-from fsmcheck.engine.model import StateSpace
-from fsmcheck.engine.predicate import compile_guard, compile_state_guard_array
+from fsmcheck.engine.model import Edge, StateSpace
+from fsmcheck.engine.predicate import compile_guard, compile_guard_array, compile_state_guard_array
 from fsmcheck.engine.search import Limits, Search, expansion_of, explore, use_limits
 from fsmcheck.lang.loader import load_text
 from fsmcheck.model import expr as E
@@ -58,9 +58,10 @@ def both(space: StateSpace, chunk: int, bitmap: int, **kw: object) -> tuple[Sear
             mock.patch.object(vector, "BITMAP_BITS", bitmap), \
             mock.patch.object(vector._Column, "BLOCK", 4):  # states span storage blocks
         fast = explore(space, vector=True, **kw)  # type: ignore[arg-type]
-    at_start = fast.found is not None and fast.parent[fast.found.index] == -1
-    if not space.asynchronous and not at_start:  # a goal at an initial state stops first
-        assert fast.engine.startswith("vector")
+    at_start = fast.found is not None and fast.parent[fast.found.index] == -1 \
+        and fast.found.edge is None
+    if expansion_of(space) == "vector (numpy)" and not at_start:  # a goal at an initial
+        assert fast.engine.startswith("vector")  # state stops the search before it starts
     return plain, fast
 
 
@@ -113,6 +114,27 @@ def test_state_goals_give_the_shortest_counterexample(data: st.DataObject, chunk
         assert len(trace.steps) == min(hits)
 
 
+@settings(max_examples=60, deadline=None, phases=PHASES)
+@given(st.data(), settings_, visited_sets, st.booleans())
+def test_edge_goals_give_the_same_search(data: st.DataObject, chunk: int, bitmap: int,
+                                         stop: bool) -> None:
+    system = data.draw(systems())
+    g = data.draw(properties(system))
+    space = StateSpace(system, E.signals_of(g))
+    test = compile_guard(g, space)
+    mask = space.input_mask
+
+    def goal(code: int, e: Edge) -> bool:
+        bits = (e.value & e.care & mask) | (e.outputs & space.visible_mask)
+        return e.target is not None and test(space.unpack(code), bits)
+
+    plain, fast = both(space, chunk, bitmap, stop_on_violation=stop, edge_goal=goal,
+                       edge_goal_array=compile_guard_array(g, space))
+    same(plain, fast)
+    if fast.found is not None and fast.found.reason == "goal":
+        replayed(system, trace_to(fast, fast.found.index, fast.found.edge))
+
+
 @settings(max_examples=40, deadline=None, phases=PHASES)
 @given(systems(), settings_, st.integers(1, 30))
 def test_state_limit_stops_where_the_per_state_search_stops(system: System, chunk: int,
@@ -157,13 +179,18 @@ def test_large_searches_switch_to_numpy_and_say_so() -> None:
     assert expansion_of(StateSpace(asynchronous)).startswith("per-state (interleaving")
 
 
-def test_never_on_the_vector_path_replays() -> None:
+@pytest.mark.parametrize("signals", [False, True])
+def test_never_on_the_vector_path_replays(signals: bool) -> None:
     system = lights(3, 6).systems["Lights"]
-    g = E.And(tuple(E.InState("green", f"l{i}") for i in (1, 2, 3)))
+    g: E.Expr = E.And(tuple(E.Signal(f"sigG{i}") if signals else E.InState("green", f"l{i}")
+                            for i in (1, 2, 3)))
     with mock.patch("fsmcheck.engine.search.SWITCH_AT", 100):
-        r = check_never(system, g)
-    assert r.status == "fails" and r.counterexample is not None
-    assert len(r.counterexample.steps) == check_never(system, g).counterexample.steps.__len__()
+        fast = check_never(system, g)
+    with mock.patch("fsmcheck.engine.search.SWITCH_AT", 10**9):
+        plain = check_never(system, g)
+    assert fast.status == plain.status == "fails"
+    assert fast.counterexample == plain.counterexample  # both replayed by check_never
+    assert fast.message == plain.message
 
 
 def test_memory_limit_stops_the_search_unknown() -> None:
