@@ -29,6 +29,7 @@ Run: ``python benchmarks/bench_engine.py`` (all sizes), ``--quick`` (up to 10^6)
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import re
 import resource
@@ -87,6 +88,8 @@ def promela(n: int, k: int, style: str) -> str:
 
 
 def run_fsmcheck(n: int, k: int) -> Run:
+    # The search alone: numpy's one-time import (~50 ms) belongs to start-up, below.
+    importlib.import_module("numpy")
     spec = load_text(lights_text(n, k), f"<lights {n} {k}>")
     space = StateSpace(spec.systems["Lights"])
     start = time.perf_counter()
