@@ -86,11 +86,12 @@ def run_session(session: Session) -> list[list[str]]:
         : len(session.commands)]
 
 
-_DURATION = re.compile(r"\b\d+\.\d+s\b")
+_DURATION = re.compile(r"\b\d+\.\d+ ?s\b")
 
 
 def _normal(lines: list[str]) -> list[str]:
-    # Durations ("30 passed in 1.49s") differ from run to run; nothing else may.
+    # Durations ("30 passed in 1.49s", "0.01 s") differ from run to run; nothing else
+    # may.
     return [_DURATION.sub("T", line) for line in lines]
 
 
