@@ -155,7 +155,13 @@ class _Column(Sequence[int]):
 
     @property
     def nbytes(self) -> int:
-        return sum(int(b.nbytes) for b in self.blocks)
+        # What is stored: the unused tail of the last block is never written, so the
+        # system has not given it pages.
+        return self.n * self.itemsize
+
+    @property
+    def itemsize(self) -> int:
+        return int(np.dtype(self.dtype).itemsize)
 
 
 class _Index(Mapping[int, int]):
@@ -397,6 +403,13 @@ def continue_search(s: Search, limits: Limits, start: float, *, level_start: int
         looked = int(np.searchsorted(all_src, stop))  # reactions of the states expanded
         if per_edge and event in ("goal", "edge", "violation"):
             looked = at_row + 1
+        if budget is not None and event is None:
+            # Stop before storing a chunk that would pass the limit: what was explored
+            # so far (every state before ``i`` expanded) stays a consistent search.
+            grow = len(new) * (states.itemsize + parent.itemsize
+                               + (0 if visited.bitmap else 8))
+            if memory() + grow > budget:
+                return finish("max-memory")
         transitions += looked
         if event == "violation":
             s.violations += 1
@@ -425,8 +438,6 @@ def continue_search(s: Search, limits: Limits, start: float, *, level_start: int
         if event == "max-states":
             return finish("max-states")
         i = stop
-        if budget is not None and memory() > budget and i < len(states):
-            return finish("max-memory")
         now = time.monotonic()
         if limits.progress is not None and now >= s.next_report:
             limits.progress(len(states), depth, now - start)
