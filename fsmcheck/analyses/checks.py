@@ -15,6 +15,7 @@ from ..lang.lower import CheckSpec
 from ..model.expr import Expr
 from ..model.machine import Machine
 from ..results import CheckResult, Status
+from ..symbolic.choice import Engine, current_engine
 from ..temporal.checks import check_ctl_line, check_ltl_line
 from .bisimulation import check_equivalent
 from .invariants import check_always, check_never, check_reachable
@@ -46,6 +47,19 @@ def _on_subject(f: Callable[[Subject], CheckResult]) -> Analysis:
     return lambda spec, check: f(subject_of(spec, check.subject))
 
 
+def _invariant(spec: Spec, check: CheckSpec, explicit: Callable[[Subject, Expr], CheckResult],
+               kind: str) -> CheckResult:
+    """``never``/``always`` by the engine ``--engine`` chose (explicit by default)."""
+    engine: Engine = current_engine()
+    subject = subject_of(spec, check.subject)
+    if engine == "explicit":
+        return explicit(subject, _expr(check))
+    from ..symbolic.engines import check_always_symbolic, check_never_symbolic  # loads z3
+
+    symbolic = check_never_symbolic if kind == "never" else check_always_symbolic
+    return symbolic(subject, _expr(check), engine)
+
+
 def _expr(check: CheckSpec) -> Expr:
     assert not isinstance(check.arg, str) and check.arg is not None
     return check.arg
@@ -57,8 +71,8 @@ def _expr(check: CheckSpec) -> Expr:
 _ANALYSES: dict[str, Analysis] = {
     "deterministic": _on_subject(check_deterministic_reachable),
     "receptive": _on_subject(check_receptive_reachable),
-    "never": lambda spec, c: check_never(subject_of(spec, c.subject), _expr(c)),
-    "always": lambda spec, c: check_always(subject_of(spec, c.subject), _expr(c)),
+    "never": lambda spec, c: _invariant(spec, c, check_never, "never"),
+    "always": lambda spec, c: _invariant(spec, c, check_always, "always"),
     "reachable": lambda spec, c: check_reachable(subject_of(spec, c.subject), _expr(c)),
     "refines": _between(check_refines),
     "simulates": _between(check_simulates),

@@ -12,6 +12,7 @@ from ..engine.search import Limits, use_limits
 from ..errors import Diagnostic, FsmError
 from ..lang.loader import Spec, load_file
 from ..report import REPORT_FORMATS, FileReport, Item, write_report
+from ..symbolic.choice import ENGINES, use_engine
 from . import exit_codes, jsonout
 
 
@@ -26,6 +27,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
                    help="stop after SECONDS (verdict unknown)")
     add_max_memory(p)
+    p.add_argument("--engine", choices=ENGINES, default="explicit",
+                   help="how `never`/`always` are decided: explicit enumeration (default), "
+                        "bmc (bounded), induction (k-induction), pdr (z3 Spacer), or auto "
+                        "(explicit when small, else bmc then pdr; the result says which)")
     p.set_defaults(execute=execute)
 
 
@@ -90,7 +95,7 @@ def print_progress(states: int, depth: int, seconds: float) -> None:
 
 
 def execute(args: argparse.Namespace) -> int:
-    with use_limits(limits_of(args)):
+    with use_limits(limits_of(args)), use_engine(getattr(args, "engine", "explicit")):
         return _execute(args)
 
 
