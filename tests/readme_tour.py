@@ -64,6 +64,14 @@ def sessions(markdown: str) -> list[Session]:
     return out
 
 
+def _session_env() -> dict[str, str]:
+    # As a person's terminal: 80 columns, and not "CI" (pytest stops shortening its
+    # summary lines when CI is set, which would change the output shown).
+    env = {k: v for k, v in os.environ.items() if k not in ("CI", "BUILD_NUMBER")}
+    env["COLUMNS"] = "80"
+    return env
+
+
 def run_session(session: Session) -> list[list[str]]:
     """The actual output of each command of ``session``."""
     script = ["exec 2>&1"]
@@ -80,7 +88,7 @@ def run_session(session: Session) -> list[list[str]]:
             os.symlink(ROOT.parent / "shared", Path(tmp) / "shared")
         proc = subprocess.run(["bash", "-c", "\n".join(script)], cwd=work, text=True,
                               stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, timeout=600,
-                              env={**os.environ, "COLUMNS": "80"})
+                              env=_session_env())
     chunks = proc.stdout.split(_MARK + "\n")
     return [chunk.rstrip("\n").split("\n") if chunk.strip() else [] for chunk in chunks][
         : len(session.commands)]

@@ -52,7 +52,10 @@ def test_machines_are_valid_fsm_text(m: Machine) -> None:
 
 def test_machines_shrink_to_few_states_and_transitions() -> None:
     m = find(machines(), lambda m: len(m.transitions) >= 2)
-    assert len(m.states) == 1 and len(m.transitions) == 2
+    # Transitions are drawn per source state, so the shrinker may stop at two states with
+    # one transition each instead of one state with two (it does in the derandomised
+    # CI profile); either is a minimal-size example for this condition.
+    assert len(m.states) <= 2 and len(m.transitions) == 2
     m = find(machines(deterministic=True, receptive=True), lambda m: len(m.states) >= 3)
     assert len(m.states) == 3 and len(m.transitions) == 3  # one `true` transition each
     assert {t.target for t in m.transitions} == {"s0"}
