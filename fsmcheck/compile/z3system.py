@@ -309,7 +309,11 @@ def spacer_query(enc: Encoding, bad: Callable[[Frame, Reaction, Frame], Any],
     fp.declare_var(*all_vars)
     fp.rule(inv(*s.flat()), [enc.init(s), enc.valid(s)])
     fp.rule(inv(*t.flat()), [inv(*s.flat()), enc.step(s, x, t)])
-    result = fp.query(z3.And(inv(*s.flat()), bad(s, x, t)))
+    try:
+        result = fp.query(z3.And(inv(*s.flat()), bad(s, x, t)))
+    except z3.Z3Exception as err:  # a timeout cancels the query
+        return "unknown: " + (err.value.decode() if isinstance(err.value, bytes)
+                              else str(err.value))
     if result == z3.sat:
         return "reachable"
     if result == z3.unsat:

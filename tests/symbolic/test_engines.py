@@ -86,3 +86,22 @@ def test_a_range_violation_is_unknown_not_holds() -> None:
     for engine in ("bmc", "induction", "pdr"):
         r = check_never_symbolic(broken, E.FALSE, engine)  # type: ignore[arg-type]
         assert r.status == "unknown" and "leaves its range" in r.message
+
+
+def test_a_time_limit_gives_unknown_never_holds() -> None:
+    import importlib.util
+    from pathlib import Path
+
+    from fsmcheck.engine.search import Limits
+    from fsmcheck.lang.loader import load_text
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_temporal.py"
+    spec = importlib.util.spec_from_file_location("bench_temporal", path)
+    assert spec is not None and spec.loader is not None
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    system = load_text(bench.token_lights_text(8), "<token lights>").systems["Lights"]
+    two_green = E.disj(*(E.And((E.InState("green", f"l{i}"), E.InState("green", f"l{j}")))
+                         for i in range(8) for j in range(i + 1, 8)))
+    r = check_never_symbolic(system, two_green, "pdr", Limits(timeout=0.5))
+    assert r.status == "unknown" and "pdr could not decide" in r.message
