@@ -69,7 +69,7 @@ def _wave() -> str:
 
 
 def _cycle() -> str:
-    # docs/tour-systems.md: fsmcheck wave specs/intersection.fsm Intersection --steps 8
+    # README (systems): fsmcheck wave specs/intersection.fsm Intersection --steps 8
     #     --signals sigR,sigY,sigG,pedG,pedR -o docs/figures/intersection-cycle.svg
     from fsmcheck.analyses.simulate import random_trace
     from fsmcheck.cli.wave_cmd import random_inputs

@@ -16,6 +16,7 @@ from .expr import Expr, Signal, Var, conj, disj, negate, signals_of, variables_o
 Symbol = frozenset[str]
 ABSENT: Symbol = frozenset()
 
+
 class ProductState(str):
     """A state of a system: one state per member, e.g. ``(run, red, pedRed)``.
 
