@@ -29,3 +29,7 @@ def test_readme_output_is_current(session) -> None:  # type: ignore[no-untyped-d
         assert compare(command.expected, out), (
             f"$ {command.text}\nexpected:\n" + "\n".join(command.expected) +
             "\nactual:\n" + "\n".join(out) + "\n(run: python docs/update_readme.py)")
+
+
+def test_readme_shows_the_traffic_light_as_it_is() -> None:
+    assert (ROOT / "specs" / "traffic_light.fsm").read_text("utf-8") in README
