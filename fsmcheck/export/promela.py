@@ -38,6 +38,7 @@ from __future__ import annotations
 
 from ..model import expr as E
 from ..model.machine import Machine
+from .exprtext import PROMELA, write_expr
 from .names import NameMap
 
 # The reserved words of Promela (model names that are one get a "_" suffix).
@@ -52,24 +53,7 @@ _KEYWORDS = frozenset(_RESERVED_WORDS.split())
 
 
 def _expr(e: E.Expr, names: NameMap) -> str:
-    if isinstance(e, E.Const):
-        return "true" if e.value else "false"
-    if isinstance(e, E.Signal):
-        return names.get(e.name, "signal")
-    if isinstance(e, E.Var):
-        return names.get(e.name, "var")
-    if isinstance(e, E.IntLit):
-        return str(e.value) if e.value >= 0 else f"({e.value})"
-    if isinstance(e, E.Neg):
-        return f"(-{_expr(e.arg, names)})"
-    if isinstance(e, E.Not):
-        return f"!({_expr(e.arg, names)})"
-    if isinstance(e, (E.Arith, E.Compare)):
-        return f"({_expr(e.left, names)} {e.op} {_expr(e.right, names)})"
-    if isinstance(e, (E.And, E.Or)):
-        op = " && " if isinstance(e, E.And) else " || "
-        return "(" + op.join(_expr(a, names) for a in e.args) + ")"
-    raise TypeError(f"no Promela for {e!r}")
+    return write_expr(e, names, PROMELA)
 
 
 def to_promela(machine: Machine) -> str:

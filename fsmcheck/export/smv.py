@@ -34,6 +34,7 @@ from __future__ import annotations
 
 from ..model import expr as E
 from ..model.machine import Machine
+from .exprtext import NUSMV, write_expr
 from .names import NameMap
 
 # The reserved words of NuSMV (model names that are one get a "_" suffix).
@@ -49,27 +50,7 @@ _KEYWORDS = frozenset(_RESERVED_WORDS.split())
 
 
 def _expr(e: E.Expr, names: NameMap) -> str:
-    if isinstance(e, E.Const):
-        return "TRUE" if e.value else "FALSE"
-    if isinstance(e, E.Signal):
-        return names.get(e.name, "signal")
-    if isinstance(e, E.Var):
-        return names.get(e.name, "var")
-    if isinstance(e, E.IntLit):
-        return str(e.value) if e.value >= 0 else f"({e.value})"
-    if isinstance(e, E.Neg):
-        return f"(-{_expr(e.arg, names)})"
-    if isinstance(e, E.Not):
-        return f"!({_expr(e.arg, names)})"
-    if isinstance(e, E.Compare):
-        op = "=" if e.op == "==" else e.op
-        return f"({_expr(e.left, names)} {op} {_expr(e.right, names)})"
-    if isinstance(e, E.Arith):
-        return f"({_expr(e.left, names)} {e.op} {_expr(e.right, names)})"
-    if isinstance(e, (E.And, E.Or)):
-        sep = " & " if isinstance(e, E.And) else " | "
-        return "(" + sep.join(_expr(a, names) for a in e.args) + ")"
-    raise TypeError(f"no NuSMV for {e!r}")
+    return write_expr(e, names, NUSMV)
 
 
 def to_smv(machine: Machine) -> str:
