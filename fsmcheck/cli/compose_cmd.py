@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 from ..compose.as_text import system_fsm_text
 from ..errors import Diagnostic, FsmUsageError, did_you_mean
 from ..lang.loader import load_file
 from . import exit_codes
+from .render_cmd import check_writable, write_output
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -36,13 +36,6 @@ def execute(args: argparse.Namespace) -> int:
         raise FsmUsageError(Diagnostic(f"no system '{args.system}' in {args.file}", None,
                                        hint))
     text = system_fsm_text(system, all_states=args.all_states)
-    if args.output:
-        try:
-            with open(args.output, "w", encoding="utf-8") as f:
-                f.write(text)
-        except OSError as err:
-            raise FsmUsageError(Diagnostic(f"cannot write: {err.strerror}", None,
-                                           path=args.output)) from None
-    else:
-        sys.stdout.write(text)
+    check_writable(args.output or None)
+    write_output(args.output or None, text, "fsm")
     return exit_codes.OK

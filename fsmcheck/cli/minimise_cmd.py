@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import sys
-from pathlib import Path
 
 from ..analyses.bisimulation import minimise
-from ..errors import Diagnostic, FsmUsageError
 from ..lang.loader import load_file
 from ..model.fsm_text import to_fsm_text
 from . import exit_codes
+from .render_cmd import check_writable, write_output
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -35,12 +33,6 @@ def execute(args: argparse.Namespace) -> int:
     if result.unreachable:
         comments.append(f"  unreachable, dropped: {', '.join(result.unreachable)}")
     text = to_fsm_text(result.machine, comments)
-    if args.output:
-        try:
-            Path(args.output).write_text(text, encoding="utf-8")
-        except OSError as err:
-            raise FsmUsageError(Diagnostic(f"cannot write: {err.strerror}", None,
-                                           path=args.output)) from None
-    else:
-        sys.stdout.write(text)
+    check_writable(args.output or None)
+    write_output(args.output or None, text, "fsm")
     return exit_codes.OK
