@@ -17,6 +17,7 @@ from ..compose.flatten import member_transitions
 from ..compose.rewrite import specialise
 from ..model import expr as E
 from ..model.machine import Machine, Transition
+from ..model.signals import groups
 from ..model.trace import Valuation
 
 VIOLATION = -1  # target code of a reaction whose assignments leave a variable's range
@@ -61,6 +62,12 @@ class Component:
         for o in machine.outputs:
             self.output_mask |= 1 << bits[o]
         self._table: dict[int, tuple[Cube, ...]] = {}
+        # Enumerated signals: making one value present makes its mates absent, so that
+        # every cube holds only input symbols with at most one value per signal.
+        self._mates: dict[str, tuple[str, ...]] = {}
+        for names in groups(bits).values():
+            for n in names:
+                self._mates[n] = tuple(o for o in names if o != n)
 
     # -- encoding ------------------------------------------------------------------------
 
@@ -123,8 +130,9 @@ class Component:
                                                 if g == E.TRUE)))
                 return
             s = min(pending, key=rank)
-            for v in (False, True):
-                go([specialise(g, {s: v}, {}, {}) for g in guards], {**fixed, s: v})
+            go([specialise(g, {s: False}, {}, {}) for g in guards], {**fixed, s: False})
+            now = {s: True, **{o: False for o in self._mates.get(s, ())}}
+            go([specialise(g, now, {}, {}) for g in guards], {**fixed, **now})
 
         go([specialise(t.guard, {}, {}, env) for t in ts], {})
         return tuple(rows)

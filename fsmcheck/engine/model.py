@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 from ..compose.system import System
 from ..model.machine import Machine, ProductState
+from ..model.signals import Exclusion
 from ..model.trace import Valuation
 from .component import VIOLATION, Component, LocalReaction
 
@@ -108,6 +109,7 @@ class StateSpace:
         signals = list(dict.fromkeys([*self.inputs,
                                       *(o for m in machines for o in m.outputs)]))
         self.bits = {s: i for i, s in enumerate(signals)}
+        self.exclusion = Exclusion(self.bits)  # one value per enumerated signal
         self.signals = tuple(signals)
         self.components = tuple(Component(m, self.bits) for m in machines)
         self.input_mask = sum(1 << self.bits[s] for s in self.inputs)
@@ -256,6 +258,8 @@ class StateSpace:
         for pattern in range(1 << len(bits)):
             care = read
             value = sum(b for j, b in enumerate(bits) if pattern >> j & 1)
+            if not self.exclusion.valid_pos(value):
+                continue  # two values of one enumerated signal: not an input symbol
             changed = True
             while changed:  # must/may: decide a loop signal once every candidate agrees
                 changed = False
@@ -342,4 +346,6 @@ class StateSpace:
         bits = [1 << i for i in range(free.bit_length()) if free >> i & 1]
         for pattern in range(1 << len(bits)):
             extra = sum(b for j, b in enumerate(bits) if pattern >> j & 1)
+            if not self.exclusion.valid_pos(e.value | extra):
+                continue
             yield Edge(e.target, e.care | free, e.value | extra, e.outputs, e.choice)
