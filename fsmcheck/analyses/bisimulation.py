@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 from ..model import expr as E
 from ..model.machine import Machine, Transition, resolve_else
+from ..model.signals import Exclusion, is_valid_symbol
 from ..model.trace import Step, Trace, format_symbol
 from ..results import CheckResult, Status
 from .refinement import CubeGuard, CubeTable, Move, check_containment, require_pure
@@ -160,10 +161,12 @@ def coarsest_bisimulation(n: int, edges: Sequence[tuple[int, int, int]]) -> list
 # -- machines as labelled graphs -------------------------------------------------------------
 
 
-def _cubes_of(g: CubeGuard, index: dict[str, int]) -> list[tuple[int, int]]:
-    """The input symbols where ``g`` holds, as disjoint cubes."""
+def _cubes_of(g: CubeGuard, index: dict[str, int], ex: Exclusion) -> list[tuple[int, int]]:
+    """The input symbols where ``g`` holds, as disjoint cubes, each closed under the
+    exclusive groups of ``ex`` (none holds a symbol with two values of one signal)."""
     if g.lits is not None:
-        return [g.lits]
+        p, n = ex.close(*g.lits)
+        return [] if p & n else [(p, n)]
     out: list[tuple[int, int]] = []
 
     def go(pos: int, neg: int) -> None:
@@ -171,7 +174,7 @@ def _cubes_of(g: CubeGuard, index: dict[str, int]) -> list[tuple[int, int]]:
         if v is None:
             free = g.mask & ~(pos | neg)
             bit = free & -free
-            go(pos | bit, neg)
+            go(pos | bit, ex.add_present(bit, neg))
             go(pos, neg | bit)
         elif v:
             out.append((pos, neg))
@@ -180,20 +183,26 @@ def _cubes_of(g: CubeGuard, index: dict[str, int]) -> list[tuple[int, int]]:
     return out
 
 
-def _minus(c: tuple[int, int], d: tuple[int, int]) -> list[tuple[int, int]]:
-    """The cube ``c`` without the cube ``d``, as disjoint cubes."""
+def _minus(c: tuple[int, int], d: tuple[int, int], ex: Exclusion) -> list[tuple[int, int]]:
+    """The closed cube ``c`` without the cube ``d``, as disjoint closed cubes: for each
+    literal of ``d`` that ``c`` leaves open, the part of ``c`` with the earlier literals
+    and this one negated (closing a cube drops only symbols that are not symbols)."""
     p, n = c
     dp, dn = d
     if p & dn or n & dp:
         return [c]
     out = []
     for bit in _bits(dp & ~p):
-        out.append((p, n | bit))
-        p |= bit
+        if not p & (n | bit):
+            out.append((p, n | bit))
+        p, n = p | bit, ex.add_present(bit, n)
     for bit in _bits(dn & ~n):
-        out.append((p | bit, n))
+        q = p | bit
+        m = ex.add_present(bit, n)
+        if not q & m:
+            out.append((q, m))
         n |= bit
-    return out
+    return [(q, m) for q, m in out if not q & m]
 
 
 def _bits(m: int) -> list[int]:
@@ -205,7 +214,7 @@ def _bits(m: int) -> list[int]:
     return out
 
 
-def _regions(guards: Sequence[list[tuple[int, int]]], cap: int
+def _regions(guards: Sequence[list[tuple[int, int]]], cap: int, ex: Exclusion
              ) -> list[tuple[list[tuple[int, int]], set[int]]] | None:
     """The coarsest partition of the input symbols on which every guard is constant:
     each region as disjoint cubes, with the guards that hold on it.
@@ -227,7 +236,7 @@ def _regions(guards: Sequence[list[tuple[int, int]]], cap: int
                 continue
             outside = list(cubes)
             for d in g:
-                outside = [q for c in outside for q in _minus(c, d)]
+                outside = [q for c in outside for q in _minus(c, d, ex)]
             nxt.append((inside, {*holds, gid}))
             if outside:
                 nxt.append((outside, holds))
@@ -256,7 +265,7 @@ def bisimulation_blocks(tables: Sequence[CubeTable], members: Sequence[Member]) 
     compares canonical signatures instead (per state, a reduced ordered decision tree
     over the signals it reads, its leaves the outputs and blocks of the targets).
     """
-    index = tables[0].index
+    index, ex = tables[0].index, tables[0].exclusion
     number = {m: i for i, m in enumerate(members)}
     gid_of: dict[object, int] = {}
     guard_cubes: list[list[tuple[int, int]]] = []
@@ -267,9 +276,9 @@ def bisimulation_blocks(tables: Sequence[CubeTable], members: Sequence[Member]) 
             gid = gid_of.get(key)
             if gid is None:
                 gid = gid_of[key] = len(guard_cubes)
-                guard_cubes.append(_cubes_of(g, index))
+                guard_cubes.append(_cubes_of(g, index, ex))
             entries.append((i, gid, move, ti))
-    regions = _regions(guard_cubes, MAX_REGIONS)
+    regions = _regions(guard_cubes, MAX_REGIONS, ex)
     if regions is None:
         return _signature_blocks(tables, members, number)
     in_regions: list[list[int]] = [[] for _ in guard_cubes]
@@ -287,7 +296,7 @@ def bisimulation_blocks(tables: Sequence[CubeTable], members: Sequence[Member]) 
 
 def _signature_blocks(tables: Sequence[CubeTable], members: Sequence[Member],
                       number: dict[Member, int]) -> list[int]:
-    index = tables[0].index
+    index, ex = tables[0].index, tables[0].exclusion
 
     def tree(ti: int, pos: int, neg: int, pending: list[tuple[CubeGuard, Move]],
              enabled: list[Move], block: list[int]) -> object:
@@ -308,7 +317,7 @@ def _signature_blocks(tables: Sequence[CubeTable], members: Sequence[Member],
         free &= ~(pos | neg)
         bit = free & -free
         low = tree(ti, pos, neg | bit, still, on, block)
-        high = tree(ti, pos | bit, neg, still, on, block)
+        high = tree(ti, pos | bit, ex.add_present(bit, neg), still, on, block)
         return low if low == high else (bit, low, high)
 
     block = [0] * len(members)
@@ -432,6 +441,8 @@ def _evidence(a: Machine, b: Machine, mm: Machine, tm: CubeTable, sm: int, mo: M
     trace = Trace((Step(tm.states[sm], x & set(mm.inputs), move.full_output, (), move.line),),
                   tm.states[move.target])
     why = is_trace(mm, trace)
+    if why is None and not is_valid_symbol(x):
+        why = f"{sorted(x)} gives one enumerated signal two values"
     if why is not None:
         raise AssertionError(f"bisimulation evidence does not replay: {why}")
     msg = (f"{a.name} and {b.name} have the same behaviors but are not bisimilar: "

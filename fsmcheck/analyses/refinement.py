@@ -54,6 +54,7 @@ from dataclasses import dataclass, field
 from ..errors import Diagnostic, FsmUsageError
 from ..model import expr as E
 from ..model.machine import Machine, Symbol, Transition
+from ..model.signals import Exclusion, is_valid_symbol
 from ..model.trace import Step, Trace, format_symbol
 from ..results import CheckResult, Status
 from .simulate import is_trace, reactions
@@ -230,6 +231,9 @@ class CubeTable:
         self.machine = machine
         self.signals = tuple(signals)
         self.index = {s: i for i, s in enumerate(self.signals)}
+        # Enumerated signals: every cube made here is closed (a present valued name
+        # makes its mates absent), so that no cube holds a symbol with two values.
+        self.exclusion = Exclusion(self.index)
         missing = [s for s in machine.inputs if s not in self.index]
         if missing:
             raise ValueError(f"signals {missing} of {machine.name} are not in the universe")
@@ -278,6 +282,7 @@ class CubeTable:
         out: list[Piece] = []
         index = self.index
         guarded = self.guarded(state)
+        add_present = self.exclusion.add_present
 
         def split(pos: int, neg: int, pending: list[int], enabled: list[int]) -> None:
             still: list[int] = []
@@ -294,7 +299,7 @@ class CubeTable:
                 return
             free = guarded[still[0]][0].mask & ~(pos | neg)
             bit = free & -free
-            split(pos | bit, neg, still, on)
+            split(pos | bit, add_present(bit, neg), still, on)
             split(pos, neg | bit, still, on)
 
         split(0, 0, list(range(len(guarded))), [])
@@ -491,7 +496,7 @@ def _failure(impl: Machine, spec: Machine, it: CubeTable, nodes: list[tuple[int,
     trace = Trace(tuple(steps), it.states[move.target])
     before = tuple(spec.states[i] for i in sorted(subsets[nodes[n][1]]))
     # Replay: the implementation can do it, the specification cannot.
-    reason = is_trace(impl, trace)
+    reason = is_trace(impl, trace) or _invalid_symbol(behavior)
     if reason is not None:
         raise AssertionError(f"refinement counterexample does not replay on {impl.name}: "
                              f"{reason}")
@@ -511,6 +516,14 @@ def _failure(impl: Machine, spec: Machine, it: CubeTable, nodes: list[tuple[int,
         "matching states becomes empty")
     return ContainmentResult("fails", message, impl.name, spec.name, explored, (), trace,
                              tuple(behavior), i, before)
+
+
+def _invalid_symbol(behavior: Sequence[tuple[Symbol, Symbol]]) -> str | None:
+    """Why a behavior is not one at all: an input symbol with two values of a signal."""
+    for i, (x, _y) in enumerate(behavior):
+        if not is_valid_symbol(x):
+            return f"step {i}: {sorted(x)} gives one enumerated signal two values"
+    return None
 
 
 def check_refines(impl: Machine, spec: Machine, max_pairs: int | None = None) -> CheckResult:

@@ -31,6 +31,7 @@ from collections import deque
 from dataclasses import dataclass
 
 from ..model.machine import Machine, Symbol
+from ..model.signals import is_valid_symbol
 from ..model.trace import Step, Trace, format_symbol
 from ..results import CheckResult, Status
 from .refinement import CubeTable, Move, find_type_mismatches, require_pure
@@ -186,6 +187,9 @@ def _failure(impl: Machine, spec: Machine, it: CubeTable, st: CubeTable,
     last = obligations[reason[k]]
     trace = Trace(tuple(steps), it.states[last.move.target])
     why = is_trace(impl, trace)
+    if why is None:
+        why = next((f"step {i}: {sorted(x)} gives one enumerated signal two values"
+                    for i, (x, _y) in enumerate(behavior) if not is_valid_symbol(x)), None)
     if why is not None:
         raise AssertionError(f"simulation counterexample does not replay on {impl.name}: "
                              f"{why}")
