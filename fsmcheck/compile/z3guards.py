@@ -14,6 +14,7 @@ import z3
 
 from ..model import expr as E
 from ..model.machine import Variable
+from ..model.signals import groups
 from ..model.trace import Valuation
 
 Witness = tuple[frozenset[str], Valuation]
@@ -47,6 +48,10 @@ class GuardSolver:
                 self._ranges.append(z3.And(x >= v.low, x <= v.high))
         self._solver = z3.Solver()
         self._solver.add(*self._ranges)
+        # An enumerated signal has at most one value in a reaction (model/signals.py).
+        for names in groups(self.signals).values():
+            if len(names) > 1:
+                self._solver.add(z3.AtMost(*(self._sig[n] for n in names), 1))
         # Building terms through z3's Python API costs far more than solving them, and
         # an ``else`` guard repeats every other guard of its state: translate each
         # distinct sub-expression once.

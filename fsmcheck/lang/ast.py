@@ -30,11 +30,16 @@ class Node:
 
 @dataclass(frozen=True, slots=True)
 class Decl:
-    """``input``, ``output``, ``states``, ``initial`` (``names``) or ``stutter``."""
+    """``input``, ``output``, ``states``, ``initial`` (``names``) or ``stutter``.
+
+    For ``input`` and ``output``, ``values`` has one entry per name: the values of an
+    enumerated signal (``x : {a, b}``), or None for a pure signal.
+    """
 
     kind: str
     names: tuple[Name, ...]
     span: Span
+    values: tuple[tuple[Name, ...] | None, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,6 +63,8 @@ class TransitionAst:
     assignments: tuple[tuple[Name, Node], ...]
     span: Span
     else_span: Span | None = None  # the word `else`, for errors about it
+    # One entry per output: the value after `=` (`/ y = p`), or None (`/ y`).
+    output_values: tuple[Name | None, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)

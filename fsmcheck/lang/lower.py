@@ -7,11 +7,12 @@ gets three diagnostics in one run.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from ..errors import Diagnostic, ModelError, Span, did_you_mean
 from ..model import expr as E
 from ..model.machine import Assignment, Machine, Transition, Variable, resolve_else
+from ..model.signals import groups, signal_of, value_text, valued
 from ..temporal.ltl_syntax import Formula, parse_formula
 from .ast import CheckAst, MachineAst, Name, Node
 
@@ -59,6 +60,56 @@ class _Scope:
     # For a system's checks: each member's states (its variables are in `variables`,
     # named `Member.name`).
     members: Mapping[str, tuple[str, ...]] | None = None
+    # Enumerated signals readable here: signal -> its valued names (`x` -> `x=a`, ...).
+    enums: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+
+
+def make_scope(machine: str, inputs: tuple[str, ...], outputs: tuple[str, ...],
+               variables: Mapping[str, Variable], states: tuple[str, ...] = (),
+               for_check: bool = False,
+               members: Mapping[str, tuple[str, ...]] | None = None) -> _Scope:
+    """A scope, with the enumerated signals read off the valued names."""
+    readable = inputs + outputs if for_check else inputs
+    return _Scope(machine, inputs, outputs, variables, states, for_check, members,
+                  groups(readable))
+
+
+def _enum_signal(node: Node, scope: _Scope) -> str | None:
+    """The enumerated signal that ``node`` names, if it is one readable here."""
+    if node.kind != "name" or len(node.value) != 1:  # type: ignore[arg-type]
+        return None
+    name: str = node.value[0]  # type: ignore[index]
+    return name if name in scope.enums else None
+
+
+def _values_of(signal: str, scope: _Scope) -> list[str]:
+    return [n.partition("=")[2] for n in scope.enums[signal]]
+
+
+def _lower_enum_compare(op: str, signal: str, other: Node, node: Node, scope: _Scope,
+                        errors: _Errors) -> E.Expr:
+    """``x == a`` (x present with value a) and ``x != a`` (its negation)."""
+    if op not in ("==", "!="):
+        errors.add(f"'{signal}' is an enumerated signal; it can only be compared with "
+                   "'==' or '!='", node.span)
+        return E.FALSE
+    value: str | None = None
+    if other.kind == "name" and len(other.value) == 1:  # type: ignore[arg-type]
+        value = other.value[0]  # type: ignore[index]
+    elif other.kind == "int" or other.kind == "str":
+        value = str(other.value)
+    values = _values_of(signal, scope)
+    if value is None:
+        errors.add(f"compare the enumerated signal '{signal}' with one of its values",
+                   other.span, "its values are " + ", ".join(value_text(v) for v in values))
+        return E.FALSE
+    if value not in values:
+        errors.add(f"{value_text(value)} is not a value of '{signal}'", other.span,
+                   did_you_mean(value, values) or
+                   "its values are " + ", ".join(value_text(v) for v in values))
+        return E.FALSE
+    atom = E.Signal(valued(signal, value))
+    return atom if op == "==" else E.Not(atom)
 
 
 def _lower_expr(node: Node, scope: _Scope, errors: _Errors, want: str = "bool") -> E.Expr:
@@ -91,11 +142,20 @@ def _lower_expr(node: Node, scope: _Scope, errors: _Errors, want: str = "bool") 
         left = _lower_expr(node.children[0], scope, errors, "int")
         right = _lower_expr(node.children[1], scope, errors, "int")
         return E.Arith(op, left, right)  # type: ignore[arg-type]
+    if kind == "str":
+        errors.add(f"a quoted value {value_text(str(node.value))} is only meaningful "
+                   "compared with an enumerated signal", node.span,
+                   "for example 'x == \"a b\"'")
+        return E.FALSE
     if kind == "cmp":
         if want == "int":
             errors.add("expected a number, found a comparison", node.span)
         op = str(node.value)
         left_node, right_node = node.children
+        for a, b in ((left_node, right_node), (right_node, left_node)):
+            sig = _enum_signal(a, scope)
+            if sig is not None:
+                return _lower_enum_compare(op, sig, b, node, scope, errors)
         side = "int"
         if op in ("==", "!=") and (_is_boolean(left_node, scope) or
                                    _is_boolean(right_node, scope)):
@@ -141,6 +201,11 @@ def _lower_name(node: Node, scope: _Scope, errors: _Errors, want: str) -> E.Expr
             return E.FALSE
     name = parts[0]
     var = scope.variables.get(name)
+    if var is None and name in scope.enums:
+        if want == "int":
+            errors.add(f"'{name}' is a signal, not a number", node.span)
+            return E.IntLit(0)
+        return E.disj(*(E.Signal(n) for n in scope.enums[name]))  # present, any value
     is_signal = name in scope.inputs or (scope.for_check and name in scope.outputs)
     is_state = scope.for_check and name in scope.states
     if var is not None:
@@ -161,13 +226,13 @@ def _lower_name(node: Node, scope: _Scope, errors: _Errors, want: str) -> E.Expr
         return E.Signal(name)
     if is_state:
         return E.InState(name)
-    if not scope.for_check and name in scope.outputs:
+    if not scope.for_check and name in {signal_of(o) for o in scope.outputs}:
         errors.add(f"'{name}' is an output of {scope.machine}; a guard reads inputs only",
                    node.span)
         return E.FALSE
-    pool: list[str] = [*scope.inputs, *scope.variables]
+    pool: list[str] = [*dict.fromkeys(map(signal_of, scope.inputs)), *scope.variables]
     if scope.for_check:
-        pool += [*scope.outputs, *scope.states]
+        pool += [*dict.fromkeys(map(signal_of, scope.outputs)), *scope.states]
     what = "name" if scope.for_check else "signal"
     errors.add(f"undeclared {what} '{name}' in {scope.machine}", node.span,
                did_you_mean(name, pool) or
@@ -229,11 +294,14 @@ def lower_machine(
     states_decl: list[Name] | None = None
     initial: list[Name] = []
     stutter = False
+    domains: dict[str, tuple[Name, ...]] = {}  # enumerated signal -> its values
     for d in m.decls:
-        if d.kind == "input":
-            inputs.extend(d.names)
-        elif d.kind == "output":
-            outputs.extend(d.names)
+        if d.kind in ("input", "output"):
+            (inputs if d.kind == "input" else outputs).extend(d.names)
+            for n, values in zip(d.names, d.values or [None] * len(d.names), strict=True):
+                if values is not None:
+                    domains.setdefault(n.text, values)
+                    _check_names_unique(values, f"value of '{n.text}'", errors)
         elif d.kind == "states":
             states_decl = [*(states_decl or []), *d.names]
         elif d.kind == "initial":
@@ -312,8 +380,18 @@ def lower_machine(
         errors.add(f"machine {name} has no initial state", m.name.span,
                    "add a line 'initial STATE'")
 
-    scope = _Scope(name, tuple(i.text for i in inputs), tuple(o.text for o in outputs),
-                   variables)
+    def encoded(names: list[Name]) -> tuple[str, ...]:
+        """The signal names of the machine: ``x=a, x=b`` for ``x : {a, b}``."""
+        out: dict[str, None] = {}
+        for n in names:
+            if n.text in domains:
+                out.update(dict.fromkeys(valued(n.text, v.text) for v in domains[n.text]))
+            else:
+                out[n.text] = None
+        return tuple(out)
+
+    scope = make_scope(name, encoded(inputs), encoded(outputs), variables)
+    output_enums = groups(scope.outputs)
     transitions: list[Transition] = []
     else_seen: dict[str, Span] = {}
     for t in m.transitions:
@@ -328,9 +406,34 @@ def lower_machine(
                 else_seen[t.source.text] = t.span
         guard = _lower_expr(t.guard, scope, errors) if t.guard is not None else E.TRUE
         outs: list[str] = []
-        for o in t.outputs:
+        emitted: dict[str, Name] = {}
+        for o, ov in zip(t.outputs, t.output_values or [None] * len(t.outputs),
+                         strict=True):
+            if o.text in output_enums:
+                choices = [v.text for v in domains[o.text]]
+                if ov is None:
+                    errors.add(f"'{o.text}' is an enumerated output; say which value it "
+                               "has", o.span,
+                               f"write '{o.text} = {value_text(choices[0])}' (its choices are "
+                               + ", ".join(value_text(v) for v in choices) + ")")
+                elif ov.text not in choices:
+                    errors.add(f"{value_text(ov.text)} is not a value of '{o.text}'",
+                               ov.span, did_you_mean(ov.text, choices) or
+                               "its choices are " + ", ".join(value_text(v) for v in choices))
+                elif o.text in emitted:
+                    errors.add(f"'{o.text}' is given two choices in one reaction", o.span,
+                               f"it is already emitted at column {emitted[o.text].span.column}")
+                else:
+                    emitted[o.text] = o
+                    outs.append(valued(o.text, ov.text))
+                continue
+            if ov is not None and o.text in output_names:
+                errors.add(f"'{o.text}' is a pure output; it has no value", ov.span,
+                           f"declare its values, e.g. 'output {o.text} : "
+                           f"{{{value_text(ov.text)}, ...}}'")
+                continue
             if o.text not in output_names:
-                if o.text in scope.inputs:
+                if o.text in scope.inputs or o.text in groups(scope.inputs):
                     errors.add(f"'{o.text}' is an input of {name}; only outputs can be "
                                "emitted", o.span)
                 else:
@@ -355,7 +458,8 @@ def lower_machine(
         transitions.append(Transition(t.source.text, t.target.text, guard, frozenset(outs),
                                       t.is_else, tuple(assignments), t.span.line, t.span))
 
-    check_scope = _Scope(name, scope.inputs, scope.outputs, variables, tuple(states), True)
+    check_scope = make_scope(name, scope.inputs, scope.outputs, variables, tuple(states),
+                             True)
     checks = with_fairness([_lower_check(c, name, check_scope, errors, visible)
                             for c in m.checks], m.fairness, check_scope, errors)
 

@@ -21,7 +21,7 @@ from ..compose.system import (
 from ..errors import Diagnostic, did_you_mean
 from ..model.machine import Machine, Variable
 from .ast import SystemAst
-from .lower import CheckSpec, _Errors, _lower_check, _Scope, with_fairness
+from .lower import CheckSpec, _Errors, _lower_check, make_scope, with_fairness
 
 
 class Machines(Mapping[str, Machine]):
@@ -163,8 +163,8 @@ def lower_system(s: SystemAst, visible: Mapping[str, Machine], errors_out: list[
             return None, []
     variables: dict[str, Variable] = {
         f"{m.name}.{v.name}": v for m in members for v in m.machine.variables}
-    scope = _Scope(name, system.inputs, system.outputs, variables, (), True,
-                   member_states(system))
+    scope = make_scope(name, system.inputs, system.outputs, variables, (), True,
+                       member_states(system))
     checks = with_fairness([_lower_check(c, name, scope, errors, names) for c in s.checks],
                            s.fairness, scope, errors)
     errors_out.extend(errors.items)

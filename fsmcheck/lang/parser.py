@@ -140,7 +140,7 @@ def _catalogue_label(err: UnexpectedInput) -> str | None:
 _TOKEN_NAMES = {
     "NAME": "a name",
     "INT": "a number",
-    "STRING": 'a quoted file name ("...")',
+    "STRING": 'a quoted string ("...")',
     "_NL": "end of line",
     "$END": "end of file",
     "LBRACE": "'{'",
@@ -327,6 +327,20 @@ _CHAR_HINTS = {
 # -- tree to AST ---------------------------------------------------------------------------
 
 
+def unquote(token: str) -> str:
+    """The text of a ``"..."`` token: ``\\"`` is a quote, ``\\\\`` a backslash; any
+    other backslash is itself (so a Windows path needs no doubling)."""
+    out: list[str] = []
+    body = token[1:-1]
+    i = 0
+    while i < len(body):
+        if body[i] == "\\" and body[i + 1: i + 2] in ('"', "\\"):
+            i += 1
+        out.append(body[i])
+        i += 1
+    return "".join(out)
+
+
 class _Builder:
     def __init__(self, source: Source):
         self.source = source
@@ -359,7 +373,7 @@ class _Builder:
                 continue
             if item.data == "import_decl":
                 tok = item.children[0]
-                imports.append(ImportAst(str(tok)[1:-1], self.span(tok)))
+                imports.append(ImportAst(unquote(str(tok)), self.span(tok)))
             elif item.data == "machine":
                 m = self.machine(item)
                 machines.append(m)
@@ -382,7 +396,14 @@ class _Builder:
             if not isinstance(m, Tree):
                 continue
             kind = m.data
-            if kind in ("input_decl", "output_decl", "states_decl", "initial_decl"):
+            if kind in ("input_decl", "output_decl"):
+                sigs = [c for c in m.children if isinstance(c, Tree)]
+                names = tuple(self.name(c.children[0]) for c in sigs)
+                values = tuple(tuple(self.value(v) for v in c.children[1:]) or None
+                               for c in sigs)
+                decls.append(Decl(str(kind).removesuffix("_decl"), names, self.span(m),
+                                  values))
+            elif kind in ("states_decl", "initial_decl"):
                 names = tuple(self.name(t) for t in m.children if isinstance(t, Token))
                 decls.append(Decl(str(kind).removesuffix("_decl"), names, self.span(m)))
             elif kind == "stutter_decl":
@@ -397,6 +418,12 @@ class _Builder:
                 checks.append(self.check(m))
         return MachineAst(self.name(name_tok), tuple(decls), tuple(variables),
                           tuple(transitions), tuple(checks), self.span(tree), tuple(fairness))
+
+    def value(self, tree: Any) -> Name:
+        """A value of an enumerated signal: a name, a number or a quoted string."""
+        tok = tree.children[0]
+        text = unquote(str(tok)) if tok.type == "STRING" else str(tok)
+        return Name(text, self.span(tok))
 
     def var_decl(self, tree: Any) -> VarDecl:
         name_tok, vtype, vinit = tree.children
@@ -426,6 +453,7 @@ class _Builder:
         is_else = False
         else_span: Span | None = None
         outputs: tuple[Name, ...] = ()
+        output_values: tuple[Name | None, ...] = ()
         assignments: list[tuple[Name, Node]] = []
         for p in parts:
             if p.data == "when":
@@ -434,12 +462,14 @@ class _Builder:
                 is_else = True
                 else_span = self.span(p)
             elif p.data == "output_part":
-                outputs = tuple(self.name(t) for t in p.children)
+                outputs = tuple(self.name(e.children[0]) for e in p.children)
+                output_values = tuple(self.value(e.children[1]) if len(e.children) > 1
+                                      else None for e in p.children)
             elif p.data == "do_part":
                 for a in p.children:
                     assignments.append((self.name(a.children[0]), self.expr(a.children[1])))
         return TransitionAst(self.name(src), self.name(dst), guard, is_else, outputs,
-                             tuple(assignments), self.span(tree), else_span)
+                             tuple(assignments), self.span(tree), else_span, output_values)
 
     def check(self, tree: Any) -> CheckAst:
         children = list(tree.children)
@@ -509,6 +539,8 @@ class _Builder:
             return Node("name", span, tuple(str(t) for t in ch))
         if kind == "int_lit":
             return Node("int", span, int(ch[0]))
+        if kind == "str_lit":
+            return Node("str", span, unquote(str(ch[0])))
         if kind == "true_":
             return Node("bool", span, True)
         if kind == "false_":

@@ -21,6 +21,8 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Literal
 
+from .signals import name_text
+
 Value = int | bool
 
 
@@ -256,6 +258,10 @@ def to_text(e: Expr, style: Literal["fsm", "seed"] = "fsm") -> str:
     def go(x: Expr) -> tuple[str, int]:
         if isinstance(x, Const):
             return ("true" if x.value else "false"), _PREC_ATOM
+        if isinstance(x, Signal) and "=" in x.name:  # a value of an enumerated signal
+            return name_text(x.name), _PREC_CMP
+        if isinstance(x, Not) and isinstance(x.arg, Signal) and "=" in x.arg.name:
+            return name_text(x.arg.name).replace(" == ", " != ", 1), _PREC_CMP
         if isinstance(x, (Signal, Var)):
             return x.name, _PREC_ATOM
         if isinstance(x, InState):

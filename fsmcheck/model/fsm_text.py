@@ -34,6 +34,7 @@ from collections.abc import Iterable, Sequence
 from ..errors import Diagnostic, FsmUsageError
 from .expr import TRUE, Expr, IntLit, to_text, walk
 from .machine import Machine, Transition, Variable
+from .signals import declarations, signal_of, split, value_text
 
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
@@ -58,8 +59,8 @@ def is_identifier(name: str) -> bool:
 def _check_names(machine: Machine) -> None:
     kinds: list[tuple[str, Iterable[str]]] = [
         ("machine", [machine.name]),
-        ("input", machine.inputs),
-        ("output", machine.outputs),
+        ("input", dict.fromkeys(map(signal_of, machine.inputs))),
+        ("output", dict.fromkeys(map(signal_of, machine.outputs))),
         ("state", machine.states),
         ("variable", [v.name for v in machine.variables]),
     ]
@@ -89,6 +90,19 @@ def _expr(e: Expr) -> str:
     return to_text(e, style="fsm")
 
 
+def signals_text(names: Sequence[str]) -> str:
+    """A signal declaration's list: ``go, x : {a, "c d"}``."""
+    return ", ".join(sig if values is None else
+                     f"{sig} : {{{', '.join(map(value_text, values))}}}"
+                     for sig, values in declarations(names))
+
+
+def emit_text(name: str) -> str:
+    """An output as a transition emits it: ``on``, or ``y = p`` for a value."""
+    parts = split(name)
+    return name if parts is None else f"{parts[0]} = {value_text(parts[1])}"
+
+
 def transition_text(t: Transition) -> str:
     """One transition line: ``src -> dst [when g | else] [/ o, ...] [do x := e, ...]``."""
     parts = [f"{t.source} -> {t.target}"]
@@ -97,7 +111,7 @@ def transition_text(t: Transition) -> str:
     elif t.guard != TRUE:
         parts.append(f"when {_expr(t.guard)}")
     if t.outputs:
-        parts.append("/ " + ", ".join(sorted(t.outputs)))
+        parts.append("/ " + ", ".join(emit_text(o) for o in sorted(t.outputs)))
     if t.assignments:
         parts.append("do " + ", ".join(f"{a.name} := {_expr(a.expr)}" for a in t.assignments))
     return " ".join(parts)
@@ -118,9 +132,9 @@ def to_fsm_text(machine: Machine, comments: Sequence[str] = (), indent: str = " 
     out = [f"# {c}" if c else "#" for c in comments]
     out.append(f"machine {machine.name} {{")
     if machine.inputs:
-        out.append(f"{indent}input {', '.join(machine.inputs)}")
+        out.append(f"{indent}input {signals_text(machine.inputs)}")
     if machine.outputs:
-        out.append(f"{indent}output {', '.join(machine.outputs)}")
+        out.append(f"{indent}output {signals_text(machine.outputs)}")
     out.extend(f"{indent}{_var_decl(v)}" for v in machine.variables)
     out.append(f"{indent}states {', '.join(machine.states)}")
     out.append(f"{indent}initial {', '.join(machine.initial)}")
@@ -144,4 +158,5 @@ def without_lines(machine: Machine) -> Machine:
     return replace(machine, transitions=tuple(replace(t, line=0) for t in machine.transitions))
 
 
-__all__ = ["KEYWORDS", "is_identifier", "to_fsm_text", "transition_text", "without_lines"]
+__all__ = ["KEYWORDS", "emit_text", "is_identifier", "signals_text", "to_fsm_text",
+           "transition_text", "without_lines"]

@@ -58,7 +58,7 @@ def is_valued(name: str) -> bool:
 def value_text(value: str) -> str:
     """A value as the language writes it: bare when it is an identifier or a
     non-negative integer, else a double-quoted string with ``\\`` and ``"`` escaped."""
-    if _IDENT.match(value) or value.isdigit() and value.isascii():
+    if _IDENT.match(value) or (value.isdigit() and value.isascii()):
         return value
     return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
@@ -67,6 +67,12 @@ def name_text(name: str) -> str:
     """A signal name as the language writes it in a guard: ``x == a`` or ``go``."""
     parts = split(name)
     return name if parts is None else f"{parts[0]} == {value_text(parts[1])}"
+
+
+def symbol_text(name: str) -> str:
+    """A name as an input symbol shows it: ``x=a``, ``x="c d"``, ``go``."""
+    parts = split(name)
+    return name if parts is None else f"{parts[0]}={value_text(parts[1])}"
 
 
 def groups(names: Iterable[str]) -> dict[str, tuple[str, ...]]:
@@ -136,8 +142,8 @@ def symbols(names: Sequence[str]) -> Iterator[frozenset[str]]:
             continue
         done.add(sig)
         if is_valued(n):
-            choices.append(((),) + tuple((v,) for v in names if signal_of(v) == sig
-                                         and is_valued(v)))
+            choices.append(((), *((v,) for v in names
+                                  if signal_of(v) == sig and is_valued(v))))
         else:
             choices.append(((), (n,)))
     for combo in itertools.product(*reversed(choices)):
@@ -219,7 +225,8 @@ __all__ = [
     "name_text",
     "signal_of",
     "split",
+    "symbol_text",
     "symbols",
-    "valued",
     "value_text",
+    "valued",
 ]

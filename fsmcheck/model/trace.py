@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .machine import ProductState, Symbol
+from .signals import symbol_text
 
 Valuation = tuple[tuple[str, int | bool], ...]
 
@@ -39,9 +40,10 @@ def format_symbol(symbol: Symbol, order: Sequence[str] | None = None) -> str:
     if not symbol:
         return "absent"
     if order is None:
-        return "{" + ", ".join(sorted(symbol)) + "}"
+        return "{" + ", ".join(map(symbol_text, sorted(symbol))) + "}"
     rank = {name: i for i, name in enumerate(order)}
-    return "{" + ", ".join(sorted(symbol, key=lambda n: (rank.get(n, len(rank)), n))) + "}"
+    return "{" + ", ".join(map(symbol_text, sorted(
+        symbol, key=lambda n: (rank.get(n, len(rank)), n)))) + "}"
 
 
 @dataclass(frozen=True, slots=True)

@@ -32,7 +32,9 @@ def test_parse_inputs(text: str, symbols: list[frozenset[str]]) -> None:
 @pytest.mark.parametrize(("text", "message"), [
     ("a; absent b", "--inputs: reaction 1: 'absent' cannot be combined with present signals"),
     ("a; 3x", "--inputs: reaction 1: '3x' is not a signal name"),
-    ("a=1", "--inputs: reaction 0: 'a=1' is not a signal name"),
+    ("a+1", "--inputs: reaction 0: 'a+1' is not a signal name"),
+    ('x="open', "--inputs: a quoted value is not closed (a '\"' is missing)"),
+    ("x=a =b", "--inputs: unexpected '=' at column 5"),
 ])
 def test_parse_inputs_errors(text: str, message: str) -> None:
     with pytest.raises(FsmUsageError) as info:
@@ -58,9 +60,14 @@ def test_csv_file(tmp_path: Path) -> None:
     assert read_inputs_file(str(f)) == []
 
 
+def test_csv_cells_other_than_0_and_1_are_values(tmp_path: Path) -> None:
+    f = tmp_path / "in.csv"
+    f.write_text("go,x\n1,a\n0,\n0,SYN(V)\n")
+    assert read_inputs_file(str(f)) == [s("go", "x=a"), s(), s("x=SYN(V)")]
+
+
 @pytest.mark.parametrize(("content", "message"), [
     ("a,b\n1\n", "in.csv:2: 1 cells, but the header has 2"),
-    ("a,b\n1,x\n", "in.csv:2: cell 'x' for b is not 0 or 1"),
     ("a,b c\n1,0\n", "in.csv:1: header cell 'b c' is not a signal name"),
 ])
 def test_csv_errors(tmp_path: Path, content: str, message: str) -> None:
@@ -91,3 +98,9 @@ def test_validate_inputs() -> None:
 def test_exit_codes_are_those_of_cli_md() -> None:
     assert (exit_codes.OK, exit_codes.FAILS, exit_codes.ERROR, exit_codes.INCONCLUSIVE) == \
         (0, 1, 2, 3)
+
+
+def test_enumerated_values_are_read_with_or_without_quotes() -> None:
+    got = parse_inputs('x=a go; x == "SYN(V,V,0); y" ; x="say \\"hi\\""')
+    assert got == [frozenset({"x=a", "go"}), frozenset({"x=SYN(V,V,0); y"}),
+                   frozenset({'x=say "hi"'})]
