@@ -41,7 +41,9 @@ def execute(args: argparse.Namespace) -> int:
 
 def format_info(i: Info) -> str:
     def names(xs: tuple[str, ...]) -> str:
-        return ", ".join(xs) if xs else "(none)"
+        from ..model.fsm_text import signals_text
+
+        return signals_text(xs) if xs else "(none)"  # `x : {a, b}` for enumerated ones
 
     lines = [f"{i.kind} {i.name}"]
     if i.members:

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from ..errors import Span
 from ..model import expr as E
 from ..model.machine import Assignment, Machine, Transition
+from ..model.signals import groups, split, value_text
 
 
 @dataclass(frozen=True, slots=True)
@@ -106,6 +107,81 @@ def rename_machine(machine: Machine, name: str, renames: Mapping[str, str]) -> M
     return Machine(name, tuple(sig(i) for i in machine.inputs),
                    tuple(sig(o) for o in machine.outputs), machine.states, machine.initial,
                    transitions, machine.stutter, machine.variables, machine.span)
+
+
+def without_inputs(machine: Machine, absent: frozenset[str]) -> Machine:
+    """``machine`` with the inputs ``absent`` removed: every guard and assignment reads
+    them as absent (for values of an enumerated input that its driver never emits)."""
+    from .rewrite import specialise
+
+    fixed = dict.fromkeys(absent, False)
+    transitions = tuple(
+        Transition(t.source, t.target, specialise(t.guard, fixed, {}), t.outputs, t.is_else,
+                   tuple(Assignment(a.name, specialise(a.expr, fixed, {}))
+                         for a in t.assignments), t.line, t.span, t.origin)
+        for t in machine.transitions)
+    return Machine(machine.name, tuple(i for i in machine.inputs if i not in absent),
+                   machine.outputs, machine.states, machine.initial, transitions,
+                   machine.stutter, machine.variables, machine.span)
+
+
+def align_enumerations(members: tuple[Member, ...]
+                       ) -> tuple[tuple[Member, ...], list[tuple[str, int | None]]]:
+    """Connect enumerated signals of a synchronous composition as wholes.
+
+    An output ``y : {p, q}`` of one member drives the input ``y`` of another, which may
+    know more values (``y : {p, q, r}``): the values nobody emits are removed from the
+    reader (it reads them as absent, as they are). A value the reader does not know, or
+    a pure signal meeting an enumerated one, is a problem ``(message, member index)``.
+    """
+    problems: list[tuple[str, int | None]] = []
+    emitted: dict[str, tuple[int, set[str] | None]] = {}  # signal -> (member, values)
+    exact: set[str] = set()
+    for i, m in enumerate(members):
+        for o in m.machine.outputs:
+            parts = split(o)
+            sig = o if parts is None else parts[0]
+            if o in exact:
+                continue  # one name emitted twice: composition_problems says so
+            exact.add(o)
+            if sig in emitted and emitted[sig][0] != i:
+                other = members[emitted[sig][0]].name
+                problems.append((f"'{sig}' is an output of both {other} and {m.name}; "
+                                 "rename one of them", i))
+                continue
+            if parts is None:
+                emitted[sig] = (i, None)
+            else:
+                emitted.setdefault(sig, (i, set()))
+                values = emitted[sig][1]
+                if values is not None:
+                    values.add(parts[1])
+    out = list(members)
+    for j, m in enumerate(members):
+        dropped: set[str] = set()
+        for sig, names in groups(m.machine.inputs).items():
+            if sig not in emitted or emitted[sig][0] == j:
+                continue
+            i, values = emitted[sig]
+            who = members[i].name
+            if values is None:
+                problems.append((f"'{sig}' is a pure output of {who} but an enumerated "
+                                 f"input of {m.name}", j))
+                continue
+            known = {n.partition("=")[2] for n in names}
+            for v in sorted(values - known):
+                problems.append((f"{who} emits {sig} = {value_text(v)}, which is not a "
+                                 f"value of the input '{sig}' of {m.name}", j))
+            dropped |= {n for n in names if n.partition("=")[2] not in values}
+        for pure in m.machine.inputs:
+            if split(pure) is None and pure in emitted and emitted[pure][1] is not None \
+                    and emitted[pure][0] != j:
+                problems.append((f"'{pure}' is an enumerated output of "
+                                 f"{members[emitted[pure][0]].name} but a pure input of "
+                                 f"{m.name}", j))
+        if dropped:
+            out[j] = Member(m.name, without_inputs(m.machine, frozenset(dropped)), m.span)
+    return tuple(out), problems
 
 
 def reads(machine: Machine) -> frozenset[str]:

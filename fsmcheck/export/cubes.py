@@ -20,6 +20,7 @@ from collections.abc import Sequence
 
 from ..errors import Diagnostic, FsmUsageError
 from ..model import expr as E
+from ..model.signals import groups, is_valid_symbol, signal_of
 
 Cube = dict[str, bool]
 
@@ -58,7 +59,32 @@ def complement(cubes: Sequence[Cube], order: Sequence[str]) -> list[Cube]:
     return result
 
 
+def _valid(c: Cube) -> bool:
+    """No enumerated signal has two values present (model/signals.py)."""
+    return is_valid_symbol(k for k, v in c.items() if v)
+
+
 def to_cubes(guard: E.Expr, order: Sequence[str]) -> list[Cube]:
+    """The cubes whose union is the set of input symbols satisfying ``guard``; a value
+    of an enumerated signal present makes its other values absent in the cube.
+
+    >>> from fsmcheck.model.expr import Signal, Not
+    >>> to_cubes(Not(Signal("x=a")), ["x=a", "x=b"])
+    [{'x=a': False}]
+    >>> to_cubes(Signal("x=a"), ["x=a", "x=b"])
+    [{'x=a': True, 'x=b': False}]
+    """
+    mates = groups(order)
+    out = []
+    for c in _to_cubes(guard, order):
+        if _valid(c):
+            for k in [k for k, v in c.items() if v and "=" in k]:
+                c.update({m: False for m in mates[signal_of(k)] if m != k})
+            out.append(c)
+    return out
+
+
+def _to_cubes(guard: E.Expr, order: Sequence[str]) -> list[Cube]:
     """The cubes whose union is the set of input symbols satisfying ``guard``.
 
     Raises
@@ -69,9 +95,10 @@ def to_cubes(guard: E.Expr, order: Sequence[str]) -> list[Cube]:
     if isinstance(guard, E.Const):
         return [{}] if guard.value else []
     if isinstance(guard, E.Signal):
-        return [{guard.name: True}]
+        mates = groups(order).get(signal_of(guard.name), ()) if "=" in guard.name else ()
+        return [{guard.name: True, **{m: False for m in mates if m != guard.name}}]
     if isinstance(guard, E.Not):
-        return complement(to_cubes(guard.arg, order), order)
+        return [c for c in complement(to_cubes(guard.arg, order), order) if _valid(c)]
     if isinstance(guard, E.Or):
         return [c for a in guard.args for c in to_cubes(a, order)]
     if isinstance(guard, E.And):

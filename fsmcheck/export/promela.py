@@ -38,6 +38,7 @@ from __future__ import annotations
 
 from ..model import expr as E
 from ..model.machine import Machine
+from ..model.signals import groups, signal_of
 from .exprtext import PROMELA, write_expr
 from .names import NameMap
 
@@ -75,7 +76,14 @@ def to_promela(machine: Machine) -> str:
         body.append("    if " + " ".join(f":: state = {st[s]}" for s in machine.initial)
                     + " fi;")
     body += ["    do", "    :: atomic {"]
-    body += [f"        if :: {s} = true :: {s} = false fi;" for s in ins]
+    enums = groups(machine.inputs)
+    for group in enums.values():  # an enumerated signal: absent, or one value
+        vs = [names.get(n, "signal") for n in group]
+        body.append("        " + " ".join(f"{v} = false;" for v in vs))
+        body.append("        if :: skip " + " ".join(f":: {v} = true" for v in vs) + " fi;")
+    body += [f"        if :: {names.get(s, 'signal')} = true :: "
+             f"{names.get(s, 'signal')} = false fi;"
+             for s in machine.inputs if signal_of(s) not in enums]
     body.append("        if")
     if machine.stutter:
         quiet = " && ".join(f"!{s}" for s in ins) or "true"

@@ -33,11 +33,13 @@ Examples
 
 from __future__ import annotations
 
+import json
 import xml.etree.ElementTree as ET
 
 from ..errors import Diagnostic, FsmUsageError
 from ..model import expr as E
 from ..model.machine import Machine
+from ..model.signals import signal_of, split
 
 NAMESPACE = "http://www.w3.org/2005/07/scxml"
 
@@ -46,6 +48,9 @@ def _js(e: E.Expr) -> str:
     if isinstance(e, E.Const):
         return "true" if e.value else "false"
     if isinstance(e, E.Signal):
+        parts = split(e.name)  # an enumerated signal's data is its value (a string)
+        if parts is not None:
+            return f"(_event.data.{parts[0]} === {json.dumps(parts[1])})"
         return f"_event.data.{e.name}"
     if isinstance(e, E.Var):
         return e.name
@@ -82,7 +87,8 @@ def to_scxml(machine: Machine) -> str:
             init = str(v.initial).lower() if v.is_bool else str(v.initial)
             ET.SubElement(dm, "data", {"id": v.name, "expr": init})
             ET.SubElement(dm, "data", {"id": f"_next_{v.name}"})
-    quiet = " && ".join(f"!_event.data.{s}" for s in machine.inputs) or "true"
+    quiet = " && ".join(f"!_event.data.{s}" for s in
+                        dict.fromkeys(map(signal_of, machine.inputs))) or "true"
     for s in machine.states:
         node = ET.SubElement(root, "state", {"id": s})
         if machine.stutter:  # absent: stay, emit nothing (a targetless transition)
@@ -91,7 +97,11 @@ def to_scxml(machine: Machine) -> str:
             tr = ET.SubElement(node, "transition", {"event": "react", "cond": _js(t.guard),
                                                     "target": t.target})
             for o in sorted(t.outputs, key=machine.outputs.index):
-                ET.SubElement(tr, "send", {"event": o, "target": "#_parent"})
+                parts = split(o)
+                send = ET.SubElement(tr, "send", {"event": signal_of(o), "target": "#_parent"})
+                if parts is not None:  # an enumerated output: its value as the event's data
+                    ET.SubElement(send, "param", {"name": "value",
+                                                  "expr": json.dumps(parts[1])})
             for a in t.assignments:
                 ET.SubElement(tr, "assign", {"location": f"_next_{a.name}", "expr": _js(a.expr)})
             for a in t.assignments:
@@ -99,7 +109,8 @@ def to_scxml(machine: Machine) -> str:
     ET.indent(root, "  ")
     body = ET.tostring(root, encoding="unicode")
     note = (f"<!-- {machine.name}, written by 'fsmcheck export' (format scxml). One "
-            "reaction is one 'react' event with a boolean per input signal in its data; "
-            "outputs are sent to #_parent. SCXML takes the first enabled transition in "
-            "document order. -->")
+            "reaction is one 'react' event with a boolean per input signal in its data "
+            "(an enumerated signal: its value, a string); outputs are sent to #_parent "
+            "(an enumerated one with its value as the param 'value'). SCXML takes the "
+            "first enabled transition in document order. -->")
     return '<?xml version="1.0" encoding="utf-8"?>\n' + note + "\n" + body + "\n"

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 from ..model import expr as E
 from ..model.machine import Machine
+from ..model.signals import groups
 from .exprtext import NUSMV, write_expr
 from .names import NameMap
 
@@ -96,4 +97,8 @@ def to_smv(machine: Machine) -> str:
             parts.append(f"next({n}) = {rhs}")
         alts.append("(" + " & ".join(parts) + ")")
     out += ["TRANS", "    " + ("\n    | ".join(alts) if alts else "FALSE")]
+    for group in groups(machine.inputs).values():  # one value per enumerated signal
+        if len(group) > 1:
+            out += ["TRANS", "    count(" + ", ".join(names.get(n, "signal") for n in group)
+                    + ") <= 1"]
     return "\n".join(out) + "\n"

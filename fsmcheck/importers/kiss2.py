@@ -229,7 +229,10 @@ def machine_name(path: str | os.PathLike[str]) -> str:
 def _unique(names: Sequence[str], taken: set[str], prefix: str) -> dict[str, str]:
     out: dict[str, str] = {}
     for n in names:
-        base = identifier(n, prefix)
+        sig, eq, value = n.partition("=")
+        # `x=a` (as fsmcheck's export writes an enumerated signal's value) stays valued.
+        base = n if eq and value and is_identifier(sig) and prefix in ("i", "o") \
+            else identifier(n, prefix)
         cand, k = base, 1
         while cand in taken:
             k += 1

@@ -113,6 +113,11 @@ class _Loader:
 
             self.cache[key] = load_kiss2_spec(shown)
             return self.cache[key]
+        if path.suffix == ".dot":  # Mealy/Moore/DFA models in DOT load as one machine
+            from ..importers.dot import load_dot_spec
+
+            self.cache[key] = load_dot_spec(shown)
+            return self.cache[key]
         source = read_source(shown)
         spec = self.build(parse_text(source.text, shown), key, (*stack, key))
         self.cache[key] = spec

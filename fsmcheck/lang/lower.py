@@ -82,6 +82,12 @@ def _enum_signal(node: Node, scope: _Scope) -> str | None:
     return name if name in scope.enums else None
 
 
+def _quoted(value: str) -> str:
+    """A value in a message: ``'a'``, or ``"c d"`` when it needs quotes anyway."""
+    text = value_text(value)
+    return text if text.startswith('"') else f"'{text}'"
+
+
 def _values_of(signal: str, scope: _Scope) -> list[str]:
     return [n.partition("=")[2] for n in scope.enums[signal]]
 
@@ -104,7 +110,7 @@ def _lower_enum_compare(op: str, signal: str, other: Node, node: Node, scope: _S
                    other.span, "its values are " + ", ".join(value_text(v) for v in values))
         return E.FALSE
     if value not in values:
-        errors.add(f"{value_text(value)} is not a value of '{signal}'", other.span,
+        errors.add(f"{_quoted(value)} is not a value of '{signal}'", other.span,
                    did_you_mean(value, values) or
                    "its values are " + ", ".join(value_text(v) for v in values))
         return E.FALSE
@@ -143,8 +149,8 @@ def _lower_expr(node: Node, scope: _Scope, errors: _Errors, want: str = "bool") 
         right = _lower_expr(node.children[1], scope, errors, "int")
         return E.Arith(op, left, right)  # type: ignore[arg-type]
     if kind == "str":
-        errors.add(f"a quoted value {value_text(str(node.value))} is only meaningful "
-                   "compared with an enumerated signal", node.span,
+        errors.add("a quoted value is only meaningful compared with an enumerated signal",
+                   node.span,
                    "for example 'x == \"a b\"'")
         return E.FALSE
     if kind == "cmp":
@@ -156,6 +162,12 @@ def _lower_expr(node: Node, scope: _Scope, errors: _Errors, want: str = "bool") 
             sig = _enum_signal(a, scope)
             if sig is not None:
                 return _lower_enum_compare(op, sig, b, node, scope, errors)
+            parts = a.value if a.kind == "name" else ()
+            assert isinstance(parts, tuple)
+            if not scope.for_check and len(parts) == 1 and parts[0] in groups(scope.outputs):
+                errors.add(f"'{parts[0]}' is an output of {scope.machine}; a guard reads "
+                           "inputs only", a.span)
+                return E.FALSE
         side = "int"
         if op in ("==", "!=") and (_is_boolean(left_node, scope) or
                                    _is_boolean(right_node, scope)):
@@ -301,7 +313,13 @@ def lower_machine(
             for n, values in zip(d.names, d.values or [None] * len(d.names), strict=True):
                 if values is not None:
                     domains.setdefault(n.text, values)
-                    _check_names_unique(values, f"value of '{n.text}'", errors)
+                    seen_values: dict[str, Name] = {}
+                    for val in values:
+                        if val.text in seen_values:
+                            errors.add(f"value {_quoted(val.text)} of '{n.text}' is listed "
+                                       "twice", val.span,
+                                       f"first at column {seen_values[val.text].span.column}")
+                        seen_values.setdefault(val.text, val)
         elif d.kind == "states":
             states_decl = [*(states_decl or []), *d.names]
         elif d.kind == "initial":
@@ -414,14 +432,14 @@ def lower_machine(
                 if ov is None:
                     errors.add(f"'{o.text}' is an enumerated output; say which value it "
                                "has", o.span,
-                               f"write '{o.text} = {value_text(choices[0])}' (its choices are "
+                               f"write '{o.text} = {value_text(choices[0])}' (its values are "
                                + ", ".join(value_text(v) for v in choices) + ")")
                 elif ov.text not in choices:
-                    errors.add(f"{value_text(ov.text)} is not a value of '{o.text}'",
+                    errors.add(f"{_quoted(ov.text)} is not a value of '{o.text}'",
                                ov.span, did_you_mean(ov.text, choices) or
-                               "its choices are " + ", ".join(value_text(v) for v in choices))
+                               "its values are " + ", ".join(value_text(v) for v in choices))
                 elif o.text in emitted:
-                    errors.add(f"'{o.text}' is given two choices in one reaction", o.span,
+                    errors.add(f"'{o.text}' is given two values in one reaction", o.span,
                                f"it is already emitted at column {emitted[o.text].span.column}")
                 else:
                     emitted[o.text] = o

@@ -14,12 +14,14 @@ from ..compose.flatten import flatten
 from ..compose.system import (
     Member,
     System,
+    align_enumerations,
     composition_problems,
     make_system,
     rename_machine,
 )
 from ..errors import Diagnostic, did_you_mean
 from ..model.machine import Machine, Variable
+from ..model.signals import groups, signal_of, split, valued
 from .ast import SystemAst
 from .lower import CheckSpec, _Errors, _lower_check, make_scope, with_fairness
 
@@ -126,15 +128,22 @@ def lower_system(s: SystemAst, visible: Mapping[str, Machine], errors_out: list[
                            "the file that defines it")
                 continue
             signals = [*base.inputs, *base.outputs]
+            declared = list(dict.fromkeys(map(signal_of, signals)))
+            enums = groups(signals)
             renames: dict[str, str] = {}
+            renamed: set[str] = set()
             for old, new in inst.renames:
-                if old.text not in signals:
+                if old.text not in declared:
                     errors.add(f"'{old.text}' is not a signal of {base.name}", old.span,
-                               did_you_mean(old.text, signals))
-                elif old.text in renames:
+                               did_you_mean(old.text, declared))
+                elif old.text in renamed:
                     errors.add(f"'{old.text}' is renamed twice", old.span)
                 else:
-                    renames[old.text] = new.text
+                    renamed.add(old.text)
+                    for n in enums.get(old.text, (old.text,)):  # every value of x
+                        parts = split(n)
+                        renames[n] = new.text if parts is None else valued(new.text,
+                                                                           parts[1])
             after = [renames.get(x, x) for x in signals]
             clash = sorted({x for x in after if after.count(x) > 1})
             if clash:
@@ -143,7 +152,15 @@ def lower_system(s: SystemAst, visible: Mapping[str, Machine], errors_out: list[
                 continue
             alias = inst.alias.text if inst.alias else base.name
             members.append(Member(alias, rename_machine(base, alias, renames), inst.span))
-    hidden = frozenset(h.text for h in s.hides)
+    hidden_names = [h.text for h in s.hides]
+    emitted = [o for m in members for o in m.machine.outputs]
+    hidden = frozenset(n for h in hidden_names
+                       for n in (groups(emitted).get(h) or (h,)))  # `hide y`: all its values
+    if not errors.items and not asynchronous:
+        aligned, problems = align_enumerations(tuple(members))
+        members = list(aligned)
+        for message, i in problems:
+            errors.add(message, members[i].span if i is not None else s.name.span)
     if not errors.items:
         for message, i in composition_problems(tuple(members), hidden, asynchronous):
             span = members[i].span if i is not None else None

@@ -92,9 +92,10 @@ class Transition:
     def label(self) -> str:
         """``guard / outputs`` in the seed's notation."""
         from .expr import to_text
+        from .signals import symbol_text
 
         g = "else" if self.is_else else to_text(self.guard, style="seed")
-        outs = ", ".join(sorted(self.outputs))
+        outs = ", ".join(map(symbol_text, sorted(self.outputs)))
         return f"{g} / {outs}" if outs else g
 
 

@@ -264,17 +264,16 @@ def reachable_dot(machine: Machine, max_states: int = 500) -> ReachableDiagram:
     FsmUsageError
         When the machine has too many inputs to enumerate its input symbols.
     """
-    from itertools import combinations
-
     from ..analyses.simulate import reactions
+    from ..model.signals import count_symbols
+    from ..model.signals import symbols as input_symbols
 
-    if len(machine.inputs) > MAX_ENUMERATED_INPUTS:
+    if count_symbols(machine.inputs) > 1 << MAX_ENUMERATED_INPUTS:
         raise FsmUsageError(Diagnostic(
-            f"{machine.name} has {len(machine.inputs)} inputs: too many input symbols to "
-            f"enumerate for the reachable view (at most {MAX_ENUMERATED_INPUTS} inputs)",
+            f"{machine.name} has {count_symbols(machine.inputs)} input symbols: too many "
+            f"to enumerate for the reachable view (at most {1 << MAX_ENUMERATED_INPUTS})",
             None, "draw the modes and transitions without --reachable"))
-    symbols = [frozenset(c) for k in range(len(machine.inputs) + 1)
-               for c in combinations(machine.inputs, k)]
+    symbols = sorted(input_symbols(machine.inputs), key=len)
     start = tuple((v.name, v.initial) for v in machine.variables)
     Key = tuple[str, tuple[tuple[str, int | bool], ...]]
     order: dict[Key, str] = {}

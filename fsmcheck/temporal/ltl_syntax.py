@@ -217,7 +217,7 @@ def _show(f: Formula) -> tuple[str, int]:
 
 @dataclass(frozen=True, slots=True)
 class _Token:
-    kind: str  # "name", "int", "op", "end"
+    kind: str  # "name", "int", "str", "op", "end"
     text: str
     start: int
 
@@ -345,6 +345,16 @@ class _Parser:
                     j += 1
                 yield _Token("int", t[i:j], i)
                 i = j
+                continue
+            if c == '"':  # a value of an enumerated signal: x == "SYN(V,V,0)"
+                j = i + 1
+                while j < n and t[j] != '"':
+                    j += 2 if t[j] == "\\" else 1
+                if j >= n:
+                    self._fail("a quoted value is not closed", i, n - i,
+                               "end it with '\"'")
+                yield _Token("str", t[i:j + 1], i)
+                i = j + 1
                 continue
             for op in _OPS:
                 if t.startswith(op, i):
@@ -558,6 +568,11 @@ class _Parser:
         if tok.kind == "int":
             self._take()
             return Node("int", self._span(tok.start, len(tok.text)), int(tok.text))
+        if tok.kind == "str":
+            from ..lang.parser import unquote
+
+            self._take()
+            return Node("str", self._span(tok.start, len(tok.text)), unquote(tok.text))
         if tok.kind == "name":
             if tok.text in ("true", "false"):
                 self._take()
