@@ -29,7 +29,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     add_max_memory(p)
     p.add_argument("--engine", choices=ENGINES, default="explicit",
                    help="how `never`/`always` are decided: explicit enumeration (default), "
-                        "bmc (bounded), induction (k-induction), pdr (z3 Spacer), or auto "
+                        "bmc (bounded), induction (k-induction), pdr (IC3 over z3), or auto "
                         "(explicit when small, else bmc then pdr; the result says which)")
     p.set_defaults(execute=execute)
 

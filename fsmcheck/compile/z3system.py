@@ -1,5 +1,5 @@
-"""A machine or a synchronous system as a z3 transition relation (and as constrained Horn
-clauses for z3's Spacer engine): the symbolic engines' only view of a model.
+"""A machine or a synchronous system as a z3 transition relation: the symbolic engines'
+only view of a model.
 
 A state is one integer per member for its mode (the index in ``machine.states``) and one
 z3 term per variable; a reaction adds one boolean per signal and one integer per member
@@ -110,12 +110,15 @@ class Encoding:
         return z3.And(out)
 
     def init(self, s: Frame) -> Any:
-        out = []
+        return z3.And(self.init_parts(s))
+
+    def init_parts(self, s: Frame) -> list[Any]:
+        """The initial condition of each constant of :meth:`Frame.flat`, in its order."""
+        out = [z3.Or([s.modes[j] == m.states.index(i) for i in m.initial])
+               for j, m in enumerate(self.machines)]
         for j, m in enumerate(self.machines):
-            out.append(z3.Or([s.modes[j] == m.states.index(i) for i in m.initial]))
-            for v in m.variables:
-                out.append(s.vars[j][v.name] == v.initial)
-        return z3.And(out)
+            out += [s.vars[j][v.name] == v.initial for v in m.variables]
+        return out
 
     def react(self, s: Frame, x: Reaction) -> Any:
         """Some reaction from ``s`` with signals and choices ``x``."""
@@ -150,6 +153,18 @@ class Encoding:
                     vals[v.name] = z3.If(c == k, self._term(assigned[v.name], j, s, x.signals),
                                          vals[v.name])
         return mode, vals
+
+    def successor(self, s: Frame, x: Reaction) -> Frame:
+        """The state after the reaction ``x`` from ``s``, as terms over both."""
+        nexts = [self._next_values(j, s, x) for j in range(len(self.machines))]
+        return Frame(tuple(m for m, _ in nexts), tuple(vs for _, vs in nexts))
+
+    def domains(self) -> list[tuple[int, int] | None]:
+        """The range of each constant of :meth:`Frame.flat` (None: a boolean)."""
+        out: list[tuple[int, int] | None] = [(0, len(m.states) - 1) for m in self.machines]
+        for m in self.machines:
+            out += [None if v.is_bool else (v.low, v.high) for v in m.variables]
+        return out
 
     def step(self, s: Frame, x: Reaction, t: Frame) -> Any:
         """A reaction from ``s`` (``x``) to ``t``, every variable staying in its range."""
@@ -290,35 +305,6 @@ def negation(a: Any) -> Any:
 
 def distinct_states(a: Frame, b: Frame) -> Any:
     return z3.Or([p != q for p, q in zip(a.flat(), b.flat(), strict=True)])
-
-
-def spacer_query(enc: Encoding, bad: Callable[[Frame, Reaction, Frame], Any],
-                 timeout_ms: int | None) -> str:
-    """Whether a state satisfying ``bad`` is reachable, by PDR (z3's Spacer on the
-    transition relation as constrained Horn clauses): ``reachable``, ``unreachable`` or
-    ``unknown`` (with z3's reason)."""
-    fp = z3.Fixedpoint()
-    fp.set(engine="spacer")
-    if timeout_ms is not None:
-        fp.set(timeout=timeout_ms)
-    s, x, t = enc.frame("s"), enc.reaction("x"), enc.frame("t")
-    sorts = [v.sort() for v in s.flat()]
-    inv = z3.Function("Inv", *sorts, z3.BoolSort())
-    fp.register_relation(inv)
-    all_vars = [*s.flat(), *x.signals.values(), *x.choices, *t.flat()]
-    fp.declare_var(*all_vars)
-    fp.rule(inv(*s.flat()), [enc.init(s), enc.valid(s)])
-    fp.rule(inv(*t.flat()), [inv(*s.flat()), enc.step(s, x, t)])
-    try:
-        result = fp.query(z3.And(inv(*s.flat()), bad(s, x, t)))
-    except z3.Z3Exception as err:  # a timeout cancels the query
-        return "unknown: " + (err.value.decode() if isinstance(err.value, bytes)
-                              else str(err.value))
-    if result == z3.sat:
-        return "reachable"
-    if result == z3.unsat:
-        return "unreachable"
-    return "unknown: " + str(fp.reason_unknown())
 
 
 def is_true_in(model: Any, formula: Any) -> bool:

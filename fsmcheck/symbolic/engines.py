@@ -28,6 +28,7 @@ from ..model import expr as E
 from ..model.trace import Trace
 from ..results import CheckResult
 from .choice import Engine
+from .ic3 import prove
 
 EXPLICIT_LIMIT = 10**6  # `auto`: state spaces up to this size are enumerated
 BMC_DEPTH = 50  # `bmc`: the default bound
@@ -50,6 +51,10 @@ class _Problem:
         else:
             hit = enc.prop(self.guard, s, None)
         return Z.disj(hit, enc.violation(s, x))
+
+    def focus(self, s: Z.Frame, x: Z.Reaction, t: Z.Frame) -> Any:
+        """The property's guard alone: what PDR's first abstraction keeps."""
+        return self.enc.prop(self.guard, s, x if self.reads_signals else None)
 
     def good_on_path(self, s: Z.Frame, x: Z.Reaction) -> Any:
         """On a path whose reactions are taken (in range), the property holds here."""
@@ -197,19 +202,19 @@ def check_never_symbolic(subject: Subject, guard: E.Expr, engine: Engine,
             return found(trace, f"bmc, depth {d}")
         if status == "violation":
             return violation(d)
-    verdict = Z.spacer_query(p.enc, p.bad, _ms(deadline))
+    verdict, how = prove(p.enc, p.bad, deadline, p.focus)
     if verdict == "unreachable":
-        return CheckResult("holds", f"no reachable reaction satisfies {shown} (pdr, "
+        return CheckResult("holds", f"no reachable reaction satisfies {shown} (pdr: {how}, "
                                     f"{elapsed()}){picked}")
     if verdict == "reachable":
-        status, trace, d = _bmc(p, 10**6, deadline)
+        status, trace, d = _bmc(p, int(how), deadline)
         if status == "found" and trace is not None:
             return found(trace, f"pdr, then bmc for the trace, depth {d}")
         if status == "violation":
             return violation(d)
         return CheckResult("unknown", f"pdr finds {shown} reachable, but no trace was built "
                                       "within the time limit (--timeout)")
-    return CheckResult("unknown", f"pdr could not decide {shown}: {verdict[9:]}")
+    return CheckResult("unknown", f"pdr could not decide {shown}: {how}")
 
 
 def check_always_symbolic(subject: Subject, guard: E.Expr, engine: Engine,
