@@ -26,7 +26,6 @@ Examples
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Callable, Iterable, Sequence
 from typing import Any, Protocol
 
@@ -37,6 +36,8 @@ from hypothesis.stateful import RuleBasedStateMachine, rule
 from .analyses.simulate import check_symbol, reactions
 from .model import expr as E
 from .model.machine import Assignment, Machine, Symbol, Transition, Variable
+from .model.signals import count_symbols, groups, signal_of, valued
+from .model.signals import symbols as valid_symbols
 from .model.trace import Step, Trace, Valuation, format_symbol
 
 INPUT_NAMES = ("a", "b", "c", "d", "e", "f", "g", "h")
@@ -157,7 +158,8 @@ def _variables(draw: st.DrawFn) -> tuple[Variable, ...]:
 def machines(*, min_states: int = 1, max_states: int = 4, min_inputs: int = 0,
              max_inputs: int = 3, min_outputs: int = 0, max_outputs: int = 2,
              deterministic: bool | None = None, receptive: bool | None = None,
-             variables: bool = False, name: str = "M") -> st.SearchStrategy[Machine]:
+             variables: bool = False, enumerated: bool = False,
+             name: str = "M") -> st.SearchStrategy[Machine]:
     """Machines with pure signals ``a, b, ...`` (inputs) and ``x, y, ...`` (outputs).
 
     Parameters
@@ -172,6 +174,9 @@ def machines(*, min_states: int = 1, max_states: int = 4, min_inputs: int = 0,
     variables
         Give the machines bounded integer or boolean variables, read by guards and
         assigned by transitions.
+    enumerated
+        Also give them an enumerated input ``k : {k0, k1, ...}`` (1 to 3 values, read by
+        guards as ``k == k0``) and an enumerated output ``r : {r0, r1}``.
     name
         The machines' name.
 
@@ -192,9 +197,10 @@ def machines(*, min_states: int = 1, max_states: int = 4, min_inputs: int = 0,
     _check_range("min_outputs", min_outputs, "max_outputs", max_outputs)
     det = _check_flag("deterministic", deterministic)
     rec = _check_flag("receptive", receptive)
-    if not isinstance(variables, bool):
-        raise TypeError(f"expected a bool for variables but got variables={variables!r} "
-                        f"({type(variables).__name__})")
+    for flag, value in (("variables", variables), ("enumerated", enumerated)):
+        if not isinstance(value, bool):
+            raise TypeError(f"expected a bool for {flag} but got {flag}={value!r} "
+                            f"({type(value).__name__})")
     if not isinstance(name, str) or not name.isidentifier():
         raise ValueError(f"expected an identifier for name but got name={name!r}")
 
@@ -202,8 +208,11 @@ def machines(*, min_states: int = 1, max_states: int = 4, min_inputs: int = 0,
     def build(draw: st.DrawFn) -> Machine:
         n = draw(st.integers(min_states, max_states))
         states = [f"s{i}" for i in range(n)]
-        inputs = INPUT_NAMES[: draw(st.integers(min_inputs, max_inputs))]
-        outputs = OUTPUT_NAMES[: draw(st.integers(min_outputs, max_outputs))]
+        inputs = list(INPUT_NAMES[: draw(st.integers(min_inputs, max_inputs))])
+        outputs = list(OUTPUT_NAMES[: draw(st.integers(min_outputs, max_outputs))])
+        if enumerated:
+            inputs += [valued("k", f"k{i}") for i in range(draw(st.integers(1, 3)))]
+            outputs += [valued("r", "r0"), valued("r", "r1")]
         vs = draw(_variables()) if variables else ()
         atoms: list[tuple[E.Expr, E.Expr]] = [(E.Signal(s), E.Not(E.Signal(s)))
                                               for s in inputs]
@@ -212,8 +221,10 @@ def machines(*, min_states: int = 1, max_states: int = 4, min_inputs: int = 0,
 
         def transition(src: str, guard: E.Expr) -> Transition:
             dst = states[draw(st.integers(0, n - 1))]
-            outs = frozenset(draw(st.lists(st.sampled_from(outputs), unique=True))
-                             if outputs else ())
+            drawn = draw(st.lists(st.sampled_from(outputs), unique=True)) if outputs else []
+            # One value per enumerated output: the first one drawn.
+            outs = frozenset(o for i, o in enumerate(drawn)
+                             if not any(signal_of(p) == signal_of(o) for p in drawn[:i]))
             return Transition(src, dst, guard, outs, assignments=draw(_assignments(vs)))
 
         ts: list[Transition] = []
@@ -256,11 +267,19 @@ def machines(*, min_states: int = 1, max_states: int = 4, min_inputs: int = 0,
 # -- inputs and traces ------------------------------------------------------------------
 
 def symbols(machine: Machine) -> st.SearchStrategy[Symbol]:
-    """Input symbols of ``machine``: sets of its input signals (``frozenset()`` is absent)."""
+    """Input symbols of ``machine``: sets of its input signals (``frozenset()`` is absent),
+    with at most one value of each enumerated signal; they shrink towards absent."""
     machine = _check_machine(machine)
     if not machine.inputs:
         return st.just(frozenset())
-    return st.frozensets(st.sampled_from(machine.inputs))
+    enums = groups(machine.inputs)
+    pure = [n for n in machine.inputs if signal_of(n) not in enums]
+    parts: list[st.SearchStrategy[frozenset[str]]] = []
+    if pure:
+        parts.append(st.frozensets(st.sampled_from(pure)))
+    for values in enums.values():
+        parts.append(st.sampled_from([frozenset(), *(frozenset({v}) for v in values)]))
+    return st.tuples(*parts).map(lambda xs: frozenset().union(*xs))
 
 
 def input_sequences(machine: Machine, max_len: int = 8,
@@ -321,8 +340,7 @@ class Implementation(Protocol):
 
 
 def _all_symbols(inputs: Sequence[str]) -> list[Symbol]:
-    return [frozenset(c) for k in range(len(inputs) + 1)
-            for c in itertools.combinations(inputs, k)]
+    return sorted(valid_symbols(inputs), key=len)
 
 
 _Possible = set[tuple[str, Valuation]]
@@ -451,7 +469,7 @@ def conformance_machine(spec: Machine, factory: Callable[[], Implementation], *,
         raise TypeError(f"expected a callable for factory but got factory={factory!r} "
                         f"({type(factory).__name__})")
     init_vals: Valuation = tuple((v.name, v.initial) for v in spec.variables)
-    enumerable = len(spec.inputs) <= _ENUMERATE_INPUTS
+    enumerable = count_symbols(spec.inputs) <= 1 << _ENUMERATE_INPUTS
     every = _all_symbols(spec.inputs) if enumerable else []
 
     def react_rule(self: Any, inputs: Symbol, data: st.DataObject) -> None:

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from ..errors import Diagnostic, FsmUsageError, did_you_mean
 from ..model.expr import holds, value_of
 from ..model.machine import Machine, Symbol, Transition
+from ..model.signals import conflict, signal_of, symbol_text
 from ..model.trace import Blocked, Step, Trace, Valuation, format_symbol
 
 
@@ -82,6 +83,11 @@ def check_symbol(machine: Machine, symbol: Symbol) -> None:
                     if machine.inputs else f"{machine.name} has no inputs")
         raise FsmUsageError(Diagnostic(f"'{name}' is not an input of {machine.name}", None,
                                        hint))
+    clash = conflict(symbol)
+    if clash is not None:  # not an input symbol: an enumerated signal has one value
+        raise FsmUsageError(Diagnostic(
+            f"{symbol_text(clash[0])} and {symbol_text(clash[1])} give "
+            f"'{signal_of(clash[0])}' two values in one reaction"))
 
 
 def reactions(
@@ -264,6 +270,9 @@ def is_trace(machine: Machine, trace: Trace) -> str | None:
         unknown = step.input - set(machine.inputs)
         if unknown:
             return f"step {i}: {sorted(unknown)[0]!r} is not an input"
+        clash = conflict(step.input)
+        if clash is not None:
+            return f"step {i}: {clash[0]!r} and {clash[1]!r} are two values of one signal"
         nxt = trace.steps[i + 1] if i + 1 < len(trace.steps) else None
         target = nxt.state if nxt else trace.final
         target_vals = nxt.vars if nxt else (trace.final_vars or None)

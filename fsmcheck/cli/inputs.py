@@ -16,7 +16,16 @@ from pathlib import Path
 
 from ..errors import Diagnostic, FsmUsageError, did_you_mean
 from ..model.machine import Machine, Symbol
-from ..model.signals import conflict, groups, signal_of, split, symbol_text, value_text, valued
+from ..model.signals import (
+    conflict,
+    groups,
+    quoted_value,
+    signal_of,
+    split,
+    symbol_text,
+    value_text,
+    valued,
+)
 
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 # One item of a reaction: a name, optionally `=` (or `==`) and a bare or quoted value;
@@ -153,7 +162,7 @@ def validate_inputs(machine: Machine, inputs: Sequence[Symbol]) -> None:
                         f"reaction {i}: '{sig}' is an enumerated signal; give its value",
                         None, f"write {symbol_text(enums[sig][0])} (its values are {shown})"))
                 raise FsmUsageError(Diagnostic(
-                    f"reaction {i}: {value_text(parts[1])} is not a value of '{sig}'", None,
+                    f"reaction {i}: {quoted_value(parts[1])} is not a value of '{sig}'", None,
                     did_you_mean(parts[1], values) or f"its values are {shown}"))
             if name in machine.outputs:
                 hint = f"'{name}' is an output of {machine.name}, not an input"

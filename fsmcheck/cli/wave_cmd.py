@@ -17,6 +17,7 @@ from ..analyses.simulate import NondeterministicRunError, random_trace, run
 from ..errors import Diagnostic, FsmUsageError
 from ..lang.loader import load_file
 from ..model.machine import Machine, Symbol
+from ..model.signals import groups, signal_of
 from ..model.trace import Trace, format_symbol
 from ..render.wave import Wave, to_svg, wave_of_trace, wavedrom_text, write_vcd
 from . import exit_codes
@@ -40,7 +41,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     g.add_argument("--inputs-file", metavar="F",
                    help="one reaction per line, or a CSV file (.csv) of 0/1 cells")
     g.add_argument("--steps", type=int, metavar="N",
-                   help="N random reactions: each input present with probability 1/2, "
+                   help="N random reactions: each input present with probability 1/2 "
+                        "(an enumerated one with a random value), "
                         "drawn from --seed")
     p.add_argument("--seed", type=int, default=None, metavar="N",
                    help="seed for --steps' inputs and for a non-deterministic machine's "
@@ -93,9 +95,18 @@ def vcd_text(wave: Wave) -> str:
 
 
 def random_inputs(machine: Machine, steps: int, seed: int) -> list[Symbol]:
-    """``steps`` input symbols, each input present with probability 1/2."""
+    """``steps`` input symbols, each input present with probability 1/2 (an enumerated
+    one then with a value drawn uniformly)."""
     rng = random.Random(seed)
-    return [frozenset(n for n in machine.inputs if rng.random() < 0.5) for _ in range(steps)]
+    enums = groups(machine.inputs)
+    pure = [n for n in machine.inputs if signal_of(n) not in enums]
+
+    def draw() -> Symbol:
+        present = [n for n in pure if rng.random() < 0.5]
+        present += [rng.choice(values) for values in enums.values() if rng.random() < 0.5]
+        return frozenset(present)
+
+    return [draw() for _ in range(steps)]
 
 
 def _trace(args: argparse.Namespace, machine: Machine) -> Trace:

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, replace
 from ..errors import Diagnostic, ModelError, Span, did_you_mean
 from ..model import expr as E
 from ..model.machine import Assignment, Machine, Transition, Variable, resolve_else
-from ..model.signals import groups, signal_of, value_text, valued
+from ..model.signals import groups, quoted_value, signal_of, value_text, valued
 from ..temporal.ltl_syntax import Formula, parse_formula
 from .ast import CheckAst, MachineAst, Name, Node
 
@@ -82,12 +82,6 @@ def _enum_signal(node: Node, scope: _Scope) -> str | None:
     return name if name in scope.enums else None
 
 
-def _quoted(value: str) -> str:
-    """A value in a message: ``'a'``, or ``"c d"`` when it needs quotes anyway."""
-    text = value_text(value)
-    return text if text.startswith('"') else f"'{text}'"
-
-
 def _values_of(signal: str, scope: _Scope) -> list[str]:
     return [n.partition("=")[2] for n in scope.enums[signal]]
 
@@ -110,7 +104,7 @@ def _lower_enum_compare(op: str, signal: str, other: Node, node: Node, scope: _S
                    other.span, "its values are " + ", ".join(value_text(v) for v in values))
         return E.FALSE
     if value not in values:
-        errors.add(f"{_quoted(value)} is not a value of '{signal}'", other.span,
+        errors.add(f"{quoted_value(value)} is not a value of '{signal}'", other.span,
                    did_you_mean(value, values) or
                    "its values are " + ", ".join(value_text(v) for v in values))
         return E.FALSE
@@ -316,7 +310,7 @@ def lower_machine(
                     seen_values: dict[str, Name] = {}
                     for val in values:
                         if val.text in seen_values:
-                            errors.add(f"value {_quoted(val.text)} of '{n.text}' is listed "
+                            errors.add(f"value {quoted_value(val.text)} of '{n.text}' is listed "
                                        "twice", val.span,
                                        f"first at column {seen_values[val.text].span.column}")
                         seen_values.setdefault(val.text, val)
@@ -435,7 +429,7 @@ def lower_machine(
                                f"write '{o.text} = {value_text(choices[0])}' (its values are "
                                + ", ".join(value_text(v) for v in choices) + ")")
                 elif ov.text not in choices:
-                    errors.add(f"{_quoted(ov.text)} is not a value of '{o.text}'",
+                    errors.add(f"{quoted_value(ov.text)} is not a value of '{o.text}'",
                                ov.span, did_you_mean(ov.text, choices) or
                                "its values are " + ", ".join(value_text(v) for v in choices))
                 elif o.text in emitted:

@@ -63,6 +63,12 @@ def value_text(value: str) -> str:
     return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
+def quoted_value(value: str) -> str:
+    """A value in a message: ``'a'``, or ``"c d"`` when it needs quotes anyway."""
+    text = value_text(value)
+    return text if text.startswith('"') else f"'{text}'"
+
+
 def name_text(name: str) -> str:
     """A signal name as the language writes it in a guard: ``x == a`` or ``go``."""
     parts = split(name)
@@ -223,6 +229,7 @@ __all__ = [
     "is_valid_symbol",
     "is_valued",
     "name_text",
+    "quoted_value",
     "signal_of",
     "split",
     "symbol_text",

@@ -29,6 +29,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 from ..errors import Diagnostic, FsmUsageError, did_you_mean
 from ..model.machine import Machine
+from ..model.signals import groups, signal_of
 from ..model.trace import Trace
 
 STATE_ROW = "state"
@@ -85,7 +86,10 @@ def wave_of_trace(machine: Machine, trace: Trace,
         When ``signals`` names something that is neither a signal nor a variable.
     """
     var_names = [v.name for v in machine.variables]
-    known = [*machine.inputs, *machine.outputs, *var_names]
+    enums = groups((*machine.inputs, *machine.outputs))
+    # An enumerated signal is one row (its value, empty when absent), not one per value.
+    known = [*dict.fromkeys(signal_of(n) for n in (*machine.inputs, *machine.outputs)),
+             *var_names]
     chosen = list(signals) if signals is not None else known
     for name in chosen:
         if name not in known:
@@ -114,6 +118,15 @@ def wave_of_trace(machine: Machine, trace: Trace,
             rows.append(Row(name, "data", "var",
                             (*(_value(dict(s.vars).get(name, "")) for s in steps),
                              _value(final))))
+        elif name in enums:
+            role = "input" if enums[name][0] in machine.inputs else "output"
+
+            def value_in(symbol: frozenset[str], values: tuple[str, ...] = enums[name]) -> str:
+                return next((v.partition("=")[2] for v in values if v in symbol), "")
+
+            rows.append(Row(name, "data", role,
+                            (*(value_in(s.input if role == "input" else s.output)
+                               for s in steps), "")))
         else:
             role = "input" if name in machine.inputs else "output"
             rows.append(Row(name, "bit", role,
@@ -214,6 +227,8 @@ def write_vcd(wave: Wave, stream: IO[str]) -> None:
                     w.change(var, t, int(row.values[t]))
                 elif var.type.value == "wire":
                     w.change(var, t, int(row.values[t] == "true"))
+                elif row.role in ("input", "output"):  # an enumerated signal
+                    w.change(var, t, _vcd_name(str(row.values[t])) or "absent")
                 else:
                     w.change(var, t, _vcd_name(str(row.values[t])))
 
@@ -274,7 +289,8 @@ def to_svg(wave: Wave) -> str:
         if row.kind == "bit":
             out.extend(_bit_row(row.values, x, y0, color))
         else:
-            out.extend(_data_row(row.values, x, y0, colors))
+            out.extend(_data_row(row.values, x, y0, colors,
+                                 absent_low=row.role in ("input", "output")))
         out.append("</g>")
     # The reaction axis.
     out.append(f'<line x1="{_num(left)}" y1="{bottom + 6}" x2="{_num(x[n + 1])}" '
@@ -313,7 +329,7 @@ def _bit_row(values: tuple[Any, ...], x: list[float], y0: int, color: str) -> li
 
 
 def _data_row(values: tuple[Any, ...], x: list[float], y0: int,
-              colors: dict[str, str]) -> list[str]:
+              colors: dict[str, str], absent_low: bool = False) -> list[str]:
     out = []
     i = 0
     while i < len(values):
@@ -321,9 +337,14 @@ def _data_row(values: tuple[Any, ...], x: list[float], y0: int,
         while j + 1 < len(values) and values[j + 1] == values[i]:
             j += 1
         v = str(values[i])
-        fill = colors.setdefault(v, _PALETTE[len(colors) % len(_PALETTE)])
         a, b = x[i] + 1, x[j + 1] - 1
         ya, ym, yb = y0 + 5, y0 + 15, y0 + 25
+        if v == "" and absent_low:  # an enumerated signal while absent: a low line
+            out.append(f'<line x1="{_num(x[i])}" y1="{y0 + _LOW}" x2="{_num(x[j + 1])}" '
+                       f'y2="{y0 + _LOW}" stroke="#57606a" stroke-width="2"/>')
+            i = j + 1
+            continue
+        fill = colors.setdefault(v, _PALETTE[len(colors) % len(_PALETTE)])
         pts = [(a, ym), (a + 5, ya), (b - 5, ya), (b, ym), (b - 5, yb), (a + 5, yb)]
         poly = " ".join(f"{_num(px)},{py}" for px, py in pts)
         dashed = ' stroke-dasharray="4,2"' if j == len(values) - 1 and j >= 1 and i == j else ""
