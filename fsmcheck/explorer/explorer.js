@@ -400,9 +400,20 @@
       "reactions were not computed.";
     $("bound").className = "note bound-cut";
   }
+  // An enumerated signal's values (`x=a`, `x=b`) are exclusive: ticking one clears the others.
+  function groupOf(s) { var i = s.indexOf("="); return i < 0 ? null : s.slice(0, i); }
   var toggles = D.inputs.map(function (s) {
     var box = el("input", {type: "checkbox", "data-signal": s});
-    box.addEventListener("change", function () { setStatus("", ""); render(); });
+    box.addEventListener("change", function () {
+      var g = groupOf(s);
+      if (box.checked && g !== null) {
+        D.inputs.forEach(function (o, k) {
+          if (o !== s && groupOf(o) === g) { toggles[k].checked = false; }
+        });
+      }
+      setStatus("", "");
+      render();
+    });
     var label = el("label");
     label.appendChild(box);
     label.appendChild(document.createTextNode(" " + s));

@@ -289,3 +289,15 @@ def test_a_reaction_that_leaves_a_range_is_shown_not_taken(page: Page, tmp_path:
     assert page.page.locator("tr[data-step]").count() == 1
     page.page.keyboard.press("ArrowLeft")
     assert page.text("[data-current-vars]") == "n=0"
+
+
+def test_the_values_of_an_enumerated_input_are_exclusive(page: Page, tmp_path: Path) -> None:
+    spec = str(SPECS / "signal_head.fsm")
+    page.open(explore(tmp_path, spec, "LampDriver"))
+    page.page.set_checked('[data-signal="light=red"]', True)
+    page.page.set_checked('[data-signal="light=green"]', True)  # clears light=red
+    assert not page.page.is_checked('[data-signal="light=red"]')
+    page.click('[data-action="react"]')
+    machine = load_file(spec).machine("LampDriver")
+    [r] = reactions(machine, "on", frozenset({"light=green"}))
+    assert cells(page, 'tr[data-step="0"]')[-1] == format_symbol(r.output)
