@@ -279,7 +279,8 @@ class _Parser:
 
     def __init__(self, source: Source, tokens: list[Token]):
         self.source = source
-        self.tokens = [*tokens, tokens[-1]]  # one more end token: a look-ahead never overruns
+        # more end tokens: a look-ahead (up to 8 tokens, the fast path) never overruns
+        self.tokens = [*tokens, *[tokens[-1]] * 9]
         self.kinds = [t[0] if t[0] != "op" else t[1] for t in self.tokens]
         self.k = 0
         self.pos = _Positions(source)
@@ -370,12 +371,41 @@ class _Parser:
         named: dict[str, None] = {}
         kinds = self.kinds
         while True:
-            kind = kinds[self.k]
+            k = self.k
+            kind = kinds[k]
             if kind == "}" or kind == "end":
                 return list(named)
-            self.stmt(scope, named, top)
+            if (kinds[k + 1] == "->" and kinds[k + 3] == "[" and kinds[k + 5] == "="
+                    and kinds[k + 7] == "]" and kinds[k + 8] != "["):
+                self.simple_edge(scope, named)  # the common case, A -> B [label="..."]
+            else:
+                self.stmt(scope, named, top)
             if kinds[self.k] == ";":
                 self.k += 1
+
+    def simple_edge(self, scope: _Scope, named: dict[str, None]) -> None:
+        """``A -> B [KEY = VALUE]``, one edge with one attribute (most edges of the
+        corpora): the tokens are read in place, with the checks of the general path."""
+        k = self.k
+        src, s0, e0 = self.ident("a node, an edge or an attribute")
+        self.k += 1
+        dst, s1, e1 = self.ident("a node")
+        self.k += 1
+        key = self.ident("an attribute name or ']'")[0]
+        self.k += 1
+        value, vs, ve = self.ident(f"a value for '{key}'")
+        self.k += 1  # ']'
+        for node, start, end in ((src, s0, e0), (dst, s1, e1)):
+            if node not in self.nodes:
+                self.nodes[node] = dict(scope.node)
+                self.node_spans[node] = (start, end)
+            named[node] = None
+        attrs = dict(scope.edge) if scope.edge else {}
+        attrs[key] = value
+        pos = self.pos
+        span = pos.span(self.tokens[k][2], self.tokens[self.k - 1][3])
+        label_span = pos.span(vs, ve) if key == "label" else None
+        self.edges.append(DotEdge(src, dst, attrs, span, label_span))
 
     def stmt(self, scope: _Scope, named: dict[str, None], top: bool) -> None:
         kinds = self.kinds
