@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-import itertools
 import random
 from pathlib import Path
 
 from fsmcheck.analyses.simulate import reactions
 from fsmcheck.lang.loader import load_file, load_text
 from fsmcheck.model.machine import Machine
+from fsmcheck.model.signals import count_symbols, is_valid_symbol
+from fsmcheck.model.signals import symbols as valid_symbols
 
 ROOT = Path(__file__).resolve().parents[2]
 SPEC_FILES = sorted((ROOT / "specs").glob("*.fsm"))
@@ -44,19 +45,20 @@ def spec_machines() -> list[Machine]:
     out = []
     for f in SPEC_FILES:
         spec = load_file(f)
-        out.extend(spec.machines[n] for n in spec.own if not spec.machines[n].variables)
+        out.extend(spec.machines[n] for n in spec.own
+                   if n not in spec.systems and not spec.machines[n].variables)
     return out
 
 
 def symbols(machine: Machine, limit: int = 1024, seed: int = 0) -> list[frozenset[str]]:
-    """Every input symbol when there are few, else ``limit`` random ones (and absent)."""
+    """Every input symbol when there are few, else ``limit`` random ones (and absent);
+    an enumerated signal has at most one value in each."""
     ins = machine.inputs
-    if 2 ** len(ins) <= limit:
-        return [frozenset(c) for n in range(len(ins) + 1)
-                for c in itertools.combinations(ins, n)]
+    if count_symbols(ins) <= limit:
+        return sorted(valid_symbols(ins), key=lambda x: (len(x), sorted(x)))
     rng = random.Random(seed)
-    return [frozenset()] + [frozenset(s for s in ins if rng.random() < 0.5)
-                            for _ in range(limit)]
+    return [frozenset()] + [x for x in (frozenset(s for s in ins if rng.random() < 0.5)
+                                        for _ in range(limit)) if is_valid_symbol(x)]
 
 
 def update_relation(machine: Machine, syms: list[frozenset[str]]

@@ -111,7 +111,7 @@ def test_promela_shape() -> None:
 # -- NuSMV ---------------------------------------------------------------------------------
 
 _SMV_WORDS = {"MODULE", "main", "IVAR", "VAR", "INIT", "TRANS", "boolean", "next", "in",
-              "TRUE", "FALSE", "state"}
+              "TRUE", "FALSE", "state", "count"}
 
 
 @pytest.mark.parametrize("m", [*ALL, CARS], ids=lambda m: m.name)
