@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from ..model import expr as E
 from ..model.machine import Machine, Transition
+from ..model.signals import is_valued, signal_of
 from ..results import CheckResult, Witness
 
 
@@ -37,19 +38,60 @@ def find_nondeterminism(machine: Machine) -> list[Witness]:
     found: list[Witness] = []
     gs = _solver(machine)
     extra = _not_absent(machine)
+    by_source: dict[str, list[Transition]] = {}
+    for t in machine.transitions:
+        by_source.setdefault(t.source, []).append(t)
     for state in machine.states:
-        outgoing = machine.transitions_from(state)
-        for i, a in enumerate(outgoing):
-            for b in outgoing[i + 1:]:
-                hit = gs.find(a.guard, b.guard, *extra)
-                if hit is None:
-                    continue
-                w = Witness(state, hit[0], (a.line, b.line), hit[1])
-                _confirm_overlap(machine, state, w, a, b)
-                found.append(w)
+        for a, b in _candidate_pairs(by_source.get(state, [])):
+            hit = gs.find(a.guard, b.guard, *extra)
+            if hit is None:
+                continue
+            w = Witness(state, hit[0], (a.line, b.line), hit[1])
+            _confirm_overlap(machine, state, w, a, b)
+            found.append(w)
     if len(machine.initial) > 1:
         found.append(Witness(None, frozenset(), initial=machine.initial))
     return found
+
+
+def _literals(g: E.Expr) -> tuple[frozenset[str], frozenset[str]]:
+    """The signals a guard's top-level conjunction requires present, and absent."""
+    parts = g.args if isinstance(g, E.And) else (g,)
+    pos = frozenset(p.name for p in parts if isinstance(p, E.Signal))
+    neg = frozenset(p.arg.name for p in parts
+                    if isinstance(p, E.Not) and isinstance(p.arg, E.Signal))
+    return pos, neg
+
+
+def _candidate_pairs(outgoing: list[Transition]) -> list[tuple[Transition, Transition]]:
+    """The pairs of transitions that z3 must be asked about: pairs whose guards require
+    a signal present and absent, or two values of one enumerated signal, cannot be
+    enabled together. A state whose every guard names a value of one signal (a Mealy
+    machine's ``i == letter``) is bucketed by that value, so it costs no quadratic scan.
+    """
+    lits = [_literals(t.guard) for t in outgoing]
+    values = [{signal_of(n): n for n in pos if is_valued(n)} for pos, _neg in lits]
+    common = set.intersection(*(set(v) for v in values)) if values else set()
+    if common:
+        key = min(common)
+        buckets: dict[str, list[int]] = {}
+        for k, v in enumerate(values):
+            buckets.setdefault(v[key], []).append(k)
+        groups_of_pairs = sorted((i, j) for ks in buckets.values()
+                                 for n, i in enumerate(ks) for j in ks[n + 1:])
+    else:
+        groups_of_pairs = [(i, j) for i in range(len(outgoing))
+                           for j in range(i + 1, len(outgoing))]
+    out = []
+    for i, j in groups_of_pairs:
+        (pa, na), (pb, nb) = lits[i], lits[j]
+        if pa & nb or pb & na:
+            continue
+        va, vb = values[i], values[j]
+        if any(va[g] != vb[g] for g in va.keys() & vb.keys()):
+            continue
+        out.append((outgoing[i], outgoing[j]))
+    return out
 
 
 def find_unreceptive(machine: Machine) -> list[Witness]:

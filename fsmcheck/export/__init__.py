@@ -16,15 +16,11 @@ FORMATS = ("dot", "mermaid", "kiss2", "promela", "smv", "scxml")
 
 def _writer(fmt: str) -> Callable[[Machine], str]:
     if fmt == "dot":
-        # The shared state-diagram renderer draws the seed's conventions (merged
-        # parallel edges, dead states); the plain writer here is the fallback.
-        try:
-            from ..render.diagram import machine_dot
-        except ImportError:
-            from .dot import to_dot
+        # The exchange dialect of the automata-learning tools (Mealy `in / out` edges),
+        # which `fsmcheck import dot` reads back; `fsmcheck render` draws diagrams.
+        from .dot import to_dot
 
-            return to_dot
-        return lambda m: machine_dot(m)
+        return to_dot
     if fmt == "mermaid":
         from .mermaid import to_mermaid
 
