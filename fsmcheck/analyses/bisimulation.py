@@ -30,7 +30,7 @@ Examples
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 from ..model import expr as E
@@ -38,7 +38,7 @@ from ..model.machine import Machine, Transition, resolve_else
 from ..model.signals import Exclusion, is_valid_symbol
 from ..model.trace import Step, Trace, format_symbol
 from ..results import CheckResult, Status
-from .refinement import CubeGuard, CubeTable, Move, check_containment, require_pure
+from .refinement import CubeTable, Move, Piece, check_containment, require_pure
 from .simulate import is_trace
 
 # -- the partition refinement ---------------------------------------------------------------
@@ -161,28 +161,6 @@ def coarsest_bisimulation(n: int, edges: Sequence[tuple[int, int, int]]) -> list
 # -- machines as labelled graphs -------------------------------------------------------------
 
 
-def _cubes_of(g: CubeGuard, index: dict[str, int], ex: Exclusion) -> list[tuple[int, int]]:
-    """The input symbols where ``g`` holds, as disjoint cubes, each closed under the
-    exclusive groups of ``ex`` (none holds a symbol with two values of one signal)."""
-    if g.lits is not None:
-        p, n = ex.close(*g.lits)
-        return [] if p & n else [(p, n)]
-    out: list[tuple[int, int]] = []
-
-    def go(pos: int, neg: int) -> None:
-        v = g.on(pos, neg, index)
-        if v is None:
-            free = g.mask & ~(pos | neg)
-            bit = free & -free
-            go(pos | bit, ex.add_present(bit, neg))
-            go(pos, neg | bit)
-        elif v:
-            out.append((pos, neg))
-
-    go(0, 0)
-    return out
-
-
 def _minus(c: tuple[int, int], d: tuple[int, int], ex: Exclusion) -> list[tuple[int, int]]:
     """The closed cube ``c`` without the cube ``d``, as disjoint closed cubes: for each
     literal of ``d`` that ``c`` leaves open, the part of ``c`` with the earlier literals
@@ -214,11 +192,12 @@ def _bits(m: int) -> list[int]:
     return out
 
 
-def _regions(guards: Sequence[list[tuple[int, int]]], cap: int, ex: Exclusion
+def _regions(guards: Sequence[Sequence[tuple[int, int]]], cap: int, ex: Exclusion
              ) -> list[tuple[list[tuple[int, int]], set[int]]] | None:
     """The coarsest partition of the input symbols on which every guard is constant:
     each region as disjoint cubes, with the guards that hold on it.
 
+    A guard is a list of disjoint closed cubes (where a move of a state is enabled).
     Regions are split one guard at a time, so there are exactly as many as there are
     distinct combinations of guard values that some symbol has (a decision tree over
     the signals would fragment them, up to 2^n for guards of different states).
@@ -250,7 +229,17 @@ def _regions(guards: Sequence[list[tuple[int, int]]], cap: int, ex: Exclusion
 # the partition is refined by canonical signatures instead.
 MAX_REGIONS = 1024
 
-Member = tuple[int, int]  # (machine, state): the states of several machines numbered together
+Member = tuple[int, int]  # (machine, state code): the states of several machines together
+
+
+def _guards(table: CubeTable, state: int) -> dict[tuple[frozenset[str], int], list[
+        tuple[int, int]]]:
+    """Where each move of ``state`` (output, target) is enabled: the engine's cubes."""
+    out: dict[tuple[frozenset[str], int], list[tuple[int, int]]] = {}
+    for pc in table.pieces(state):
+        for m in dict.fromkeys((m.output, m.target) for m in pc.moves):
+            out.setdefault(m, []).append((pc.pos, pc.neg))
+    return out
 
 
 def bisimulation_blocks(tables: Sequence[CubeTable], members: Sequence[Member]) -> list[int]:
@@ -258,26 +247,26 @@ def bisimulation_blocks(tables: Sequence[CubeTable], members: Sequence[Member]) 
     under successors (every state, or the reachable ones).
 
     The labels of the transitions are (region of input symbols, output), the regions
-    being the coarsest partition of the input symbols on which every guard is constant,
-    and Paige–Tarjan refines the partition in O(m log n). When the guards of different
-    states read different signals, the regions multiply (a machine whose states each
-    test their own few of 19 signals has hundreds of thousands); then each round
-    compares canonical signatures instead (per state, a reduced ordered decision tree
-    over the signals it reads, its leaves the outputs and blocks of the targets).
+    being the coarsest partition of the input symbols on which every state's moves are
+    constant, and Paige–Tarjan refines the partition in O(m log n). When the guards of
+    different states read different signals, the regions multiply (a machine whose
+    states each test their own few of 19 signals has hundreds of thousands); then each
+    round compares canonical signatures instead (per state, a reduced ordered decision
+    diagram over the signals it reads, its leaves the outputs and blocks of the targets).
     """
-    index, ex = tables[0].index, tables[0].exclusion
+    ex = tables[0].exclusion
     number = {m: i for i, m in enumerate(members)}
-    gid_of: dict[object, int] = {}
-    guard_cubes: list[list[tuple[int, int]]] = []
-    entries: list[tuple[int, int, Move, int]] = []  # (member, guard id, move, machine)
+    gid_of: dict[tuple[tuple[int, int], ...], int] = {}
+    guard_cubes: list[tuple[tuple[int, int], ...]] = []
+    entries: list[tuple[int, int, frozenset[str], int, int]] = []  # member, guard, move
     for i, (ti, s) in enumerate(members):
-        for g, move in tables[ti].guarded(s):
-            key: object = g.lits if g.lits is not None else g.expr
+        for (output, target), cubes in _guards(tables[ti], s).items():
+            key = tuple(sorted(cubes))
             gid = gid_of.get(key)
             if gid is None:
                 gid = gid_of[key] = len(guard_cubes)
-                guard_cubes.append(_cubes_of(g, index, ex))
-            entries.append((i, gid, move, ti))
+                guard_cubes.append(key)
+            entries.append((i, gid, output, target, ti))
     regions = _regions(guard_cubes, MAX_REGIONS, ex)
     if regions is None:
         return _signature_blocks(tables, members, number)
@@ -287,43 +276,48 @@ def bisimulation_blocks(tables: Sequence[CubeTable], members: Sequence[Member]) 
             in_regions[gid].append(j)
     label_id: dict[tuple[int, frozenset[str]], int] = {}
     edges: list[tuple[int, int, int]] = []
-    for i, gid, move, ti in entries:
-        for j in in_regions[gid]:  # none for a guard that never holds
-            edges.append((i, label_id.setdefault((j, move.output), len(label_id)),
-                          number[(ti, move.target)]))
+    for i, gid, output, target, ti in entries:
+        for j in in_regions[gid]:
+            edges.append((i, label_id.setdefault((j, output), len(label_id)),
+                          number[(ti, target)]))
     return coarsest_bisimulation(len(members), edges)
 
 
 def _signature_blocks(tables: Sequence[CubeTable], members: Sequence[Member],
                       number: dict[Member, int]) -> list[int]:
-    index, ex = tables[0].index, tables[0].exclusion
+    ex = tables[0].exclusion
 
-    def tree(ti: int, pos: int, neg: int, pending: list[tuple[CubeGuard, Move]],
-             enabled: list[Move], block: list[int]) -> object:
-        still: list[tuple[CubeGuard, Move]] = []
-        on = list(enabled)  # decided above this cube
-        for g, m in pending:
-            v = g.on(pos, neg, index)
-            if v is None:
-                still.append((g, m))
-            elif v:
-                on.append(m)
-        if not still:
-            return frozenset((m.output, block[number[(ti, m.target)]]) for m in on)
-        # The lowest signal an undecided guard reads: canonical after reduction.
+    def variable(bit: int) -> int:
+        """The signal a bit belongs to, as a mask: an enumerated signal's whole group."""
+        return bit | ex.mates.get(bit, 0)
+
+    def tree(ti: int, pos: int, neg: int, pending: Sequence[Piece],
+             block: list[int]) -> object:
+        here = [pc for pc in pending if not (pos | pc.pos) & (neg | pc.neg)]
+        leaves = {frozenset((m.output, block[number[(ti, m.target)]]) for m in pc.moves)
+                  for pc in here}
+        if len(leaves) == 1:
+            return next(iter(leaves))
         free = 0
-        for g, _m in still:
-            free |= g.mask
+        for pc in here:
+            free |= pc.pos | pc.neg
         free &= ~(pos | neg)
-        bit = free & -free
-        low = tree(ti, pos, neg | bit, still, on, block)
-        high = tree(ti, pos | bit, ex.add_present(bit, neg), still, on, block)
-        return low if low == high else (bit, low, high)
+        # The first signal (in the universe's order) that the pieces read: an
+        # enumerated signal is one many-valued test (absent, or one of its free values),
+        # so that the reduced diagram is canonical on the valid symbols.
+        var = min((variable(b) for b in _bits(free)), key=lambda v: v & -v)
+        options = var & free
+        children = [tree(ti, pos, neg | options, here, block)]
+        children += [tree(ti, pos | b, ex.add_present(b, neg), here, block)
+                     for b in _bits(options)]
+        if all(c == children[0] for c in children):
+            return children[0]
+        return (options, tuple(children))
 
     block = [0] * len(members)
     count = 1
     while True:
-        sig = [(block[i], tree(ti, 0, 0, tables[ti].guarded(s), [], block))
+        sig = [(block[i], tree(ti, 0, 0, tables[ti].pieces(s), block))
                for i, (ti, s) in enumerate(members)]
         ids: dict[object, int] = {}
         new = [ids.setdefault(x, len(ids)) for x in sig]
@@ -332,8 +326,8 @@ def _signature_blocks(tables: Sequence[CubeTable], members: Sequence[Member],
         block, count = new, len(ids)
 
 
-def _distinguish(tp: CubeTable, p: int, tq: CubeTable, q: int, block_p: Sequence[int],
-                 block_q: Sequence[int]) -> tuple[int, Move] | None:
+def _distinguish(tp: CubeTable, p: int, tq: CubeTable, q: int, block_p: Mapping[int, int],
+                 block_q: Mapping[int, int]) -> tuple[int, Move] | None:
     """A symbol (cube) and a move of ``p`` that ``q`` cannot match into the same block."""
     joint = [(cp.pos | cq.pos, cp, cq) for cp in tp.pieces(p) for cq in tq.pieces(q)
              if not (cp.pos | cq.pos) & (cp.neg | cq.neg)]
@@ -384,22 +378,27 @@ def _type_mismatches(a: Machine, b: Machine) -> list[str]:
 
 def check_bisimulation(a: Machine, b: Machine) -> BisimulationResult:
     """Whether ``a`` and ``b`` are bisimilar (every initial state of each is bisimilar to
-    an initial state of the other)."""
-    require_pure(a, "bisimulation")
-    require_pure(b, "bisimulation")
+    an initial state of the other).
+
+    Both machines are explored through the engine (:class:`.refinement.CubeTable`), so
+    machines with variables (and systems flattened to machines) are compared on their
+    reachable (state, valuation) pairs; a pure machine's classes list every state.
+    """
     mismatches = _type_mismatches(a, b)
     if mismatches:
         return BisimulationResult("fails", f"{a.name} and {b.name} are not bisimilar: "
                                   "their signals differ: " + "; ".join(mismatches))
     signals = a.inputs
     ta, tb = CubeTable(a, signals), CubeTable(b, signals)
-    members = [(0, s) for s in range(len(ta.states))] + [(1, s) for s in range(len(tb.states))]
+    codes = [list(range(t.size)) if not m.variables else t.reachable()
+             for m, t in ((a, ta), (b, tb))]
+    members = [(ti, s) for ti, cs in enumerate(codes) for s in cs]
     block = bisimulation_blocks([ta, tb], members)
-    off = len(ta.states)
-    block_a, block_b = block[:off], block[off:]
+    block_a = {s: block[i] for i, (ti, s) in enumerate(members) if ti == 0}
+    block_b = {s: block[i] for i, (ti, s) in enumerate(members) if ti == 1}
     classes: dict[int, list[str]] = {}
-    for x in range(len(block)):
-        name = f"{a.name}.{ta.states[x]}" if x < off else f"{b.name}.{tb.states[x - off]}"
+    for x, (ti, s) in enumerate(members):
+        name = f"{a.name}.{ta.name(s)}" if ti == 0 else f"{b.name}.{tb.name(s)}"
         classes.setdefault(block[x], []).append(name)
     shown = tuple(tuple(c) for c in classes.values())
     init_a = [block_a[s] for s in ta.initial]
@@ -438,17 +437,19 @@ def _evidence(a: Machine, b: Machine, mm: Machine, tm: CubeTable, sm: int, mo: M
               to: CubeTable, so: int, pos: int, move: Move,
               shown: tuple[tuple[str, ...], ...]) -> BisimulationResult:
     x = tm.symbol(pos)
-    trace = Trace((Step(tm.states[sm], x & set(mm.inputs), move.full_output, (), move.line),),
-                  tm.states[move.target])
+    state, vals = tm.show(sm)
+    final, final_vals = tm.show(move.target)
+    trace = Trace((Step(state, x & set(mm.inputs), move.full_output, vals, move.line),),
+                  final, final_vals)
     why = is_trace(mm, trace)
     if why is None and not is_valid_symbol(x):
         why = f"{sorted(x)} gives one enumerated signal two values"
     if why is not None:
         raise AssertionError(f"bisimulation evidence does not replay: {why}")
     msg = (f"{a.name} and {b.name} have the same behaviors but are not bisimilar: "
-           f"{mm.name} in {tm.states[sm]} can react to {format_symbol(x, mm.inputs)} with "
-           f"{format_symbol(move.output, mm.outputs)} into {tm.states[move.target]}, and "
-           f"{mo.name} in {to.states[so]} has no matching reaction into a state "
+           f"{mm.name} in {tm.name(sm)} can react to {format_symbol(x, mm.inputs)} with "
+           f"{format_symbol(move.output, mm.outputs)} into {tm.name(move.target)}, and "
+           f"{mo.name} in {to.name(so)} has no matching reaction into a state "
            "bisimilar to that one")
     return BisimulationResult("fails", msg, shown, trace, mm.name)
 

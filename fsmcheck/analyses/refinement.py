@@ -17,6 +17,13 @@ specification set becomes empty gives the shortest behavior the implementation h
 the specification lacks; it is replayed through the plain simulator before it is
 reported.
 
+Both machines are explored through the engine (:mod:`fsmcheck.engine`): a state is the
+engine's packed integer (mode and valuation), and a state's cubes are its row of the
+engine's successor table, so machines with variables, and systems flattened to machines,
+are refined like pure ones (a reaction that leaves a variable's range blocks, as in the
+simulator). Cubes keep one value per enumerated signal (:class:`~fsmcheck.model.signals.
+Exclusion`).
+
 Examples
 --------
 >>> from fsmcheck.lang.loader import load_text
@@ -51,11 +58,12 @@ from collections import deque
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
+from ..engine.component import VIOLATION, LocalReaction
+from ..engine.model import StateSpace
 from ..errors import Diagnostic, FsmUsageError
-from ..model import expr as E
-from ..model.machine import Machine, Symbol, Transition
+from ..model.machine import Machine, Symbol
 from ..model.signals import Exclusion, is_valid_symbol
-from ..model.trace import Step, Trace, format_symbol
+from ..model.trace import Step, Trace, Valuation, format_symbol
 from ..results import CheckResult, Status
 from .simulate import is_trace, reactions
 
@@ -117,12 +125,13 @@ def find_type_mismatches(impl: Machine, spec: Machine) -> list[str]:
     return out
 
 
-# -- machines compiled to cube partitions -----------------------------------------------------
+# -- machines as cube partitions, through the engine ------------------------------------------
 
 
 @dataclass(frozen=True, slots=True)
 class Move:
-    """One enabled transition: the output (projected on the compared signals) and target."""
+    """One reaction: the output (projected on the compared signals), the target (a packed
+    engine state), the full output, and the transition's line (None for stuttering)."""
 
     output: frozenset[str]
     target: int
@@ -132,180 +141,110 @@ class Move:
 
 @dataclass(frozen=True, slots=True)
 class Piece:
-    """A cube of input symbols on which a state's enabled moves are the same."""
+    """A cube of input symbols on which a state's reactions are the same."""
 
     pos: int
     neg: int
     moves: tuple[Move, ...]
 
 
-def eval_on_cube(e: E.Expr, pos: int, neg: int, index: dict[str, int]) -> bool | None:
-    """Three-valued value of a pure guard on a cube: None when the cube does not fix it."""
-    if isinstance(e, E.Const):
-        return e.value
-    if isinstance(e, E.Signal):
-        bit = 1 << index[e.name]
-        return True if pos & bit else False if neg & bit else None
-    if isinstance(e, E.Not):
-        v = eval_on_cube(e.arg, pos, neg, index)
-        return None if v is None else not v
-    if isinstance(e, E.And):
-        unknown = False
-        for a in e.args:
-            v = eval_on_cube(a, pos, neg, index)
-            if v is False:
-                return False
-            unknown |= v is None
-        return None if unknown else True
-    if isinstance(e, E.Or):
-        unknown = False
-        for a in e.args:
-            v = eval_on_cube(a, pos, neg, index)
-            if v is True:
-                return True
-            unknown |= v is None
-        return None if unknown else False
-    raise TypeError(f"not a pure-signal guard: {e!r}")
-
-
-@dataclass(frozen=True, slots=True)
-class CubeGuard:
-    """A guard ready for cubes: the signals it reads (``mask``) and, when it is a
-    conjunction of literals (most guards are), those literals as two masks, so that its
-    value on a cube is two bit operations instead of a walk over the tree."""
-
-    expr: E.Expr
-    mask: int
-    lits: tuple[int, int] | None
-
-    @classmethod
-    def compile(cls, e: E.Expr, index: dict[str, int]) -> CubeGuard:
-        lits = _literals(e, index)
-        if lits is not None:
-            return cls(e, lits[0] | lits[1], lits)
-        mask = 0
-        for name in E.signals_of(e):
-            mask |= 1 << index[name]
-        return cls(e, mask, None)
-
-    def on(self, pos: int, neg: int, index: dict[str, int]) -> bool | None:
-        """The guard's value on the cube, None when the cube does not decide it."""
-        if self.lits is None:
-            return eval_on_cube(self.expr, pos, neg, index)
-        p, n = self.lits
-        if p & neg or n & pos:
-            return False
-        return True if (p & ~pos) == 0 and (n & ~neg) == 0 else None
-
-
-def _literals(e: E.Expr, index: dict[str, int]) -> tuple[int, int] | None:
-    if e == E.TRUE:
-        return 0, 0
-    if isinstance(e, E.Signal):
-        return 1 << index[e.name], 0
-    if isinstance(e, E.Not) and isinstance(e.arg, E.Signal):
-        return 0, 1 << index[e.arg.name]
-    if isinstance(e, E.And):
-        p = n = 0
-        for a in e.args:
-            sub = _literals(a, index)
-            if sub is None:
-                return None
-            p, n = p | sub[0], n | sub[1]
-        return None if p & n else (p, n)  # a contradiction is left to the tree walk
-    return None
-
-
 class CubeTable:
-    """A pure-signal machine over a universe of signals, its states as integers, and each
-    state's partition of the input symbols into cubes, computed on first use.
+    """A machine explored through the engine, for the relations between machines.
 
-    Outputs are projected on ``compared`` (the specification's outputs). With
-    ``stutter``, the absent input (no signal of the machine present) gets its own cube
-    with the stuttering move, and the transitions are restricted to the other symbols.
+    The machine (pure, with variables, or a system flattened to a machine) is an
+    :class:`~fsmcheck.engine.model.StateSpace`: its states are the engine's packed
+    integers (mode and valuation; for a pure machine, the index of the mode), and each
+    state's partition of the input symbols into cubes is the engine's successor table
+    (:meth:`~fsmcheck.engine.component.Component.cubes`, built once per state),
+    renumbered into a universe of ``signals`` shared by the machines being related. Each
+    cube is closed under the exclusive groups of enumerated signals (:attr:`exclusion`:
+    a present ``x=a`` makes ``x=b`` absent), so no cube holds a symbol with two values
+    of one signal; cubes where nothing is enabled are kept (the state blocks there).
+
+    Outputs are projected on ``compared`` (all of the machine's by default). A reaction
+    whose assignments leave a variable's range is not a reaction here: as in the
+    simulator, the behavior blocks there (``check never``/``always`` report it).
     """
 
     def __init__(self, machine: Machine, signals: Sequence[str],
                  compared: Iterable[str] | None = None):
-        require_pure(machine, "refinement")
         self.machine = machine
         self.signals = tuple(signals)
         self.index = {s: i for i, s in enumerate(self.signals)}
-        # Enumerated signals: every cube made here is closed (a present valued name
-        # makes its mates absent), so that no cube holds a symbol with two values.
         self.exclusion = Exclusion(self.index)
         missing = [s for s in machine.inputs if s not in self.index]
         if missing:
             raise ValueError(f"signals {missing} of {machine.name} are not in the universe")
-        self.states = machine.states
-        self.state_index = {s: i for i, s in enumerate(self.states)}
-        self.initial = tuple(dict.fromkeys(self.state_index[s] for s in machine.initial))
+        self.space = StateSpace(machine)
+        self.component = self.space.components[0]
+        self.size = self.component.size  # every (mode, valuation): codes 0 .. size - 1
+        self.initial = tuple(dict.fromkeys(self.component.initial_codes()))
+        bits = self.space.bits
+        self._to_universe = tuple((1 << bits[s], 1 << self.index[s]) for s in machine.inputs)
         self._keep = frozenset(machine.outputs if compared is None else compared)
-        self._some_input = E.disj(*(E.Signal(s) for s in machine.inputs))
-        # Transitions by source, in order; turned into guarded moves on first use.
-        self._by_source: list[list[Transition]] = [[] for _ in self.states]
-        for t in machine.transitions:
-            self._by_source[self.state_index[t.source]].append(t)
-        self._guarded: list[list[tuple[CubeGuard, Move]] | None] = [None] * len(self.states)
-        self._pieces: list[tuple[Piece, ...] | None] = [None] * len(self.states)
+        self._names = tuple((1 << bits[o], o) for o in machine.outputs)
+        self._outputs: dict[int, tuple[frozenset[str], frozenset[str]]] = {}
+        self._pieces: dict[int, tuple[Piece, ...]] = {}
 
-    def guarded(self, state: int) -> list[tuple[CubeGuard, Move]]:
-        """The moves of ``state`` with their compiled guards, in transition order (the
-        stuttering move last)."""
-        cached = self._guarded[state]
-        if cached is not None:
-            return cached
-        out: list[tuple[CubeGuard, Move]] = []
-        stutter = self.machine.stutter
-        for t in self._by_source[state]:
-            g = E.conj(t.guard, self._some_input) if stutter else t.guard
-            move = Move(t.outputs & self._keep, self.state_index[t.target], t.outputs, t.line)
-            out.append((CubeGuard.compile(g, self.index), move))
-        if stutter:
-            g = E.negate(self._some_input)
-            out.append((CubeGuard.compile(g, self.index),
-                        Move(frozenset(), state, frozenset(), None)))
-        self._guarded[state] = out
+    @property
+    def states(self) -> tuple[str, ...]:
+        """The modes (for a pure machine, the name of each state code)."""
+        return self.machine.states
+
+    def show(self, code: int) -> tuple[str, Valuation]:
+        """The mode and valuation of a state code."""
+        return self.component.decode(code)
+
+    def name(self, code: int) -> str:
+        """A state code as text: the mode, with its valuation when there are variables."""
+        mode, vals = self.component.decode(code)
+        if not vals:
+            return mode
+        return f"{mode}[{', '.join(f'{k}={str(v).lower()}' for k, v in vals)}]"
+
+    def _universe(self, mask: int) -> int:
+        out = 0
+        for mine, theirs in self._to_universe:
+            if mask & mine:
+                out |= theirs
         return out
 
-    def pieces(self, state: int) -> tuple[Piece, ...]:
-        """The partition of the input symbols by the moves enabled in ``state``.
+    def _move(self, r: LocalReaction) -> Move:
+        outs = self._outputs.get(r.outputs)
+        if outs is None:
+            full = frozenset(o for b, o in self._names if r.outputs & b)
+            outs = self._outputs[r.outputs] = (full & self._keep, full)
+        return Move(outs[0], r.target, outs[1], r.transition.line or None)
 
-        Found by splitting on one undecided signal at a time, only while some guard of
-        the state is undecided, so a state whose guards read k signals gets at most 2^k
-        cubes and usually far fewer; cubes where nothing is enabled are kept (they are
-        where the state blocks).
-        """
-        cached = self._pieces[state]
+    def pieces(self, state: int) -> tuple[Piece, ...]:
+        """The partition of the input symbols by the reactions of ``state``, each
+        piece's moves in transition order (the engine's table, computed once)."""
+        cached = self._pieces.get(state)
         if cached is not None:
             return cached
         out: list[Piece] = []
-        index = self.index
-        guarded = self.guarded(state)
-        add_present = self.exclusion.add_present
-
-        def split(pos: int, neg: int, pending: list[int], enabled: list[int]) -> None:
-            still: list[int] = []
-            on = list(enabled)
-            for k in pending:
-                v = guarded[k][0].on(pos, neg, index)
-                if v is None:
-                    still.append(k)
-                elif v:
-                    on.append(k)
-            if not still:
-                # Moves in transition order, whatever order the splitting found them in.
-                out.append(Piece(pos, neg, tuple(guarded[k][1] for k in sorted(on))))
-                return
-            free = guarded[still[0]][0].mask & ~(pos | neg)
-            bit = free & -free
-            split(pos | bit, add_present(bit, neg), still, on)
-            split(pos, neg | bit, still, on)
-
-        split(0, 0, list(range(len(guarded))), [])
-        result = tuple(out)
-        self._pieces[state] = result
+        close = self.exclusion.close
+        for care, value, rs in self.component.cubes(state):
+            pos, neg = close(self._universe(value & care), self._universe(care & ~value))
+            if pos & neg:
+                continue  # only symbols with two values of one signal (never, but cheap)
+            out.append(Piece(pos, neg, tuple(self._move(r) for r in rs
+                                             if r.target != VIOLATION)))
+        result = self._pieces[state] = tuple(out)
         return result
+
+    def reachable(self) -> list[int]:
+        """The state codes reachable from the initial ones, breadth first."""
+        seen = dict.fromkeys(self.initial)
+        queue = deque(self.initial)
+        while queue:
+            s = queue.popleft()
+            for pc in self.pieces(s):
+                for mv in pc.moves:
+                    if mv.target not in seen:
+                        seen[mv.target] = None
+                        queue.append(mv.target)
+        return list(seen)
 
     def symbol(self, pos: int) -> Symbol:
         """The input symbol with exactly the signals of ``pos`` present."""
@@ -344,23 +283,36 @@ class ContainmentResult:
         return CheckResult(self.status, self.message, (), self.counterexample)
 
 
-def spec_states_along(spec: Machine, behavior: Sequence[tuple[Symbol, Symbol]]) -> list[
-        frozenset[str]]:
-    """The specification's possible states before each reaction of ``behavior`` and after
-    the last, by the plain simulator (an independent check of the cube engine).
+Configuration = tuple[str, Valuation]  # a state of the simulator: mode and valuation
+
+
+def configurations_along(spec: Machine, behavior: Sequence[tuple[Symbol, Symbol]]
+                         ) -> list[frozenset[Configuration]]:
+    """The specification's possible (state, valuation) pairs before each reaction of
+    ``behavior`` and after the last, by the plain simulator (an independent check of the
+    engine). A reaction that leaves a variable's range is not one (it blocks).
 
     ``behavior`` is on the specification's signals: inputs outside its inputs are
     ignored (the specification does not read them).
     """
-    current = frozenset(spec.initial)
+    start = tuple((v.name, v.initial) for v in spec.variables)
+    current = frozenset((s, start) for s in spec.initial)
     out = [current]
     keep = set(spec.inputs)
     for x, y in behavior:
         x = x & keep
-        current = frozenset(r.target for s in current for r in reactions(spec, s, x)
-                            if r.output == y)
+        current = frozenset((r.target, r.valuation) for s, vals in current
+                            for r in reactions(spec, s, x, vals)
+                            if r.output == y and r.violation is None)
         out.append(current)
     return out
+
+
+def spec_states_along(spec: Machine, behavior: Sequence[tuple[Symbol, Symbol]]) -> list[
+        frozenset[str]]:
+    """The specification's possible states before each reaction of ``behavior`` and after
+    the last (:func:`configurations_along` without the valuations)."""
+    return [frozenset(s for s, _v in c) for c in configurations_along(spec, behavior)]
 
 
 def _names(states: Iterable[str]) -> str:
@@ -374,17 +326,12 @@ def check_containment(impl: Machine, spec: Machine, max_pairs: int | None = None
     Parameters
     ----------
     impl, spec
-        Pure-signal machines (systems flattened to machines work alike).
+        Machines, with variables or not (systems flattened to machines work alike),
+        explored through the engine (:class:`CubeTable`): the implementation's states
+        and the specification's subsets are sets of packed engine states.
     max_pairs
         Stop after exploring this many (state, subset) pairs: the verdict is ``unknown``.
-
-    Raises
-    ------
-    UnsupportedMachine
-        When either machine has variables.
     """
-    require_pure(impl, "refinement")
-    require_pure(spec, "refinement")
     mismatches = find_type_mismatches(impl, spec)
     if mismatches:
         return ContainmentResult(
@@ -445,7 +392,7 @@ def check_containment(impl: Machine, spec: Machine, max_pairs: int | None = None
             for m in moves:
                 targets = by_out.get(m.output)
                 if not targets:
-                    return _failure(impl, spec, it, nodes, subsets, parent, n, pos, m,
+                    return _failure(impl, spec, it, st, nodes, subsets, parent, n, pos, m,
                                     len(nodes))
                 fs = frozenset(targets)
                 # Subsumption (antichains): a larger set of specification states can
@@ -473,7 +420,8 @@ def check_containment(impl: Machine, spec: Machine, max_pairs: int | None = None
         f"({len(nodes)} (state, subset) pairs explored)", impl.name, spec.name, len(nodes))
 
 
-def _failure(impl: Machine, spec: Machine, it: CubeTable, nodes: list[tuple[int, int]],
+def _failure(impl: Machine, spec: Machine, it: CubeTable, st: CubeTable,
+             nodes: list[tuple[int, int]],
              subsets: list[frozenset[int]], parent: list[tuple[int, int, Move | None]],
              n: int, pos: int, move: Move, explored: int) -> ContainmentResult:
     # Walk the parent pointers back to an initial pair, then add the failing reaction.
@@ -490,18 +438,20 @@ def _failure(impl: Machine, spec: Machine, it: CubeTable, nodes: list[tuple[int,
     impl_inputs = set(impl.inputs)
     for node, cube_pos, m in chain:
         x = it.symbol(cube_pos)
-        state = it.states[nodes[node][0]]
-        steps.append(Step(state, x & impl_inputs, m.full_output, (), m.line))
+        state, vals = it.show(nodes[node][0])
+        steps.append(Step(state, x & impl_inputs, m.full_output, vals, m.line))
         behavior.append((x, m.output))
-    trace = Trace(tuple(steps), it.states[move.target])
-    before = tuple(spec.states[i] for i in sorted(subsets[nodes[n][1]]))
+    final, final_vals = it.show(move.target)
+    trace = Trace(tuple(steps), final, final_vals)
+    before_codes = sorted(subsets[nodes[n][1]])
+    before = tuple(st.name(c) for c in before_codes)
     # Replay: the implementation can do it, the specification cannot.
     reason = is_trace(impl, trace) or _invalid_symbol(behavior)
     if reason is not None:
         raise AssertionError(f"refinement counterexample does not replay on {impl.name}: "
                              f"{reason}")
-    along = spec_states_along(spec, behavior)
-    if along[-1] or not along[-2] or set(along[-2]) != set(before):
+    along = configurations_along(spec, behavior)
+    if along[-1] or along[-2] != {st.show(c) for c in before_codes}:
         raise AssertionError(f"refinement counterexample does not replay on {spec.name}: "
                              f"states {[sorted(a) for a in along]}")
     i = len(steps) - 1
@@ -533,14 +483,13 @@ def check_refines(impl: Machine, spec: Machine, max_pairs: int | None = None) ->
 
 __all__ = [
     "ContainmentResult",
-    "CubeGuard",
     "CubeTable",
     "Move",
     "Piece",
     "UnsupportedMachine",
     "check_containment",
     "check_refines",
-    "eval_on_cube",
+    "configurations_along",
     "find_type_mismatches",
     "require_pure",
     "spec_states_along",

@@ -34,7 +34,7 @@ from ..model.machine import Machine, Symbol
 from ..model.signals import is_valid_symbol
 from ..model.trace import Step, Trace, format_symbol
 from ..results import CheckResult, Status
-from .refinement import CubeTable, Move, find_type_mismatches, require_pure
+from .refinement import CubeTable, Move, find_type_mismatches
 from .simulate import is_trace, reactions
 
 
@@ -85,9 +85,11 @@ def check_simulation(impl: Machine, spec: Machine, all_pairs: bool = False,
         only over the pairs reachable from the initial ones by matching moves.
     max_pairs
         Stop after this many pairs: the verdict is ``unknown``.
+
+    Both machines are explored through the engine (:class:`.refinement.CubeTable`):
+    machines with variables (and flattened systems) are related on their (state,
+    valuation) pairs, shown as ``mode[x=1]``.
     """
-    require_pure(impl, "simulation")
-    require_pure(spec, "simulation")
     mismatches = find_type_mismatches(impl, spec)
     if mismatches:
         return SimulationResult("fails", f"{spec.name} cannot simulate {impl.name} by type: "
@@ -106,7 +108,7 @@ def check_simulation(impl: Machine, spec: Machine, all_pairs: bool = False,
             queue.append(k)
         return k
 
-    starts = ([(p, s) for p in range(len(it.states)) for s in range(len(st.states))]
+    starts = ([(p, s) for p in range(it.size) for s in range(st.size)]
               if all_pairs else [(p, s) for p in it.initial for s in st.initial])
     for key in starts:
         add(key)
@@ -150,7 +152,7 @@ def check_simulation(impl: Machine, spec: Machine, all_pairs: bool = False,
                 removed_at[o.pair], reason[o.pair] = clock, o_id
                 clock += 1
                 work.append(o.pair)
-    relation = frozenset((it.states[p], st.states[s]) for k, (p, s) in enumerate(pairs)
+    relation = frozenset((it.name(p), st.name(s)) for k, (p, s) in enumerate(pairs)
                          if removed_at[k] < 0)
     for p0 in it.initial:
         if any(removed_at[pair_id[(p0, s0)]] < 0 for s0 in st.initial):
@@ -173,19 +175,22 @@ def _failure(impl: Machine, spec: Machine, it: CubeTable, st: CubeTable,
     k = pair_id[(p0, st.initial[0])]
     steps: list[Step] = []
     behavior: list[tuple[Symbol, Symbol]] = []
-    spec_path = [st.states[pairs[k][1]]]
+    spec_codes = [pairs[k][1]]
     while True:
         o = obligations[reason[k]]
         x = it.symbol(o.pos)
-        steps.append(Step(it.states[pairs[k][0]], x & set(impl.inputs), o.move.full_output,
-                          (), o.move.line))
+        state, vals = it.show(pairs[k][0])
+        steps.append(Step(state, x & set(impl.inputs), o.move.full_output, vals,
+                          o.move.line))
         behavior.append((x, o.move.output))
         if not o.matches:
             break
         k = min(o.matches, key=lambda q: removed_at[q])
-        spec_path.append(st.states[pairs[k][1]])
+        spec_codes.append(pairs[k][1])
     last = obligations[reason[k]]
-    trace = Trace(tuple(steps), it.states[last.move.target])
+    final, final_vals = it.show(last.move.target)
+    trace = Trace(tuple(steps), final, final_vals)
+    spec_path = [st.name(c) for c in spec_codes]
     why = is_trace(impl, trace)
     if why is None:
         why = next((f"step {i}: {sorted(x)} gives one enumerated signal two values"
@@ -196,12 +201,14 @@ def _failure(impl: Machine, spec: Machine, it: CubeTable, st: CubeTable,
     # The specification follows along the chosen states and then has no matching move.
     for i, (x, y) in enumerate(behavior):
         xs = x & set(spec.inputs)
-        options = {r.target for r in reactions(spec, spec_path[i], xs) if r.output == y}
-        ok = (not options) if i == len(behavior) - 1 else spec_path[i + 1] in options
+        mode, vals = st.show(spec_codes[i])
+        options = {(r.target, r.valuation) for r in reactions(spec, mode, xs, vals)
+                   if r.output == y and r.violation is None}
+        ok = (not options) if i == len(behavior) - 1 else st.show(spec_codes[i + 1]) in options
         if not ok:
             raise AssertionError(f"simulation counterexample does not replay on {spec.name} "
                                  f"at step {i}")
-    p, s = it.states[pairs[k][0]], st.states[pairs[k][1]]
+    p, s = it.name(pairs[k][0]), st.name(pairs[k][1])
     x, y = behavior[-1]
     i = len(steps) - 1
     reach = "" if i == 0 else (f" (reached after {i} reaction{'s' if i > 1 else ''}, "

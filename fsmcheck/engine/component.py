@@ -17,7 +17,7 @@ from ..compose.flatten import member_transitions
 from ..compose.rewrite import specialise
 from ..model import expr as E
 from ..model.machine import Machine, Transition
-from ..model.signals import groups
+from ..model.signals import Exclusion, groups
 from ..model.trace import Valuation
 
 VIOLATION = -1  # target code of a reaction whose assignments leave a variable's range
@@ -68,6 +68,9 @@ class Component:
         for names in groups(bits).values():
             for n in names:
                 self._mates[n] = tuple(o for o in names if o != n)
+        self._mate_bits = Exclusion(self.bits).mates  # the same, as bit masks
+        self._by_source: dict[str, list[Transition]] | None = None
+        self._by_mode: dict[str, tuple[list[Transition], list[frozenset[str]]]] = {}
 
     # -- encoding ------------------------------------------------------------------------
 
@@ -103,15 +106,43 @@ class Component:
         """How many local states have their row built."""
         return len(self._table)
 
+    def transitions(self, mode: str) -> tuple[list[Transition], list[frozenset[str]]]:
+        """The transitions of ``mode`` as :func:`~fsmcheck.compose.flatten.member_transitions`
+        gives them (stuttering explicit), and the signals each one's assignments read;
+        the machine's transitions are grouped by source once, not scanned per mode."""
+        found = self._by_mode.get(mode)
+        if found is not None:
+            return found
+        if self._by_source is None:
+            self._by_source = {}
+            for t in self.machine.transitions:
+                self._by_source.setdefault(t.source, []).append(t)
+        if self.machine.stutter or mode not in self._by_source:
+            ts = member_transitions(self.machine, mode)
+        else:  # what member_transitions gives without stuttering: the mode's own, in order
+            ts = self._by_source[mode]
+        reads = [frozenset().union(*(E.signals_of(a.expr) for a in t.assignments))
+                 for t in ts]
+        found = self._by_mode[mode] = (ts, reads)
+        return found
+
     def _build(self, code: int) -> tuple[Cube, ...]:
         """The input cubes of one local state, by splitting on one signal at a time until
         every guard is decided: a guard ``timeR && isCar`` gives three cubes, not four,
         and a machine with many inputs gets as many cubes as its guards distinguish."""
         mode, valuation = self.decode(code)
         env = dict(valuation)
-        ts = member_transitions(self.machine, mode)
-        reads = [frozenset().union(*(E.signals_of(a.expr) for a in t.assignments))
-                 for t in ts]
+        ts, reads = self.transitions(mode)
+        if not any(reads):
+            # Without variables the guards need no rewriting to be read as literals.
+            fast = self._literal_rows(ts, [t.guard for t in ts], env) if not env else None
+            if fast is not None:
+                return fast
+        guards0 = [specialise(t.guard, {}, {}, env) for t in ts]
+        if not any(reads) and env:
+            fast = self._literal_rows(ts, guards0, env)
+            if fast is not None:
+                return fast
         rows: list[Cube] = []
         rank = self.bits.__getitem__
 
@@ -134,7 +165,72 @@ class Component:
             now = {s: True, **{o: False for o in self._mates.get(s, ())}}
             go([specialise(g, now, {}, {}) for g in guards], {**fixed, **now})
 
-        go([specialise(t.guard, {}, {}, env) for t in ts], {})
+        go(guards0, {})
+        return tuple(rows)
+
+    def _literals(self, g: E.Expr) -> tuple[int, int] | None:
+        """A guard that is a conjunction of signal literals, as (present, absent) bit
+        masks; (-1, -1) for ``false``; None for anything else."""
+        if isinstance(g, E.Const):
+            return (0, 0) if g.value else (-1, -1)
+        if isinstance(g, E.Signal):
+            return 1 << self.bits[g.name], 0
+        if isinstance(g, E.Not) and isinstance(g.arg, E.Signal):
+            return 0, 1 << self.bits[g.arg.name]
+        if isinstance(g, E.And):
+            p = n = 0
+            for a in g.args:
+                sub = self._literals(a)
+                if sub is None or sub[0] < 0:
+                    return None
+                p, n = p | sub[0], n | sub[1]
+            return None if p & n else (p, n)
+        return None
+
+    def _literal_rows(self, ts: list[Transition], guards: list[E.Expr],
+                      env: dict[str, int | bool]) -> tuple[Cube, ...] | None:
+        """:meth:`_build`'s rows by bit operations, when every guard is a conjunction of
+        literals and no assignment reads a signal (most machines): the same splits in
+        the same order (the lowest undecided signal, absent first), so the same rows."""
+        lits: list[tuple[int, int, int]] = []
+        for k, g in enumerate(guards):
+            pn = self._literals(g)
+            if pn is None:
+                return None
+            if pn[0] >= 0:
+                lits.append((k, pn[0], pn[1]))
+        rows: list[Cube] = []
+        mates = self._mate_bits
+        reacted: dict[int, LocalReaction] = {}
+
+        def reaction(k: int) -> LocalReaction:
+            r = reacted.get(k)
+            if r is None:
+                r = reacted[k] = self._react(ts[k], frozenset(), env)
+            return r
+
+        def go(pos: int, neg: int, pending: list[tuple[int, int, int]],
+               on: tuple[int, ...]) -> None:
+            still: list[tuple[int, int, int]] = []
+            now = on
+            free = 0
+            for k, p, n in pending:
+                if p & neg or n & pos:
+                    continue  # false on this cube
+                rest = (p | n) & ~(pos | neg)
+                if rest:
+                    still.append((k, p, n))
+                    free |= rest
+                else:
+                    now = (*now, k)
+            if not still:
+                rows.append((pos | neg, pos, tuple(reaction(k) for k in sorted(now))))
+                return
+            b = free & -free
+            go(pos, neg | b, still, now)
+            go(pos | b, neg | mates.get(b, 0), still, now)
+
+        go(0, 0, lits, ())
         return tuple(rows)
 
     def _react(self, t: Transition, present: frozenset[str],

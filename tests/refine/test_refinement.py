@@ -5,7 +5,6 @@ from __future__ import annotations
 import pytest
 
 from fsmcheck.analyses.refinement import (
-    UnsupportedMachine,
     check_containment,
     find_type_mismatches,
 )
@@ -184,7 +183,7 @@ def test_a_limit_gives_unknown() -> None:
     assert check_containment(tl, lo, max_pairs=1).status == "unknown"
 
 
-def test_variables_are_refused_not_guessed() -> None:
+def test_variables_are_explored_not_refused() -> None:
     spec = load_text("""
 machine Counter {
     output tick
@@ -192,12 +191,21 @@ machine Counter {
     initial s
     s -> s when n == 3 / tick do n := 0
     s -> s else do n := n + 1
+}
+machine Ticker {
+    output tick
+    initial s
+    s -> s / tick
+    s -> s
 }""")
-    m = spec.machine("Counter")
-    with pytest.raises(UnsupportedMachine, match="not supported yet"):
-        check_containment(m, m)
-
-
+    counter, ticker = spec.machine("Counter"), spec.machine("Ticker")
+    assert check_containment(counter, counter).holds
+    assert check_containment(counter, ticker).holds
+    r = check_containment(ticker, counter)
+    assert r.status == "fails" and r.counterexample is not None
+    assert r.counterexample.seed_notation() == "(absent, s, {tick})"
+    assert r.states_before == ("s[n=0]",)
+    assert "s[n=0]" in r.message
 def test_check_lines_report_failures_with_a_replayable_counterexample() -> None:
     from fsmcheck.analyses.checks import CheckOutcome, NotImplementedCheck, run_checks
     from fsmcheck.model.trace import Trace
@@ -230,8 +238,12 @@ machine Counter {
     check refines Spec
 }""")
     items = list(run_checks(spec))
-    assert isinstance(items[-1], NotImplementedCheck)
-    assert "not supported yet" in items[-1].render()
+    assert not any(isinstance(i, NotImplementedCheck) for i in items)
+    counter = items[-1]  # Counter never emits a, so it cannot follow go / a
+    assert isinstance(counter, CheckOutcome) and counter.status == "fails"
+    counter_trace = Trace.from_json(counter.to_json()["counterexample"])
+    assert counter_trace.seed_notation() == "({go}, s, absent)"
+    assert is_trace(spec.machine("Counter"), counter_trace) is None
     refines, not_sim, not_eq = items[:3]
     assert isinstance(refines, CheckOutcome) and refines.status == "fails"
     data = refines.to_json()
