@@ -183,3 +183,18 @@ def test_the_oracle_alphabets_differ() -> None:
     assert not _contains_on(dead, a, alphabet)
     assert _contains_on(dead, a, [x for x in alphabet if is_valid_symbol(x)])
     assert check_containment(dead, a).holds
+
+
+@pytest.mark.parametrize("regions", [bisimulation.MAX_REGIONS, 0])
+def test_a_guard_that_reads_a_mate_for_nothing_is_the_same_guard(
+        regions: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    # x=b && !x=a is x=b on every valid symbol: the signature diagrams must test x as
+    # one many-valued signal, or reading x=a first would make them differ.
+    monkeypatch.setattr(bisimulation, "MAX_REGIONS", regions)
+    plain = Machine.build("P", inputs=["x=a", "x=b"], outputs=["y"], initial=["s"],
+                          transitions=[("s", "s", XB, ["y"]), ("s", "s", negate(XB), [])])
+    odd = conj(XB, negate(XA))
+    wordy = Machine.build("W", inputs=["x=a", "x=b"], outputs=["y"], initial=["s"],
+                          transitions=[("s", "s", odd, ["y"]), ("s", "s", negate(odd), [])])
+    r = check_bisimulation(plain, wordy)
+    assert r.holds, r.message
