@@ -15,6 +15,15 @@ no signal stored in the state vector:
 - ``symbols``: every isCar is chosen on every step, as a plain Promela environment would
   do (2^N transitions per state; the figures quoted in issue 8 are of this model).
 
+What each tool counts as a transition: fsmcheck, one per reachable state, input *cube*
+and reaction (a cube leaves the inputs no guard reads free: about 1.07 per state at
+N=4, K=20); pan, one per state and enabled statement, so on ``cubes`` the same as
+fsmcheck (+1 for its initial step) and on ``symbols`` one per state and input *symbol*
+(2^N per state). fsmcheck's *symbol-transitions* are the input symbols its reactions
+cover (2^k for a cube with k inputs free), counted in a second, untimed search of the
+same space, over the timed search's seconds: the ``like for like`` ratio compares them
+with pan's transitions/s on ``symbols``, and must count exactly pan's transitions.
+
 Then the start-up case: ``fsmcheck check specs/`` and ``fsmcheck info`` on a 10^4-state
 and a 10^5-state system, end to end in a fresh process, beside SPIN's spin + gcc + pan.
 
@@ -46,7 +55,7 @@ from fsmcheck.engine.search import explore
 from fsmcheck.lang.loader import load_text
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_lights import lights_text  # the workload lives beside this script
+from bench_lights import lights_text, symbol_transitions  # the workload, beside this
 
 ROOT = Path(__file__).resolve().parent.parent
 SIZES = [(2, 34), (3, 16), (4, 10), (4, 20)]  # 10,404; 110,592; 810,000; 12,960,000
@@ -60,6 +69,7 @@ class Run:
     seconds: float
     memory: int  # bytes
     note: str = ""
+    symbols: int | None = None  # fsmcheck: input symbols covered by the transitions
 
 
 def promela(n: int, k: int, style: str) -> str:
@@ -99,7 +109,8 @@ def run_fsmcheck(n: int, k: int) -> Run:
     if s.count != expected or not s.complete:
         raise SystemExit(f"lights {n} {k}: fsmcheck found {s.count:,} states, "
                          f"expected {expected:,}")
-    return Run(s.count, s.transitions, seconds, s.memory, s.engine)
+    symbols = symbol_transitions(space, s.count, s.transitions)  # untimed
+    return Run(s.count, s.transitions, seconds, s.memory, s.engine, symbols)
 
 
 def run_spin(n: int, k: int, style: str, work: Path) -> tuple[Run, float]:
@@ -137,13 +148,27 @@ def show(name: str, r: Run) -> None:
           f"{r.seconds:>8.2f} s {r.states / r.seconds:>12,.0f} states/s "
           f"{r.transitions / r.seconds:>12,.0f} tr/s {r.memory / 2 ** 20:>9.1f} MiB "
           f"{r.memory / r.states:>6.1f} B/state  ({r.note})")
+    if r.symbols is not None:
+        print(f"  {'':<16} {'':>12}        {r.symbols:>13,} symbol-transitions "
+              f"{r.symbols / r.seconds:>12,.0f} symbol-tr/s (input symbols its "
+              f"{r.transitions / r.states:.2f} transitions per state cover: "
+              f"{r.symbols / r.states:.0f} per state)")
 
 
 def ratios(f: Run, p: Run, label: str) -> None:
+    # Like for like: on cubes both count reactions on cubes; on symbols pan counts one
+    # per input symbol, so fsmcheck's symbol-transitions are the figure beside it.
+    mine = f.symbols if label == "symbols" and f.symbols is not None else f.transitions
+    what = "symbol-tr/s" if mine is f.symbols else "transitions/s"
     print(f"  ratio vs {label:<8} time {p.seconds / f.seconds:5.2f}x faster, "
           f"states/s {f.states / f.seconds / (p.states / p.seconds):5.2f}, "
-          f"transitions/s {f.transitions / f.seconds / (p.transitions / p.seconds):5.2f}, "
+          f"transitions/s {f.transitions / f.seconds / (p.transitions / p.seconds):5.2f} "
+          f"(as counted), like for like {what} "
+          f"{mine / f.seconds / (p.transitions / p.seconds):5.2f}, "
           f"memory {f.memory / p.memory:5.3f} of pan's")
+    if label == "symbols" and f.symbols is not None and abs(f.symbols - p.transitions) > 1:
+        print(f"  (pan counted {p.transitions:,} transitions, fsmcheck's reactions cover "
+              f"{f.symbols:,} symbols: they should agree)")
 
 
 def end_to_end(argv: list[str], cwd: Path) -> float:

@@ -71,6 +71,9 @@ class Search:
     violations: int = 0  # reactions found whose assignments leave a variable's range
     engine: str = "per-state"  # how states were expanded (see the module docstring)
     memory: int = 0  # bytes held for the visited set, states and parent links at the end
+    # With ``count_symbols``: the input symbols the reactions counted in ``transitions``
+    # cover (a reaction on a cube that leaves k pure inputs free covers 2^k symbols).
+    symbol_transitions: int | None = None
 
     @property
     def bytes_per_state(self) -> float:
@@ -100,7 +103,8 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
             edge_goal: EdgeGoal | None = None, on_expand: ExpandHook | None = None,
             stop_on_violation: bool = True, vector: bool | None = None,
             state_goal_array: StateGoalArray | None = None,
-            edge_goal_array: EdgeGoalArray | None = None) -> Search:
+            edge_goal_array: EdgeGoalArray | None = None,
+            count_symbols: bool = False) -> Search:
     """Explore ``space`` breadth first from its initial states.
 
     The search stops at the first state satisfying ``state_goal``, the first reaction
@@ -112,13 +116,17 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
     states (:func:`.predicate.compile_state_guard_array`), spares that expansion a Python
     call per new state; ``edge_goal_array`` (source states, present signal bits ->
     mask; :func:`.predicate.compile_guard_array`) likewise lets an ``edge_goal`` run on
-    that expansion.
+    that expansion. ``count_symbols`` also counts the input symbols that the counted
+    reactions cover (:attr:`Search.symbol_transitions`, :meth:`StateSpace.symbol_count`):
+    what a tool that enumerates input symbols counts as its transitions.
     """
     start = time.monotonic()
     index: dict[int, int] = {}
     states: list[int] = []
     parent = array("q")
     s = Search(space, states, parent, index)
+    if count_symbols:
+        s.symbol_transitions = 0
     vectorise = vector is not False and (edge_goal is None or edge_goal_array is not None) \
         and on_expand is None and _vector_reason(space) is None
     switch_at = 0 if vector else SWITCH_AT
@@ -135,7 +143,8 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
     deadline = None if limits.timeout is None else start + limits.timeout
     s.next_report = start + limits.progress_every
     successors = space.successors
-    fast = edge_goal is None and on_expand is None
+    fast = edge_goal is None and on_expand is None and not count_symbols
+    weight = space.symbol_count
     level_end = len(states)
     depth = 0
     i = 0
@@ -197,6 +206,8 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
         stuck: list[Stuck] | None = [] if collect else None
         for e in edges(code, stuck):
             transitions += 1
+            if count_symbols:
+                s.symbol_transitions = (s.symbol_transitions or 0) + weight(e.care, e.value)
             if edge_goal is not None and edge_goal(code, e):
                 s.found = Found(i, e)
                 s.transitions, s.depth = transitions, depth

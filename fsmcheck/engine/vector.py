@@ -239,9 +239,11 @@ class _Visited:
 class _Expansion:
     """The reactions of a chunk of frontier states, in the per-state search's order."""
 
-    def __init__(self, space: StateSpace, signals: bool = False):
+    def __init__(self, space: StateSpace, signals: bool = False, symbols: bool = False):
         self.space = space
         self.signals = signals  # also give each reaction's present signals
+        self.symbols = symbols  # also count the input symbols each reaction covers
+        self.weights: I64 | None = None  # those counts, for the last chunk
         self.order = space.order
         self.tables = [_Table(space, i) for i in range(len(space.components))]
         # Care and value bits need tracking only when some member reads a signal that an
@@ -254,7 +256,7 @@ class _Expansion:
             reads = sum(1 << bits[s] for s in m.inputs if s in bits)
             self.check.append(bool(reads & decided))
             decided |= reads | space.internal_masks[i]
-        self.track = any(self.check) or signals
+        self.track = any(self.check) or signals or symbols
         self.bits_mask = space.input_mask
         self.shown = space.visible_mask
 
@@ -296,7 +298,21 @@ class _Expansion:
             src = src[rep]
         bits = (value & care & self.bits_mask) | (outputs & self.shown) if self.signals \
             else None
+        if self.symbols:
+            self.weights = _symbol_counts(self.space, care, value)
         return src, np.where(broken, -1, packed), bits
+
+
+def _symbol_counts(space: StateSpace, care: I64, value: I64) -> I64:
+    """:meth:`StateSpace.symbol_count` of every cube at once."""
+    free = space.input_mask & ~care
+    grouped = sum(space.exclusion.group_masks)
+    out = np.left_shift(np.int64(1), np.bitwise_count(free & ~grouped).astype(np.int64))
+    for g in space.exclusion.group_masks:
+        if g & space.input_mask:
+            out = out * np.where(value & care & g, 1,
+                                 np.bitwise_count(free & g).astype(np.int64) + 1)
+    return out
 
 
 def continue_search(s: Search, limits: Limits, start: float, *, level_start: int,
@@ -321,7 +337,8 @@ def continue_search(s: Search, limits: Limits, start: float, *, level_start: int
     states = _Column(s.states, np.int64)
     parent = _Column(s.parent, np.int64 if len(s.states) >= 1 << 31 else np.int32)
     visited = _Visited(space.size, states.view(), None if budget is None else budget // 2)
-    expand = _Expansion(space, signals=edge_goal_array is not None)
+    count_symbols = s.symbol_transitions is not None
+    expand = _Expansion(space, signals=edge_goal_array is not None, symbols=count_symbols)
     per_edge = edge_goal_array is not None
     s.states, s.parent, s.index = states, parent, _Index(states)
     s.engine = f"vector (numpy, {visited.kind} visited set)"
@@ -411,6 +428,9 @@ def continue_search(s: Search, limits: Limits, start: float, *, level_start: int
             if memory() + grow > budget:
                 return finish("max-memory")
         transitions += looked
+        if count_symbols and expand.weights is not None:
+            s.symbol_transitions = (s.symbol_transitions or 0) \
+                + int(expand.weights[:looked].sum())
         if event == "violation":
             s.violations += 1
         elif not stop_on_violation:
