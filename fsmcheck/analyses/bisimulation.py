@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 from ..model import expr as E
 from ..model.machine import Machine, Transition, resolve_else
-from ..model.signals import Exclusion, is_valid_symbol
+from ..model.signals import Exclusion, groups, is_valid_symbol, signal_of
 from ..model.trace import Step, Trace, format_symbol
 from ..results import CheckResult, Status
 from .refinement import CubeTable, Move, Piece, check_containment, require_pure
@@ -367,12 +367,18 @@ class BisimulationResult:
 
 
 def _type_mismatches(a: Machine, b: Machine) -> list[str]:
+    """The signals on which ``a`` and ``b`` differ. The values of an enumerated output
+    may differ (which a machine emits is behaviour, compared reaction by reaction); its
+    inputs must be the same, values included."""
     out = []
+    def same_port(kind: str, s: str, others: tuple[str, ...]) -> bool:
+        return kind == "output" and signal_of(s) in groups(others)
+
     for kind, xs, ys in (("input", a.inputs, b.inputs), ("output", a.outputs, b.outputs)):
         out += [f"{kind} '{s}' of {a.name} is not an {kind} of {b.name}" for s in xs
-                if s not in ys]
+                if s not in ys and not same_port(kind, s, ys)]
         out += [f"{kind} '{s}' of {b.name} is not an {kind} of {a.name}" for s in ys
-                if s not in xs]
+                if s not in xs and not same_port(kind, s, xs)]
     return out
 
 

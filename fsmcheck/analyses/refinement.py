@@ -62,7 +62,7 @@ from ..engine.component import VIOLATION, LocalReaction
 from ..engine.model import StateSpace
 from ..errors import Diagnostic, FsmUsageError
 from ..model.machine import Machine, Symbol
-from ..model.signals import Exclusion, is_valid_symbol
+from ..model.signals import Exclusion, groups, is_valid_symbol, signal_of, symbol_text
 from ..model.trace import Step, Trace, Valuation, format_symbol
 from ..results import CheckResult, Status
 from .simulate import is_trace, reactions
@@ -89,6 +89,28 @@ def require_pure(machine: Machine, analysis: str) -> None:
 # -- type refinement -------------------------------------------------------------------------
 
 
+def in_environment_of(impl: Machine, spec: Machine) -> Machine:
+    """``impl`` without the input values (of enumerated inputs ``spec`` has) that the
+    specification's environment never provides: they are read as absent, as they are."""
+    spec_groups = groups(spec.inputs)
+    extra = frozenset(i for i in impl.inputs if i not in spec.inputs
+                      and signal_of(i) in spec_groups)
+    if not extra:
+        return impl
+    from ..compose.system import without_inputs
+
+    return without_inputs(impl, extra)
+
+
+def compared_outputs(impl: Machine, spec: Machine) -> tuple[str, ...]:
+    """The outputs on which the behaviors of ``impl`` are compared with ``spec``'s: the
+    specification's, and every value the implementation has of an enumerated output
+    the specification has (a value the specification never emits is a difference)."""
+    spec_groups = groups(spec.outputs)
+    extra = [o for o in impl.outputs if o not in spec.outputs and signal_of(o) in spec_groups]
+    return (*spec.outputs, *extra)
+
+
 def find_type_mismatches(impl: Machine, spec: Machine) -> list[str]:
     """Why ``impl`` cannot refine ``spec`` by its signals alone (empty: the types fit).
 
@@ -108,16 +130,28 @@ def find_type_mismatches(impl: Machine, spec: Machine) -> list[str]:
     """
     out: list[str] = []
     spec_in, spec_out = set(spec.inputs), set(spec.outputs)
+    # An enumerated signal is one port: its values are its type. The implementation may
+    # know more values of an input (the environment never gives them) and emit fewer
+    # values of an output; an output value the specification lacks is behaviour, found
+    # with a trace (the outputs are compared with the implementation's values, see
+    # compared_outputs), and an input value the implementation lacks is a type error.
+    spec_in_groups = groups(spec.inputs)
+    impl_in_groups, impl_out_groups = groups(impl.inputs), groups(impl.outputs)
     for name in impl.inputs:
         if name in spec_out:
             out.append(f"'{name}' is an input of {impl.name} but an output of {spec.name}")
-        elif name not in spec_in:
+        elif name not in spec_in and signal_of(name) not in spec_in_groups:
             out.append(f"{impl.name} requires input '{name}', which {spec.name}'s "
                        "environment does not provide")
+    for name in spec.inputs:
+        if name not in impl.inputs and signal_of(name) in impl_in_groups:
+            out.append(f"{impl.name} has no reaction to {symbol_text(name)}, a value of "
+                       f"the input '{signal_of(name)}' that {spec.name}'s environment "
+                       "may provide")
     for name in spec.outputs:
         if name in impl.inputs:
             continue  # reported above
-        if name not in impl.outputs:
+        if name not in impl.outputs and signal_of(name) not in impl_out_groups:
             out.append(f"{impl.name} does not produce output '{name}' of {spec.name}")
     for name in impl.outputs:
         if name in spec_in:
@@ -337,8 +371,9 @@ def check_containment(impl: Machine, spec: Machine, max_pairs: int | None = None
         return ContainmentResult(
             "fails", f"{impl.name} does not refine {spec.name} by type: "
             + "; ".join(mismatches), impl.name, spec.name, 0, tuple(mismatches))
+    impl = in_environment_of(impl, spec)
     universe = spec.inputs
-    it = CubeTable(impl, universe, spec.outputs)
+    it = CubeTable(impl, universe, compared_outputs(impl, spec))
     st = CubeTable(spec, universe)
     subset_id: dict[frozenset[int], int] = {}
     subsets: list[frozenset[int]] = []

@@ -34,7 +34,13 @@ from ..model.machine import Machine, Symbol
 from ..model.signals import is_valid_symbol
 from ..model.trace import Step, Trace, format_symbol
 from ..results import CheckResult, Status
-from .refinement import CubeTable, Move, find_type_mismatches
+from .refinement import (
+    CubeTable,
+    Move,
+    compared_outputs,
+    find_type_mismatches,
+    in_environment_of,
+)
 from .simulate import is_trace, reactions
 
 
@@ -94,7 +100,8 @@ def check_simulation(impl: Machine, spec: Machine, all_pairs: bool = False,
     if mismatches:
         return SimulationResult("fails", f"{spec.name} cannot simulate {impl.name} by type: "
                                 + "; ".join(mismatches), type_errors=tuple(mismatches))
-    it = CubeTable(impl, spec.inputs, spec.outputs)
+    impl = in_environment_of(impl, spec)
+    it = CubeTable(impl, spec.inputs, compared_outputs(impl, spec))
     st = CubeTable(spec, spec.inputs)
     pair_id: dict[tuple[int, int], int] = {}
     pairs: list[tuple[int, int]] = []
