@@ -31,11 +31,6 @@ REPORT = ROOT / "docs" / "dot-report.md"
 CORPORA = ROOT.parent / "shared" / "corpora"
 FAMILIES = ("automata-wiki", "aalpy-dotmodels")
 
-# check_deterministic asks z3 about every pair of transitions leaving a state; above this
-# many pairs (the big ASML models have up to 2.2 million) the report reads determinism off
-# the edges instead, and checks the two readings agree on every model below it.
-MAX_Z3_PAIRS = 40_000
-
 # Related models whose distinguishing traces the report shows.
 PAIRS = (
     ("automata-wiki/TCP/TCP_Linux_Client.dot", "automata-wiki/TCP/TCP_FreeBSD_Client.dot"),
@@ -57,13 +52,6 @@ def _cell(text: str) -> str:
 
 def _count(n: int, noun: str) -> str:
     return f"{n} {noun}" + ("" if n == 1 else "s")
-
-
-def _pairs(m: Machine) -> int:
-    out: dict[str, int] = {}
-    for t in m.transitions:
-        out[t.source] = out.get(t.source, 0) + 1
-    return sum(n * (n - 1) // 2 for n in out.values())
 
 
 def edge_nondeterminism(m: Machine) -> list[Witness]:
@@ -88,12 +76,11 @@ def edge_nondeterminism(m: Machine) -> list[Witness]:
 
 def _deterministic(m: Machine) -> tuple[bool, str]:
     ws = edge_nondeterminism(m)
-    if _pairs(m) <= MAX_Z3_PAIRS:
-        r = check_deterministic(m)
-        if r.holds != (not ws):
-            raise AssertionError(f"{m.name}: check deterministic says {r.holds}, the edges "
-                                 f"say {not ws}")
-        ws = list(r.witnesses)
+    r = check_deterministic(m)
+    if r.holds != (not ws):
+        raise AssertionError(f"{m.name}: check deterministic says {r.holds}, the edges "
+                             f"say {not ws}")
+    ws = list(r.witnesses)
     if not ws:
         return True, "yes"
     return False, f"no: {_count(len(ws), 'overlap')}; `{ws[0].describe(m.inputs)}`"
@@ -213,11 +200,9 @@ absent input, so an input-complete machine is receptive. State names are the DOT
 (made identifiers when they are not). Witnesses are in the seed's notation and point at
 the lines of the `.dot` edges; each is replayed through the simulator.
 
-Deterministic is decided by `check deterministic` (z3, over every pair of transitions
-leaving a state) for the {_count(sum(_pairs(dm.machine) <= MAX_Z3_PAIRS for _r, dm in models),
-"model")} with at most {MAX_Z3_PAIRS:,} such pairs, and read off the edges (a state with
-two edges for one letter) for the big ASML models, where the pairs number in the millions;
-the script checks that both readings agree wherever both run.
+Deterministic is decided by `check deterministic` (guards that name different values of
+`i` are disjoint outright, the rest go to z3) and read off the edges independently (a
+state with two edges for one letter); the script checks that both readings agree.
 
 **{total}** models load ({kind_text}); **{n_det}** are deterministic, **{n_rec}** are
 receptive.
