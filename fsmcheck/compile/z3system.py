@@ -166,6 +166,30 @@ class Encoding:
             out += [None if v.is_bool else (v.low, v.high) for v in m.variables]
         return out
 
+    def initial_values(self) -> list[set[int]]:
+        """The initial values of each constant of :meth:`Frame.flat` (booleans as 0/1,
+        modes as state indices): the initial states are their product."""
+        out = [{m.states.index(i) for i in m.initial} for m in self.machines]
+        for m in self.machines:
+            out += [{int(v.initial)} for v in m.variables]
+        return out
+
+    def flat_values(self, state: str, vals: Valuation) -> list[int]:
+        """A state as the simulator writes it (:meth:`state_of`), as the values of the
+        constants of :meth:`Frame.flat`."""
+        if self.names is None:
+            modes = [state]
+        else:
+            parts = dict(getattr(state, "parts", ()))
+            modes = [parts[n] for n in self.names]
+        values = dict(vals)
+        out = [m.states.index(q) for m, q in zip(self.machines, modes, strict=True)]
+        for j, m in enumerate(self.machines):
+            for v in m.variables:
+                key = v.name if self.names is None else f"{self.names[j]}.{v.name}"
+                out.append(int(values[key]))
+        return out
+
     def step(self, s: Frame, x: Reaction, t: Frame) -> Any:
         """A reaction from ``s`` (``x``) to ``t``, every variable staying in its range."""
         out = [self.react(s, x)]

@@ -127,6 +127,29 @@ def _induction(p: _Problem, k: int, deadline: float | None) -> str:
     return "not" if Z.is_sat(r) else "timeout"
 
 
+SAMPLE_STATES = 5000  # pdr: reachable states explored to rule out candidate invariants
+SAMPLE_SECONDS = 5.0
+
+
+def _samples(p: _Problem, deadline: float | None) -> list[list[int]]:
+    """Some reachable states (a bounded breadth-first search by the explicit engine):
+    candidate invariants they violate need no proof attempt. Only a filter: every
+    invariant is still proved."""
+    from ..engine.model import NotConstructive, StateSpace
+    from ..engine.search import explore
+    from ..errors import FsmError
+
+    seconds = SAMPLE_SECONDS
+    if deadline is not None:
+        seconds = min(seconds, max(0.0, (deadline - time.monotonic()) / 10))
+    try:
+        space = StateSpace(p.subject)
+        search = explore(space, Limits(max_states=SAMPLE_STATES, timeout=seconds))
+    except (FsmError, NotConstructive):
+        return []
+    return [p.enc.flat_values(*space.show(code)) for code in search.states]
+
+
 def check_never_symbolic(subject: Subject, guard: E.Expr, engine: Engine,
                          limits: Limits | None = None, text: str | None = None) -> CheckResult:
     """Whether no reachable reaction (or state) satisfies ``guard``, by ``engine``
@@ -202,7 +225,7 @@ def check_never_symbolic(subject: Subject, guard: E.Expr, engine: Engine,
             return found(trace, f"bmc, depth {d}")
         if status == "violation":
             return violation(d)
-    verdict, how = prove(p.enc, p.bad, deadline, p.focus)
+    verdict, how = prove(p.enc, p.bad, deadline, p.focus, _samples(p, deadline))
     if verdict == "unreachable":
         return CheckResult("holds", f"no reachable reaction satisfies {shown} (pdr: {how}, "
                                     f"{elapsed()}){picked}")

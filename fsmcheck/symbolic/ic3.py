@@ -141,10 +141,108 @@ def _constants(formula: Any) -> set[str]:
     return out
 
 
-class _Ic3:
-    """IC3 on the abstraction that keeps the state constants ``visible``."""
+def _value_lits(i: int, u: int, dom: tuple[int, int] | None) -> list[Literal]:
+    """``x_i == u`` as bound literals."""
+    if dom is None:
+        return [(i, "b", u)]
+    return ([(i, "ge", u)] if u > dom[0] else []) + ([(i, "le", u)] if u < dom[1] else [])
 
-    def __init__(self, enc: Encoding, bad: Bad, clock: _Clock, visible: frozenset[int]):
+
+SHORT_DEPTH = 8  # abstract paths this short are looked for by BMC before IC3 runs
+MAX_CANDIDATES = 40_000  # Houdini: pairs of values considered at most
+MAX_VALUES = 64  # Houdini: constants with more values are left out of the candidates
+
+
+def _value(model: Any, term: Any) -> int:
+    v = model.eval(term, model_completion=True)
+    return (1 if z3.is_true(v) else 0) if z3.is_bool(v) else int(v.as_long())
+
+
+def _abstract_step(enc: Encoding, s: Frame, x: Reaction, t: Frame,
+                   visible: Iterable[int]) -> Any:
+    """A reaction of the abstraction: the constants not ``visible`` are free in ``t``."""
+    domains = enc.domains()
+    tv, nv = t.flat(), enc.successor(s, x).flat()
+    return z3.And(enc.valid(s), enc.react(s, x), enc.valid(t),
+                  *(z3.And(tv[i] == nv[i], _in_range(domains[i], nv[i]))
+                    for i in sorted(visible)))
+
+
+def _short_violation(enc: Encoding, bad: Bad, clock: _Clock, visible: frozenset[int],
+                     depth: int) -> int | None:
+    """The length of a shortest path of the abstraction to ``bad``, if at most
+    ``depth`` (BMC on the abstraction)."""
+    parts = enc.init_parts(frame := enc.frame("a!s0"))
+    sol = z3.Solver()
+    sol.add(enc.valid(frame), *(parts[i] for i in sorted(visible)))
+    for d in range(depth + 1):
+        sol.push()
+        sol.add(bad(frame, enc.reaction(f"a!bx{d}"), enc.frame(f"a!bt{d}")))
+        r = clock.check(sol)
+        sol.pop()
+        if r == z3.sat:
+            return d
+        t = enc.frame(f"a!s{d + 1}")
+        sol.add(_abstract_step(enc, frame, enc.reaction(f"a!x{d}"), t, visible))
+        frame = t
+    return None
+
+
+def houdini(enc: Encoding, clock: _Clock, visible: Iterable[int],
+            samples: Sequence[Sequence[int]]) -> list[Cube]:
+    """The largest inductive set (on the abstraction keeping ``visible``) of clauses
+    ``!(x == u && y == w)`` over pairs of kept constants with few values: candidates
+    that hold initially and in every sampled reachable state, then Houdini (drop the
+    candidates some successor of a state satisfying all of them violates, until none
+    does). Every clause returned is an invariant of the abstraction, hence of the
+    system."""
+    domains = enc.domains()
+    initial = enc.initial_values()
+
+    def values(i: int) -> range:
+        dom = domains[i]
+        return range(2) if dom is None else range(dom[0], dom[1] + 1)
+
+    consts = [i for i in sorted(visible) if len(values(i)) <= MAX_VALUES]
+    cands = {(a, u, b, w) for a, b in itertools.combinations(consts, 2)
+             for u in values(a) for w in values(b)
+             if not (u in initial[a] and w in initial[b])}
+    if not cands or len(cands) > MAX_CANDIDATES:
+        return []
+    for state in samples:
+        cands -= {(a, state[a], b, state[b]) for a, b in itertools.combinations(consts, 2)}
+    s, x, t = enc.frame("h!s"), enc.reaction("h!x"), enc.frame("h!t")
+    sv, tv, nv = s.flat(), t.flat(), enc.successor(s, x).flat()
+    sol = z3.Solver()
+    sol.add(enc.valid(s), enc.react(s, x), enc.valid(t),
+            *(tv[i] == nv[i] for i in sorted(visible)))
+    sel, hit = {}, {}
+    for k, c in enumerate(sorted(cands)):
+        a, u, b, w = c
+        sel[c], hit[c] = z3.Bool(f"h!sel{k}"), z3.Bool(f"h!hit{k}")
+        sol.add(z3.Implies(sel[c], z3.Or(sv[a] != u, sv[b] != w)),
+                hit[c] == z3.And(tv[a] == u, tv[b] == w))
+    while cands:
+        sol.push()
+        sol.add(z3.Or([hit[c] for c in cands]))
+        r = clock.check(sol, *(sel[c] for c in cands))
+        if r == z3.unsat:
+            sol.pop()
+            break
+        model = sol.model()
+        sol.pop()
+        after = {i: _value(model, tv[i]) for i in consts}
+        cands = {c for c in cands if not (after[c[0]] == c[1] and after[c[2]] == c[3])}
+    return [(*_value_lits(a, u, domains[a]), *_value_lits(b, w, domains[b]))
+            for a, u, b, w in sorted(cands)]
+
+
+class _Ic3:
+    """IC3 on the abstraction that keeps the state constants ``visible``, with the
+    invariants ``known`` (of the abstraction) in every frame."""
+
+    def __init__(self, enc: Encoding, bad: Bad, clock: _Clock, visible: frozenset[int],
+                 known: Sequence[Cube] = ()):
         self.enc = enc
         self.clock = clock
         self.visible = sorted(visible)
@@ -165,6 +263,8 @@ class _Ic3:
         parts = enc.init_parts(self.s)
         self.init = z3.And(enc.valid(self.s), *(parts[i] for i in self.visible))
         self.use_trans = z3.Bool("p!T")
+        self.known = list(known)
+        self.background = invariant_formula(self.known, self.sv)
         self.levels: list[list[Cube]] = [[]]  # levels[i]: lemmas of F_1 .. F_i
         self.solvers: list[Any] = [self._frame_solver(self.init)]
         self.defined: list[set[tuple[Literal, bool]]] = [set()]
@@ -184,7 +284,7 @@ class _Ic3:
 
     def _frame_solver(self, base: Any) -> Any:
         sol = z3.Solver()
-        sol.add(base, z3.Implies(self.use_trans, self.trans))
+        sol.add(base, self.background, z3.Implies(self.use_trans, self.trans))
         return sol
 
     def _proxy(self, lit: Literal, primed: bool) -> Any:
@@ -352,7 +452,7 @@ class _Ic3:
                     self.levels[i + 1].append(cube)
                     self.solvers[i + 1].add(z3.Not(_cube(cube, self.sv)))
             if not self.levels[i]:
-                return [c for level in self.levels[i + 1:] for c in level]
+                return [*self.known, *(c for level in self.levels[i + 1:] for c in level)]
         return None
 
     def run(self) -> tuple[list[Cube] | None, int]:
@@ -397,8 +497,8 @@ def _concretise(enc: Encoding, bad: Bad, depth: int, clock: _Clock,
     sol.add(bad(frames[depth], enc.reaction("c!bx"), enc.frame("c!bt")))
     if clock.check(sol, *acts) == z3.sat:
         return None
-    # the constants with the fewest values first: drop whole classes of the same size,
-    # else one at a time, while the path stays refuted
+    # drop whole classes of constants with as many values, the most values first, else
+    # one at a time, while the path stays refuted
     domains = enc.domains()
 
     def size(i: int) -> int:
@@ -406,8 +506,8 @@ def _concretise(enc: Encoding, bad: Bad, depth: int, clock: _Clock,
         return 2 if dom is None else dom[1] - dom[0] + 1
 
     keep = set(range(n))
-    for _, group in itertools.groupby(sorted(keep - visible, key=lambda i: -size(i)),
-                                      key=size):
+    order = sorted(keep - visible, key=lambda i: -size(i))
+    for _, group in itertools.groupby(order, key=size):
         members = set(group)
         if clock.check(sol, *(acts[i] for i in keep - members)) == z3.unsat:
             keep -= members
@@ -418,12 +518,13 @@ def _concretise(enc: Encoding, bad: Bad, depth: int, clock: _Clock,
     return keep
 
 
-def prove(enc: Encoding, bad: Bad, deadline: float | None,
-          focus: Bad | None = None) -> tuple[str, str]:
+def prove(enc: Encoding, bad: Bad, deadline: float | None, focus: Bad | None = None,
+          samples: Sequence[Sequence[int]] = ()) -> tuple[str, str]:
     """Whether a state satisfying ``bad`` is reachable: ``("unreachable", how)`` once the
     invariant is verified, ``("reachable", depth)`` with the number of reactions to a
     bad state, or ``("unknown", reason)``. The first abstraction keeps the constants
-    that ``focus`` (by default ``bad``) reads."""
+    that ``focus`` (by default ``bad``) reads; ``samples`` are reachable states (values
+    of :meth:`Frame.flat`) that rule out candidate invariants cheaply."""
     clock = _Clock(deadline)
     s, x, t = enc.frame("f!s"), enc.reaction("f!x"), enc.frame("f!t")
     names = {str(v): i for i, v in enumerate(s.flat())}
@@ -433,7 +534,13 @@ def prove(enc: Encoding, bad: Bad, deadline: float | None,
     try:
         while True:
             rounds += 1
-            invariant, depth = _Ic3(enc, bad, clock, visible).run()
+            short = _short_violation(enc, bad, clock, visible, SHORT_DEPTH)
+            invariant: list[Cube] | None = None
+            if short is not None:
+                depth = short
+            else:
+                known = houdini(enc, clock, visible, samples)
+                invariant, depth = _Ic3(enc, bad, clock, visible, known).run()
             if invariant is not None:
                 if not verify(enc, bad, invariant, clock):
                     return "unknown", "the invariant found by IC3 did not verify " \
