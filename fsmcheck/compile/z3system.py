@@ -5,8 +5,9 @@ A state is one integer per member for its mode (the index in ``machine.states``)
 z3 term per variable; a reaction adds one boolean per signal and one integer per member
 for the transition it takes (``-1``: the Lee–Varaiya stutter). Outputs are defined by
 the transitions taken, and an output drives the same-named inputs in the same reaction
-(cascade). Systems with feedback loops (a constructive fixed point) and interleaving
-systems are not encoded: :class:`Unsupported` says so.
+(cascade). The valued names of an enumerated input (``x=a``, ``x=b``) are exclusive:
+at most one is present in a reaction. Systems with feedback loops (a constructive fixed
+point) and interleaving systems are not encoded: :class:`Unsupported` says so.
 
 Examples
 --------
@@ -27,6 +28,7 @@ import z3
 from ..compose.system import System
 from ..model import expr as E
 from ..model.machine import Machine, ProductState
+from ..model.signals import groups
 from ..model.trace import Step, Valuation
 
 
@@ -137,6 +139,10 @@ class Encoding:
             for o in m.outputs:
                 emitted = [c == k for k, t in enumerate(m.transitions) if o in t.outputs]
                 out.append(x.signals[o] == (z3.Or(emitted) if emitted else z3.BoolVal(False)))
+        # an enumerated input is present with one value at most (its valued names)
+        for names in groups(self.inputs).values():
+            if len(names) > 1:
+                out.append(z3.AtMost(*(x.signals[n] for n in names), 1))
         return z3.And(out)
 
     def _next_values(self, j: int, s: Frame, x: Reaction) -> tuple[Any, dict[str, Any]]:

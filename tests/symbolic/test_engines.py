@@ -105,3 +105,22 @@ def test_a_time_limit_gives_unknown_never_holds() -> None:
                          for i in range(8) for j in range(i + 1, 8)))
     r = check_never_symbolic(system, two_green, "pdr", Limits(timeout=0.5))
     assert r.status == "unknown" and "pdr could not decide" in r.message
+
+
+def test_an_enumerated_input_has_one_value_at_a_time() -> None:
+    both = E.And((E.Signal("x=a"), E.Signal("x=b")))
+    m = Machine.build("Enum", inputs=["x=a", "x=b", "go"], outputs=["hit"],
+                      initial=["idle"],
+                      transitions=[("idle", "done", both, ["hit"]),
+                                   ("idle", "near", E.And((E.Signal("x=b"), E.Signal("go"))),
+                                    []),
+                                   ("idle", "idle", None, []), ("near", "near", None, []),
+                                   ("done", "done", None, [])])
+    done = E.InState("done")
+    bmc = check_never_symbolic(m, done, "bmc")
+    assert bmc.status == "unknown" and bmc.counterexample is None, bmc.message
+    assert check_never_symbolic(m, done, "pdr").status == "holds"
+    assert check_never_symbolic(m, both, "pdr").status == "holds"  # never both, even read
+    near = check_never_symbolic(m, E.InState("near"), "bmc")  # one value with go: reachable
+    assert near.status == "fails" and near.counterexample is not None
+    assert near.counterexample.steps[0].input == frozenset({"x=b", "go"})
