@@ -13,11 +13,15 @@ Run: ``python benchmarks/bench_temporal.py [N K ...]`` (default: 2 4, 3 4, 3 6).
 ``python benchmarks/bench_temporal.py symbolic [N ...]`` (default 8 and 32; at most 120 s
 per check) runs the symbolic part: N traffic lights, each with a timer 0..19, sharing a
 token (a scheduler gives each light in turn a green and a yellow phase of 20 reactions),
-far too many states to enumerate (about 10^16 for N = 8, 10^60 for N = 32). ``never``
-two lights green at once is not inductive as stated (it needs "a light is green only in
-its turn"); PDR proves it for N = 8, and a mutant whose scheduler starts two lights at
+far too many combinations of modes and values to enumerate blindly (about 10^16 for
+N = 8, 10^60 for N = 32; only about 41 N of them are reachable, which is why a sampled
+explicit search helps PDR). ``never`` two lights green at once is not inductive as
+stated (it needs "a light is green only in its turn"). PDR (IC3 over z3 with
+localization abstraction and a Houdini strengthening, :mod:`fsmcheck.symbolic.ic3`)
+proves it for N = 8 and N = 16 in seconds; a mutant whose scheduler starts two lights at
 once fails fast with a replayed trace (``auto``: BMC first). For N = 32 the proof does
-not finish within the limit and is reported ``unknown``.
+not yet finish within the limit and is reported ``unknown``: the abstraction refinement
+keeps the scheduler's counter instead of its turn, and IC3 then counts.
 """
 
 from __future__ import annotations

@@ -124,3 +124,19 @@ def test_an_enumerated_input_has_one_value_at_a_time() -> None:
     near = check_never_symbolic(m, E.InState("near"), "bmc")  # one value with go: reachable
     assert near.status == "fails" and near.counterexample is not None
     assert near.counterexample.steps[0].input == frozenset({"x=b", "go"})
+
+
+def test_pdr_checks_its_invariant_before_holds() -> None:
+    from fsmcheck.compile.z3system import Encoding
+    from fsmcheck.symbolic import ic3
+
+    system = load_file("specs/intersection.fsm").systems["Intersection"]
+    enc = Encoding(system)
+    bad = lambda s, x, t: enc.prop(E.And((E.InState("green", "TrafficLight"),  # noqa: E731
+                                          E.InState("pedGreen", "PedestrianLight"))), s, None)
+    clock = ic3._Clock(None)
+    assert not ic3.verify(enc, bad, [], clock)  # the property alone is not inductive
+    verdict, how = ic3.prove(enc, bad, None)
+    assert verdict == "unreachable" and "verified" in how
+    assert check_never(system, E.And((E.InState("green", "TrafficLight"),
+                                      E.InState("pedGreen", "PedestrianLight")))).status == "holds"
