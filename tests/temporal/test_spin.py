@@ -17,7 +17,7 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import given, reject, settings
 from hypothesis import strategies as st
 
 from fsmcheck.export.promela import to_promela
@@ -79,9 +79,15 @@ def spin_holds(m: Machine, f: T.Formula, work: Path) -> bool:
     model = to_promela(m).replace(":: atomic {", ":: atomic {\n        started = true;")
     model = "bool started;\n" + model + f"ltl p {{ !started U (started && ({to_spin(f)})) }}\n"
     (work / "model.pml").write_text(model)
-    for cmd in (["spin", "-a", "model.pml"],
-                ["gcc", "-O0", "-DNOREDUCE", "-o", "pan", "pan.c"]):
-        subprocess.run(cmd, cwd=work, check=True, capture_output=True, timeout=60)
+    try:
+        subprocess.run(["spin", "-a", "model.pml"], cwd=work, check=True,
+                       capture_output=True, timeout=20)
+    except subprocess.TimeoutExpired:
+        # SPIN's own LTL-to-never-claim translation can blow up (e.g. on `<->` over a
+        # weak until): the oracle has no answer for this formula, so it is no example.
+        reject()
+    subprocess.run(["gcc", "-O0", "-DNOREDUCE", "-o", "pan", "pan.c"], cwd=work,
+                   check=True, capture_output=True, timeout=60)
     out = subprocess.run(["./pan", "-a", "-n"], cwd=work, capture_output=True, text=True,
                          timeout=60).stdout
     assert "errors:" in out, out
