@@ -549,7 +549,13 @@ def _continues(p: _Product, code: int) -> bool:
 
 def _lasso(p: _Product, scc: list[int]) -> tuple[Path, int]:
     """A stem to the accepting SCC and a cycle in it through every acceptance bit:
-    the whole path and the index where the cycle begins."""
+    the whole path and the index where the cycle begins.
+
+    The stem is a shortest path from the initial states into ``scc``; the cycle is built
+    from shortest paths inside ``scc``, one acceptance bit at a time, then back to the
+    entry. So the lasso is short, but it is the shortest of the whole product only when
+    ``scc`` holds one (a shortest lasso overall would need a search per accepting state).
+    """
     inside = set(scc)
     found = _bfs(p, p.initial(), inside.__contains__, None)
     assert found is not None
