@@ -18,10 +18,13 @@ N = 8, 10^60 for N = 32; only about 41 N of them are reachable, which is why a s
 explicit search helps PDR). ``never`` two lights green at once is not inductive as
 stated (it needs "a light is green only in its turn"). PDR (IC3 over z3 with
 localization abstraction and a Houdini strengthening, :mod:`fsmcheck.symbolic.ic3`)
-proves it for N = 8 and N = 16 in seconds; a mutant whose scheduler starts two lights at
-once fails fast with a replayed trace (``auto``: BMC first). For N = 32 the proof does
-not yet finish within the limit and is reported ``unknown``: the abstraction refinement
-keeps the scheduler's counter instead of its turn, and IC3 then counts.
+proves it for N = 8, 16 and 32 (N = 32 in well under a minute on two cores); a mutant
+whose scheduler starts two lights at once fails fast with a replayed trace (``auto``:
+BMC first). The first spurious abstract path is refuted by the scheduler's ``turn``
+alone and by its ``phase`` alone; the refinement keeps what a greedy pass needs in
+either order of constant sizes (so both, never the counter ``c``), and a Houdini pass
+over pairwise value exclusions on the modes, ``turn`` and ``phase`` then gives IC3 the
+invariant "a light is not red only in its turn and phase" at once.
 """
 
 from __future__ import annotations

@@ -19,8 +19,10 @@ property reads); the others are treated as inputs, free at every step. When the
 abstract system reaches a bad state in ``d`` reactions, the concrete system is unrolled
 ``d`` reactions (BMC) with one activation literal per constant: a concrete path is a
 real violation, else the unsat core names the constants to keep next (proof-based
-abstraction, McMillan and Amla). Variables the property does not depend on (timers,
-counters) then never enter the proof.
+abstraction, McMillan and Amla), shrunk greedily twice (dropping the constants with the
+most values first, then those with the fewest first) and the two results united: when
+either of two constants refutes the path, the one the proof needs is kept. Variables the
+property does not depend on (timers, counters) then never enter the proof.
 
 Nothing here is trusted: the final invariant is checked on the *concrete* system with a
 fresh solver (``init => Inv``, ``Inv & T => Inv'``, ``Inv => !bad``, :func:`verify`)
@@ -497,25 +499,34 @@ def _concretise(enc: Encoding, bad: Bad, depth: int, clock: _Clock,
     sol.add(bad(frames[depth], enc.reaction("c!bx"), enc.frame("c!bt")))
     if clock.check(sol, *acts) == z3.sat:
         return None
-    # drop whole classes of constants with as many values, the most values first, else
-    # one at a time, while the path stays refuted
+    core = {str(a) for a in sol.unsat_core()}
+    refuting = visible | {i for i in range(n) if str(acts[i]) in core}
     domains = enc.domains()
 
     def size(i: int) -> int:
         dom = domains[i]
         return 2 if dom is None else dom[1] - dom[0] + 1
 
-    keep = set(range(n))
-    order = sorted(keep - visible, key=lambda i: -size(i))
-    for _, group in itertools.groupby(order, key=size):
-        members = set(group)
-        if clock.check(sol, *(acts[i] for i in keep - members)) == z3.unsat:
-            keep -= members
-            continue
-        for i in sorted(members):
-            if clock.check(sol, *(acts[j] for j in keep - {i})) == z3.unsat:
-                keep.discard(i)
-    return keep
+    def shrink(most_values_first: bool) -> set[int]:
+        # drop whole classes of constants with as many values (in the given order of
+        # sizes), else one at a time, while the path stays refuted
+        keep = set(refuting)
+        order = sorted(keep - visible, key=lambda i: (-size(i) if most_values_first
+                                                      else size(i), i))
+        for _, group in itertools.groupby(order, key=size):
+            members = set(group)
+            if clock.check(sol, *(acts[i] for i in keep - members)) == z3.unsat:
+                keep -= members
+                continue
+            for i in sorted(members):
+                if clock.check(sol, *(acts[j] for j in keep - {i})) == z3.unsat:
+                    keep.discard(i)
+        return keep
+
+    # A path is often refuted by either of two constants (a scheduler's turn, or its
+    # phase or counter); which one a single greedy pass keeps depends on the order
+    # alone, and the wrong one can leave IC3 counting. Keep what either order needs.
+    return shrink(True) | shrink(False)
 
 
 def prove(enc: Encoding, bad: Bad, deadline: float | None, focus: Bad | None = None,
