@@ -1,0 +1,312 @@
+"""``check ltl`` by bounded model checking, for safety formulas without fairness.
+
+The negation of a safety formula is co-safe: its tableau automaton
+(:func:`fsmcheck.temporal.ltl.to_buchi`) reaches a *sink* node exactly on the bad
+prefixes (every continuation of them violates the formula). The automaton's node is one
+more integer stepped along the unrolled transition relation of
+:class:`fsmcheck.compile.z3system.Encoding`: at each position the reaction satisfies
+the node's literals (atoms read by the encoding's ``prop`` on that reaction), and the next
+node is one of its successors. Depths 0, 1, ... are searched for the shortest path that
+reaches a sink; such a prefix counts only when the system can go on forever after it (a
+run is infinite), which a second bounded search shows with a lasso. The prefix is
+replayed through the simulator, the automaton is run on it again, and the formula is
+evaluated on prefix plus lasso by the reference semantics
+(:func:`fsmcheck.temporal.ltl.holds_on_lasso`) before it is reported.
+
+A bound proves nothing beyond it: without a violation the verdict is ``unknown``.
+
+Examples
+--------
+>>> from fsmcheck.lang.loader import load_file
+>>> from fsmcheck.temporal.ltl_syntax import parse
+>>> light = load_file("specs/traffic_light.fsm").machine("TrafficLight")
+>>> r = check_ltl_symbolic(light, parse("G (sigG -> X sigG)"), None, "bmc")
+>>> r.status, len(r.counterexample.steps)
+('fails', 2)
+>>> check_ltl_symbolic(light, parse("G (sigY -> X (sigY || sigR))"), None, "bmc").status
+'unknown'
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import z3
+
+from ..analyses.statespace import Subject, replayed
+from ..compile import z3system as Z
+from ..engine.search import Limits, current_limits
+from ..model import expr as E
+from ..model.trace import Step, Trace
+from ..results import CheckResult
+from ..temporal.fairness import Fairness
+from ..temporal.ltl import Buchi, check_ltl, holds_on_lasso, is_cosafe, simplify, to_buchi
+from ..temporal.ltl_syntax import Formula, Not, to_string
+from .choice import Engine
+from .engines import BMC_DEPTH, EXPLICIT_LIMIT
+
+AUTO_DEPTH = 20  # `auto` on a large system: the bound of its bounded search
+
+Letter = tuple[frozenset[str], dict[str, int | bool], dict[str | None, str]]
+
+
+def is_safety(formula: Formula) -> bool:
+    """Whether the symbolic engines decide ``formula``: its negation is co-safe (every
+    violation has a bad prefix, where the automaton of the negation is in a sink)."""
+    return is_cosafe(simplify(Not(formula)))
+
+
+class _Unrolling:
+    """The system unrolled together with the automaton of the negated formula."""
+
+    def __init__(self, subject: Subject, enc: Z.Encoding, buchi: Buchi,
+                 deadline: float | None):
+        self.subject, self.enc, self.buchi, self.deadline = subject, enc, buchi, deadline
+        self.sol = Z.solver()
+        self.frames = [enc.frame("s0")]
+        self.xs: list[Z.Reaction] = []
+        # the automaton as its subset construction: nodes[i][n] says that some run of
+        # the automaton on the first i reactions is in node n (no choice to encode)
+        self.nodes = [[z3.BoolVal(n in buchi.initial) for n in range(buchi.size)]]
+        self.tail: tuple[tuple[Z.Frame, ...], tuple[Z.Reaction, ...]] = ((), ())
+        self.sol.add(enc.init(self.frames[0]), enc.valid(self.frames[0]))
+
+    def _enabled(self, s: Z.Frame, x: Z.Reaction) -> list[Any]:
+        """For each node, whether the reaction ``x`` from ``s`` satisfies its literals."""
+        b, enc = self.buchi, self.enc
+        props = [enc.prop(a, s, x) for a in b.atoms]
+        out = []
+        for n in range(b.size):
+            lits = [props[k] for k in range(len(b.atoms)) if b.positive[n] >> k & 1]
+            lits += [z3.Not(props[k]) for k in range(len(b.atoms)) if b.negative[n] >> k & 1]
+            out.append(z3.And(lits) if lits else z3.BoolVal(True))
+        return out
+
+    def _check(self) -> str:
+        if self.deadline is not None:
+            self.sol.set(timeout=max(1, int((self.deadline - time.monotonic()) * 1000)))
+        r = self.sol.check()
+        return "sat" if Z.is_sat(r) else "unsat" if Z.is_unsat(r) else "timeout"
+
+    def extend(self) -> None:
+        """One more position: reaction ``d`` (satisfying node ``d``), then node ``d+1``."""
+        d = len(self.xs)
+        s, x, t = self.frames[d], self.enc.reaction(f"x{d}"), self.enc.frame(f"s{d + 1}")
+        b, now = self.buchi, self.nodes[d]
+        ok = self._enabled(s, x)
+        q2 = [z3.Bool(f"q{d + 1}!{n}") for n in range(b.size)]
+        into: list[list[Any]] = [[] for _ in range(b.size)]
+        for m in range(b.size):
+            for n in b.successors[m]:
+                into[n].append(z3.And(now[m], ok[m]))
+        self.sol.add(self.enc.step(s, x, t),
+                     *(q2[n] == z3.Or(into[n]) if into[n] else z3.Not(q2[n])
+                       for n in range(b.size)))
+        self.frames.append(t)
+        self.xs.append(x)
+        self.nodes.append(q2)
+
+    def sink_now(self, lasso: int) -> tuple[str, Any, int]:
+        """Whether the automaton can be in a sink at the last position, with at most
+        ``lasso`` reactions after it that close a cycle (an infinite run through the
+        prefix): ("sat", model, where the cycle begins), ("unsat", ...)
+        when no prefix reaches a sink here, ("dead", ...) when every such prefix stops,
+        ("open", ...) when no lasso closes within the bound, or ("timeout", ...)."""
+        d = len(self.xs)
+        sol, enc = self.sol, self.enc
+        sol.push()
+        pushed = 1
+        lemmas: list[Any] = []
+        try:
+            in_sink = z3.Or([self.nodes[d][n] for n in sorted(self.buchi.sinks)])
+            sol.add(in_sink)
+            r = self._check()
+            if r != "sat":
+                if r == "unsat":  # a lemma for the deeper searches
+                    lemmas.append(z3.Not(in_sink))
+                return r, None, 0
+            tail, xs = [self.frames[d]], []
+            for m in range(1, lasso + 1):
+                x, t = enc.reaction(f"after{d}x{m}"), enc.frame(f"after{d}s{m}")
+                sol.add(enc.step(tail[-1], x, t))
+                tail.append(t)
+                xs.append(x)
+                sol.push()
+                pushed += 1
+                # the run closes on a state before it (of the prefix or after it)
+                seen = [*self.frames, *tail[1:-1]]
+                sol.add(z3.Or([z3.Not(Z.distinct_states(t, v)) for v in seen]))
+                r = self._check()
+                if r == "sat":
+                    model = sol.model()
+                    loop = next(i for i, v in enumerate(seen)
+                                if not Z.is_true_in(model, Z.distinct_states(t, v)))
+                    self.tail = (tuple(tail), tuple(xs))
+                    return "sat", model, loop
+                sol.pop()
+                pushed -= 1
+                if r == "timeout":
+                    return r, None, 0
+                r = self._check()  # can the path go on at all?
+                if r != "sat":
+                    return ("dead" if r == "unsat" else r), None, 0
+            return "open", None, 0
+        finally:
+            for _ in range(pushed):
+                sol.pop()
+            # implied by the unrolling (no path of d reactions reaches a sink), but z3
+            # finds the deeper searches much faster with it stated
+            sol.add(*lemmas)
+
+    def violation_now(self) -> str:
+        """Whether a reaction at the last position leaves a variable's range."""
+        d = len(self.xs)
+        x = self.enc.reaction(f"v{d}")
+        leaves = self.enc.violation(self.frames[d], x)
+        if z3.is_false(leaves):
+            return "unsat"
+        self.sol.push()
+        try:
+            ok = self._enabled(self.frames[d], x)
+            self.sol.add(leaves, z3.Or([z3.And(q, e) for q, e in zip(self.nodes[d], ok,
+                                                                      strict=True)]))
+            return self._check()
+        finally:
+            self.sol.pop()
+
+
+def _letters(steps: tuple[Step, ...], names: tuple[str, ...] | None) -> list[Letter]:
+    out: list[Letter] = []
+    for st in steps:
+        if names is None:
+            states: dict[str | None, str] = {None: st.state}
+        else:
+            states = dict(getattr(st.state, "parts", ()))
+        out.append((st.input | st.output, dict(st.vars), states))
+    return out
+
+
+def _automaton_reaches_sink(buchi: Buchi, letters: list[Letter]) -> bool:
+    """The automaton run on the prefix ``letters`` can be in a sink after it."""
+    now = set(buchi.initial)
+    for sym, env, states in letters:
+        mask = sum(1 << k for k, a in enumerate(buchi.atoms) if E.holds(a, sym, env, states))
+        now = {q2 for q in now if mask & buchi.positive[q] == buchi.positive[q]
+               and not mask & buchi.negative[q] for q2 in buchi.successors[q]}
+    return bool(now & buchi.sinks)
+
+
+def check_ltl_symbolic(subject: Subject, formula: Formula, fairness: Fairness | None,
+                       engine: Engine, limits: Limits | None = None,
+                       text: str | None = None, depth: int | None = None) -> CheckResult:
+    """Whether every infinite run of ``subject`` satisfies ``formula``, by ``engine``
+    (``bmc``, ``induction``, ``pdr`` or ``auto``): a safety formula without fairness
+    by bounded model checking to ``depth`` (default :data:`BMC_DEPTH`, and
+    :data:`AUTO_DEPTH` under ``auto``); anything else is left to the explicit checker."""
+    shown = text or to_string(formula)
+    limits = limits or current_limits()
+    fairness = fairness or Fairness()
+    if engine == "explicit":
+        return check_ltl(subject, formula, fairness, limits, text)
+    try:
+        enc = Z.Encoding(subject)
+    except Z.Unsupported as err:
+        if engine == "auto":
+            return _explicit(subject, formula, fairness, limits, text,
+                             f"explicit: the symbolic encoding does not cover it ({err})")
+        return CheckResult("unknown", f"the symbolic engine cannot check {shown}: {err}; "
+                                      "use --engine explicit")
+    if engine == "auto" and enc.state_size <= EXPLICIT_LIMIT:
+        return _explicit(subject, formula, fairness, limits, text,
+                         f"explicit, at most {enc.state_size:,} states")
+    safety = not fairness and is_safety(formula)
+    if not safety:
+        why = "fairness constraints" if fairness else "a formula that is not a safety formula"
+        if engine == "auto":
+            return _explicit(subject, formula, fairness, limits, text,
+                             f"explicit for {why}, {enc.state_size:.2e} states")
+        return CheckResult("unknown", f"{shown} is not decided by --engine {engine}: the "
+                                      "symbolic engines decide only safety LTL formulas "
+                                      f"without fairness (this line has {why}); use "
+                                      "--engine explicit")
+    if depth is None:
+        depth = AUTO_DEPTH if engine == "auto" else BMC_DEPTH
+    picked = "" if engine != "auto" else (f" [auto: bmc to depth {depth}, for "
+                                          f"{enc.state_size:.2e} states]")
+    return _bmc_ltl(subject, enc, formula, shown, depth, limits, engine, picked)
+
+
+def _explicit(subject: Subject, formula: Formula, fairness: Fairness, limits: Limits,
+              text: str | None, note: str) -> CheckResult:
+    r = check_ltl(subject, formula, fairness, limits, text)
+    return CheckResult(r.status, f"{r.message} [auto: {note}]", r.witnesses, r.counterexample)
+
+
+def _bmc_ltl(subject: Subject, enc: Z.Encoding, formula: Formula, shown: str, depth: int,
+             limits: Limits, engine: Engine, picked: str) -> CheckResult:
+    start = time.monotonic()
+    deadline = None if limits.timeout is None else start + limits.timeout
+    buchi = to_buchi(Not(formula))
+    u = _Unrolling(subject, enc, buchi, deadline)
+    lasso = max(depth, BMC_DEPTH)
+    unconfirmed: list[int] = []
+
+    def elapsed() -> str:
+        return f"{time.monotonic() - start:.2f} s"
+
+    for d in range(depth + 1):
+        if d:
+            u.extend()
+        r, model, loop = u.sink_now(lasso)
+        if r == "sat":
+            return _found(u, model, loop, formula, shown, d, elapsed(), picked)
+        if r == "timeout":
+            upto = f"up to depth {d - 1}" if d else "found"
+            return CheckResult("unknown", f"no violation of {shown} {upto}; stopped at the "
+                                          "time limit (--timeout)" + picked)
+        if r == "open":
+            unconfirmed.append(d)
+        r = u.violation_now()
+        if r == "sat":
+            return CheckResult("unknown", f"a variable leaves its range at depth {d} before "
+                                          f"{shown} could be decided; --engine explicit "
+                                          f"shows the trace{picked}")
+        if r == "timeout":
+            return CheckResult("unknown", f"no violation of {shown} up to depth {d}; "
+                                          "stopped at the time limit (--timeout)" + picked)
+    how = "bmc" if engine in ("bmc", "auto") else f"bmc: --engine {engine} proves no LTL formula"
+    note = ""
+    if unconfirmed:
+        note = (f"; a bad prefix of {unconfirmed[0]} reactions exists, but no infinite run "
+                f"after it was found within {lasso} reactions")
+    return CheckResult("unknown", f"no violation of {shown} up to depth {depth} (bounded "
+                                  f"model checking proves nothing beyond it; {how}, "
+                                  f"{elapsed()}){note}{picked}")
+
+
+def _found(u: _Unrolling, model: Any, loop: int, formula: Formula, shown: str, n: int,
+           elapsed: str, picked: str) -> CheckResult:
+    enc, subject = u.enc, u.subject
+    steps = tuple(enc.step_of(model, u.frames[i], u.xs[i]) for i in range(n))
+    final, vals = enc.state_of(model, u.frames[n])
+    trace = replayed(subject, Trace(steps, final, vals))
+    # the continuation: a lasso after the prefix, so that the run is infinite
+    tail, xs = u.tail
+    more = tuple(enc.step_of(model, tail[m], xs[m]) for m in range(len(xs)))
+    end, end_vals = enc.state_of(model, tail[-1])
+    run = replayed(subject, Trace((*steps, *more), end, end_vals, loop))
+    letters = _letters(run.steps, enc.names)
+    if not _automaton_reaches_sink(u.buchi, letters[:n]):
+        raise AssertionError(f"internal error: the prefix found for {shown} is not a bad "
+                             "prefix of its automaton")
+    if (end, dict(end_vals)) != (run.steps[loop].state, dict(run.steps[loop].vars)):
+        raise AssertionError("internal error: the run after the prefix does not close")
+    if holds_on_lasso(formula, letters, loop):
+        raise AssertionError(f"internal error: a run through the prefix found satisfies "
+                             f"{shown}")
+    return CheckResult("fails", f"{shown} is violated after {n} reaction"
+                                f"{'' if n == 1 else 's'}: every continuation of this prefix "
+                                f"violates it (bmc, depth {n}, {elapsed}){picked}",
+                       counterexample=trace)
+
