@@ -38,6 +38,7 @@ Subject = Machine | System
 
 #: Reachable states explored by default before the page says the bound was reached.
 DEFAULT_MAX_STATES = 20_000
+MAX_SIGNALS = 31  # inputs (and outputs) of a page: bits of a JavaScript 32-bit integer
 
 
 @dataclass(frozen=True, slots=True)
@@ -144,6 +145,12 @@ def build_data(subject: Subject, *, max_states: int = DEFAULT_MAX_STATES,
     if max_states < 1:
         raise FsmUsageError(Diagnostic(f"--max-states must be at least 1, got {max_states}"))
     space = StateSpace(subject)
+    for kind, names in (("input", space.inputs), ("output", space.outputs)):
+        if len(names) > MAX_SIGNALS:  # the page keeps a reaction's signals in a 32-bit mask
+            raise FsmUsageError(Diagnostic(
+                f"{subject.name} has {len(names)} {kind} signals; the explorer shows at "
+                f"most {MAX_SIGNALS} (each value of an enumerated signal counts as one)",
+                None, "use fsmcheck run, or explore a smaller machine"))
     g = _Graph(space, max_states)
     members = members_of(subject)
     groups = [_group_index(m) for _n, m in members]

@@ -144,3 +144,16 @@ def test_a_big_state_space_is_embedded_compactly() -> None:
     n = len(data["states"])
     assert n == 36 * 36
     assert len(embed_json(data)) < 200 * n  # a few edges per state, a few bytes each
+
+
+def test_more_signals_than_a_page_mask_holds_are_refused() -> None:
+    # The page keeps a reaction's signals in a JavaScript 32-bit integer.
+    letters = [f"i=l{k}" for k in range(32)]
+    big = Machine.build("Wide", inputs=letters, outputs=[], initial=["s"],
+                        transitions=[("s", "s", Signal(n), []) for n in letters])
+    with pytest.raises(FsmUsageError, match="Wide has 32 input signals; the explorer shows "
+                                            "at most 31"):
+        build_data(big)
+    fits = Machine.build("Fits", inputs=letters[:31], outputs=[], initial=["s"],
+                         transitions=[("s", "s", Signal(n), []) for n in letters[:31]])
+    assert len(build_data(fits)["inputs"]) == 31
