@@ -35,10 +35,17 @@ from dataclasses import dataclass
 
 from ..model import expr as E
 from ..model.machine import Machine, Transition, resolve_else
-from ..model.signals import Exclusion, groups, is_valid_symbol, signal_of
+from ..model.signals import Exclusion, groups, signal_of
 from ..model.trace import Step, Trace, format_symbol
 from ..results import CheckResult, Status
-from .refinement import CubeTable, Move, Piece, check_containment, require_pure
+from .refinement import (
+    CubeTable,
+    Move,
+    Piece,
+    check_containment,
+    invalid_symbol,
+    require_pure,
+)
 from .simulate import is_trace
 
 # -- the partition refinement ---------------------------------------------------------------
@@ -447,9 +454,7 @@ def _evidence(a: Machine, b: Machine, mm: Machine, tm: CubeTable, sm: int, mo: M
     final, final_vals = tm.show(move.target)
     trace = Trace((Step(state, x & set(mm.inputs), move.full_output, vals, move.line),),
                   final, final_vals)
-    why = is_trace(mm, trace)
-    if why is None and not is_valid_symbol(x):
-        why = f"{sorted(x)} gives one enumerated signal two values"
+    why = is_trace(mm, trace) or invalid_symbol([x])
     if why is not None:
         raise AssertionError(f"bisimulation evidence does not replay: {why}")
     msg = (f"{a.name} and {b.name} have the same behaviors but are not bisimilar: "

@@ -481,7 +481,7 @@ def _failure(impl: Machine, spec: Machine, it: CubeTable, st: CubeTable,
     before_codes = sorted(subsets[nodes[n][1]])
     before = tuple(st.name(c) for c in before_codes)
     # Replay: the implementation can do it, the specification cannot.
-    reason = is_trace(impl, trace) or _invalid_symbol(behavior)
+    reason = is_trace(impl, trace) or invalid_symbol([x for x, _y in behavior])
     if reason is not None:
         raise AssertionError(f"refinement counterexample does not replay on {impl.name}: "
                              f"{reason}")
@@ -503,9 +503,10 @@ def _failure(impl: Machine, spec: Machine, it: CubeTable, st: CubeTable,
                              tuple(behavior), i, before)
 
 
-def _invalid_symbol(behavior: Sequence[tuple[Symbol, Symbol]]) -> str | None:
-    """Why a behavior is not one at all: an input symbol with two values of a signal."""
-    for i, (x, _y) in enumerate(behavior):
+def invalid_symbol(inputs: Sequence[Symbol]) -> str | None:
+    """Why a sequence of input symbols (of a counterexample found on cubes) is not one
+    at all: a symbol with two values of one enumerated signal."""
+    for i, x in enumerate(inputs):
         if not is_valid_symbol(x):
             return f"step {i}: {sorted(x)} gives one enumerated signal two values"
     return None
@@ -526,6 +527,7 @@ __all__ = [
     "check_refines",
     "configurations_along",
     "find_type_mismatches",
+    "invalid_symbol",
     "require_pure",
     "spec_states_along",
 ]

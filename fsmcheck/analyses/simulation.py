@@ -31,7 +31,6 @@ from collections import deque
 from dataclasses import dataclass
 
 from ..model.machine import Machine, Symbol
-from ..model.signals import is_valid_symbol
 from ..model.trace import Step, Trace, format_symbol
 from ..results import CheckResult, Status
 from .refinement import (
@@ -40,6 +39,7 @@ from .refinement import (
     compared_outputs,
     find_type_mismatches,
     in_environment_of,
+    invalid_symbol,
 )
 from .simulate import is_trace, reactions
 
@@ -198,10 +198,7 @@ def _failure(impl: Machine, spec: Machine, it: CubeTable, st: CubeTable,
     final, final_vals = it.show(last.move.target)
     trace = Trace(tuple(steps), final, final_vals)
     spec_path = [st.name(c) for c in spec_codes]
-    why = is_trace(impl, trace)
-    if why is None:
-        why = next((f"step {i}: {sorted(x)} gives one enumerated signal two values"
-                    for i, (x, _y) in enumerate(behavior) if not is_valid_symbol(x)), None)
+    why = is_trace(impl, trace) or invalid_symbol([x for x, _y in behavior])
     if why is not None:
         raise AssertionError(f"simulation counterexample does not replay on {impl.name}: "
                              f"{why}")

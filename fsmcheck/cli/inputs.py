@@ -25,6 +25,7 @@ from ..model.signals import (
     symbol_text,
     value_text,
     valued,
+    values_of,
 )
 
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
@@ -154,7 +155,7 @@ def validate_inputs(machine: Machine, inputs: Sequence[Symbol]) -> None:
         for name in sorted(x - known):
             sig = signal_of(name)
             if sig in enums:
-                values = [n.partition("=")[2] for n in enums[sig]]
+                values = values_of(enums[sig])
                 parts = split(name)
                 shown = ", ".join(value_text(v) for v in values)
                 if parts is None:

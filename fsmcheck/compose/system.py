@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from ..errors import Span
 from ..model import expr as E
 from ..model.machine import Assignment, Machine, Transition
-from ..model.signals import groups, split, value_text
+from ..model.signals import groups, split, value_text, values_of
 
 
 @dataclass(frozen=True, slots=True)
@@ -168,11 +168,12 @@ def align_enumerations(members: tuple[Member, ...]
                 problems.append((f"'{sig}' is a pure output of {who} but an enumerated "
                                  f"input of {m.name}", j))
                 continue
-            known = {n.partition("=")[2] for n in names}
+            known = set(values_of(names))
             for v in sorted(values - known):
                 problems.append((f"{who} emits {sig} = {value_text(v)}, which is not a "
                                  f"value of the input '{sig}' of {m.name}", j))
-            dropped |= {n for n in names if n.partition("=")[2] not in values}
+            dropped |= {n for n, v in zip(names, values_of(names), strict=True)
+                        if v not in values}
         for pure in m.machine.inputs:
             if split(pure) is None and pure in emitted and emitted[pure][1] is not None \
                     and emitted[pure][0] != j:

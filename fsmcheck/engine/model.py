@@ -110,7 +110,7 @@ class StateSpace:
                                       *(o for m in machines for o in m.outputs)]))
         self.bits = {s: i for i, s in enumerate(signals)}
         self.exclusion = Exclusion(self.bits)  # one value per enumerated signal
-        self._grouped = sum(self.exclusion.group_masks)
+        self.grouped_mask = sum(self.exclusion.group_masks)  # the enumerated signals' bits
         self.signals = tuple(signals)
         self.components = tuple(Component(m, self.bits) for m in machines)
         self.input_mask = sum(1 << self.bits[s] for s in self.inputs)
@@ -173,7 +173,7 @@ class StateSpace:
         pure input it leaves free, and for an enumerated signal with no value present,
         one more than its free values (absent, or one of them)."""
         free = self.input_mask & ~care
-        out = 1 << (free & ~self._grouped).bit_count()
+        out = 1 << (free & ~self.grouped_mask).bit_count()
         for g in self.exclusion.group_masks:
             if g & self.input_mask and not value & care & g:
                 out *= (g & free).bit_count() + 1

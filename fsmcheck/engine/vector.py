@@ -306,8 +306,8 @@ class _Expansion:
 def _symbol_counts(space: StateSpace, care: I64, value: I64) -> I64:
     """:meth:`StateSpace.symbol_count` of every cube at once."""
     free = space.input_mask & ~care
-    grouped = sum(space.exclusion.group_masks)
-    out = np.left_shift(np.int64(1), np.bitwise_count(free & ~grouped).astype(np.int64))
+    out = np.left_shift(np.int64(1),
+                        np.bitwise_count(free & ~space.grouped_mask).astype(np.int64))
     for g in space.exclusion.group_masks:
         if g & space.input_mask:
             out = out * np.where(value & care & g, 1,

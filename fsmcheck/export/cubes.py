@@ -16,11 +16,11 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from ..errors import Diagnostic, FsmUsageError
 from ..model import expr as E
-from ..model.signals import groups, is_valid_symbol, signal_of
+from ..model.signals import groups, is_valid_symbol, is_valued, signal_of
 
 Cube = dict[str, bool]
 
@@ -74,17 +74,20 @@ def to_cubes(guard: E.Expr, order: Sequence[str]) -> list[Cube]:
     >>> to_cubes(Signal("x=a"), ["x=a", "x=b"])
     [{'x=a': True, 'x=b': False}]
     """
+    # A present value makes the others absent, in the literal and again after the
+    # complements and intersections; a cube with two values present holds no symbol.
     mates = groups(order)
     out = []
-    for c in _to_cubes(guard, order):
+    for c in _to_cubes(guard, order, mates):
         if _valid(c):
-            for k in [k for k, v in c.items() if v and "=" in k]:
+            for k in [k for k, v in c.items() if v and is_valued(k)]:
                 c.update({m: False for m in mates[signal_of(k)] if m != k})
             out.append(c)
     return out
 
 
-def _to_cubes(guard: E.Expr, order: Sequence[str]) -> list[Cube]:
+def _to_cubes(guard: E.Expr, order: Sequence[str],
+              mates: Mapping[str, tuple[str, ...]]) -> list[Cube]:
     """The cubes whose union is the set of input symbols satisfying ``guard``.
 
     Raises
@@ -95,16 +98,17 @@ def _to_cubes(guard: E.Expr, order: Sequence[str]) -> list[Cube]:
     if isinstance(guard, E.Const):
         return [{}] if guard.value else []
     if isinstance(guard, E.Signal):
-        mates = groups(order).get(signal_of(guard.name), ()) if "=" in guard.name else ()
-        return [{guard.name: True, **{m: False for m in mates if m != guard.name}}]
+        others = mates.get(signal_of(guard.name), ()) if is_valued(guard.name) else ()
+        return [{guard.name: True, **{m: False for m in others if m != guard.name}}]
     if isinstance(guard, E.Not):
-        return [c for c in complement(to_cubes(guard.arg, order), order) if _valid(c)]
+        return [c for c in complement(_to_cubes(guard.arg, order, mates), order)
+                if _valid(c)]
     if isinstance(guard, E.Or):
-        return [c for a in guard.args for c in to_cubes(a, order)]
+        return [c for a in guard.args for c in _to_cubes(a, order, mates)]
     if isinstance(guard, E.And):
         acc: list[Cube] = [{}]
         for a in guard.args:
-            parts = to_cubes(a, order)
+            parts = _to_cubes(a, order, mates)
             acc = [x for p in acc for q in parts if (x := _intersect(p, q)) is not None]
             if not acc:
                 break

@@ -74,7 +74,6 @@ import os
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
 from ..errors import Diagnostic, FsmSyntaxError, FsmUsageError, Source, Span
@@ -82,7 +81,7 @@ from ..model import expr as E
 from ..model.fsm_text import is_identifier
 from ..model.machine import Machine, Transition
 from ..model.signals import valued
-from .kiss2 import identifier, machine_name
+from .kiss2 import machine_name, unique_identifiers
 
 if TYPE_CHECKING:
     from ..lang.loader import Spec
@@ -548,23 +547,9 @@ class DotMachine:
 def _state_names(ids: Sequence[str]) -> dict[str, str]:
     """DOT id -> state name: an identifier is kept; the others become identifiers that
     clash with no kept id and with each other."""
-    out: dict[str, str] = {}
-    taken: set[str] = set()
-    for n in ids:
-        if is_identifier(n):
-            out[n] = n
-            taken.add(n)
-    for n in ids:
-        if n in out:
-            continue
-        base = identifier(n, "s")
-        cand, k = base, 1
-        while cand in taken:
-            k += 1
-            cand = f"{base}_{k}"
-        taken.add(cand)
-        out[n] = cand
-    return out
+    kept = {n: n for n in ids if is_identifier(n)}
+    renamed = unique_identifiers([n for n in ids if n not in kept], set(kept), "s")
+    return {n: kept.get(n) or renamed[n] for n in ids}
 
 
 def split_label(label: str) -> tuple[str, str] | None:
@@ -749,17 +734,14 @@ def load_dot_spec(path: str | os.PathLike[str]) -> Spec:
     format raises, ``check deterministic`` (an ONFSM is not) and ``check receptive``
     (a partial machine is not), located at the first edge.
     """
-    from ..lang.loader import Spec, read_source
-    from ..lang.lower import CheckSpec
+    from ..lang.loader import read_source
+    from . import format_spec
 
     source = read_source(path)
     graph = read_dot(source)
     m = to_machine(graph, machine_name(path)).machine
     line = m.transitions[0].line if m.transitions else (graph.span.line if graph.span else 1)
-    span = Span(source, line, 1, line, 1 + len(source.line_text(line).rstrip()))
-    checks = tuple(CheckSpec(subject=m.name, kind=kind, negated=False, arg=None, text=kind,
-                             span=span) for kind in ("deterministic", "receptive"))
-    return Spec(source.path, source, {m.name: m}, (m.name,), checks)
+    return format_spec(source, m, line)
 
 
 def common_alphabet(*machines: Machine) -> tuple[Machine, ...]:
@@ -778,15 +760,6 @@ def common_alphabet(*machines: Machine) -> tuple[Machine, ...]:
     return tuple(dataclasses.replace(m, inputs=inputs, outputs=outputs) for m in machines)
 
 
-def dot_name(path: str | os.PathLike[str]) -> str:
-    """The machine name for a DOT file: its stem, made an identifier.
-
-    >>> dot_name("TCP/TCP_Linux_Client.dot"), dot_name("Bankcard/10_learnresult.dot")
-    ('TCP_Linux_Client', 'm10_learnresult')
-    """
-    return machine_name(Path(path))
-
-
 __all__ = [
     "ACCEPT",
     "INPUT",
@@ -797,7 +770,6 @@ __all__ = [
     "DotMachine",
     "DotNode",
     "common_alphabet",
-    "dot_name",
     "load_dot",
     "load_dot_spec",
     "parse_dot",

@@ -226,13 +226,16 @@ def machine_name(path: str | os.PathLike[str]) -> str:
     return identifier(Path(path).stem, prefix="m")
 
 
-def _unique(names: Sequence[str], taken: set[str], prefix: str) -> dict[str, str]:
+def unique_identifiers(names: Sequence[str], taken: set[str], prefix: str,
+                       signals: bool = False) -> dict[str, str]:
+    """Each name made an identifier (:func:`identifier`) that is not in ``taken`` (a
+    ``_2``, ``_3``, ... suffix when it would be); ``taken`` grows with the results.
+    With ``signals``, a valued name ``x=a`` (an enumerated signal's value, as fsmcheck's
+    export writes it) whose signal is an identifier stays as it is."""
     out: dict[str, str] = {}
     for n in names:
         sig, eq, value = n.partition("=")
-        # `x=a` (as fsmcheck's export writes an enumerated signal's value) stays valued.
-        base = n if eq and value and is_identifier(sig) and prefix in ("i", "o") \
-            else identifier(n, prefix)
+        base = n if signals and eq and value and is_identifier(sig) else identifier(n, prefix)
         cand, k = base, 1
         while cand in taken:
             k += 1
@@ -248,10 +251,10 @@ def to_machine(k: Kiss2File, name: str, dont_care: DontCare = "absent") -> Machi
         raise FsmUsageError(Diagnostic(f"dont_care must be 'absent' or 'choice', "
                                        f"not {dont_care!r}"))
     taken: set[str] = set()
-    inputs = list(_unique(k.input_names or [f"in{i}" for i in range(k.n_inputs)], taken,
-                          "i").values())
-    outputs = list(_unique(k.output_names or [f"out{i}" for i in range(k.n_outputs)], taken,
-                           "o").values())
+    in_names = k.input_names or [f"in{i}" for i in range(k.n_inputs)]
+    out_names = k.output_names or [f"out{i}" for i in range(k.n_outputs)]
+    inputs = list(unique_identifiers(in_names, taken, "i", signals=True).values())
+    outputs = list(unique_identifiers(out_names, taken, "o", signals=True).values())
     raw_states: dict[str, None] = {}
     if k.reset is not None:
         raw_states[k.reset] = None
@@ -262,7 +265,7 @@ def to_machine(k: Kiss2File, name: str, dont_care: DontCare = "absent") -> Machi
     if not raw_states:
         raise FsmSyntaxError(Diagnostic("the KISS2 file names no state", None,
                                         path=k.source.path))
-    states = _unique(list(raw_states), set(), "s")
+    states = unique_identifiers(list(raw_states), set(), "s")
     initial = states[next(iter(raw_states))]
     all_states = list(states.values())
     transitions: list[Transition] = []
@@ -319,17 +322,13 @@ def load_kiss2_spec(path: str | os.PathLike[str]) -> Spec:
     ``check deterministic`` and ``check receptive`` (located at the first row), so that
     ``fsmcheck check FILE.kiss2`` says whether the rows overlap and where they leave gaps.
     """
-    from ..lang.loader import Spec, read_source
-    from ..lang.lower import CheckSpec
+    from ..lang.loader import read_source
+    from . import format_spec
 
     source = read_source(path)
     k = read_kiss2(source)
-    m = to_machine(k, machine_name(path))
-    line = k.rows[0].line if k.rows else 1
-    span = Span(source, line, 1, line, 1 + len(source.line_text(line).rstrip()))
-    checks = tuple(CheckSpec(subject=m.name, kind=kind, negated=False, arg=None, text=kind,
-                             span=span) for kind in ("deterministic", "receptive"))
-    return Spec(source.path, source, {m.name: m}, (m.name,), checks)
+    return format_spec(source, to_machine(k, machine_name(path)),
+                       k.rows[0].line if k.rows else 1)
 
 
 __all__ = [

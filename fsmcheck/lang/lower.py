@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, replace
 from ..errors import Diagnostic, ModelError, Span, did_you_mean
 from ..model import expr as E
 from ..model.machine import Assignment, Machine, Transition, Variable, resolve_else
-from ..model.signals import groups, quoted_value, signal_of, value_text, valued
+from ..model.signals import groups, quoted_value, signal_of, value_text, valued, values_of
 from ..temporal.ltl_syntax import Formula, parse_formula
 from .ast import CheckAst, MachineAst, Name, Node
 
@@ -62,6 +62,8 @@ class _Scope:
     members: Mapping[str, tuple[str, ...]] | None = None
     # Enumerated signals readable here: signal -> its valued names (`x` -> `x=a`, ...).
     enums: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    # The enumerated outputs, read or not (a guard may not read them: said once).
+    output_enums: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
 
 
 def make_scope(machine: str, inputs: tuple[str, ...], outputs: tuple[str, ...],
@@ -71,7 +73,7 @@ def make_scope(machine: str, inputs: tuple[str, ...], outputs: tuple[str, ...],
     """A scope, with the enumerated signals read off the valued names."""
     readable = inputs + outputs if for_check else inputs
     return _Scope(machine, inputs, outputs, variables, states, for_check, members,
-                  groups(readable))
+                  groups(readable), groups(outputs))
 
 
 def _enum_signal(node: Node, scope: _Scope) -> str | None:
@@ -80,10 +82,6 @@ def _enum_signal(node: Node, scope: _Scope) -> str | None:
         return None
     name: str = node.value[0]  # type: ignore[index]
     return name if name in scope.enums else None
-
-
-def _values_of(signal: str, scope: _Scope) -> list[str]:
-    return [n.partition("=")[2] for n in scope.enums[signal]]
 
 
 def _lower_enum_compare(op: str, signal: str, other: Node, node: Node, scope: _Scope,
@@ -98,7 +96,7 @@ def _lower_enum_compare(op: str, signal: str, other: Node, node: Node, scope: _S
         value = other.value[0]  # type: ignore[index]
     elif other.kind == "int" or other.kind == "str":
         value = str(other.value)
-    values = _values_of(signal, scope)
+    values = values_of(scope.enums[signal])
     if value is None:
         errors.add(f"compare the enumerated signal '{signal}' with one of its values",
                    other.span, "its values are " + ", ".join(value_text(v) for v in values))
@@ -158,7 +156,7 @@ def _lower_expr(node: Node, scope: _Scope, errors: _Errors, want: str = "bool") 
                 return _lower_enum_compare(op, sig, b, node, scope, errors)
             parts = a.value if a.kind == "name" else ()
             assert isinstance(parts, tuple)
-            if not scope.for_check and len(parts) == 1 and parts[0] in groups(scope.outputs):
+            if not scope.for_check and len(parts) == 1 and parts[0] in scope.output_enums:
                 errors.add(f"'{parts[0]}' is an output of {scope.machine}; a guard reads "
                            "inputs only", a.span)
                 return E.FALSE
@@ -403,7 +401,7 @@ def lower_machine(
         return tuple(out)
 
     scope = make_scope(name, encoded(inputs), encoded(outputs), variables)
-    output_enums = groups(scope.outputs)
+    output_enums = scope.output_enums
     transitions: list[Transition] = []
     else_seen: dict[str, Span] = {}
     for t in m.transitions:

@@ -152,10 +152,9 @@ def lower_system(s: SystemAst, visible: Mapping[str, Machine], errors_out: list[
                 continue
             alias = inst.alias.text if inst.alias else base.name
             members.append(Member(alias, rename_machine(base, alias, renames), inst.span))
-    hidden_names = [h.text for h in s.hides]
-    emitted = [o for m in members for o in m.machine.outputs]
-    hidden = frozenset(n for h in hidden_names
-                       for n in (groups(emitted).get(h) or (h,)))  # `hide y`: all its values
+    emitted = groups(o for m in members for o in m.machine.outputs)
+    hidden = frozenset(n for h in s.hides
+                       for n in emitted.get(h.text, (h.text,)))  # `hide y`: all its values
     if not errors.items and not asynchronous:
         aligned, problems = align_enumerations(tuple(members))
         members = list(aligned)

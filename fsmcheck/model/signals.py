@@ -112,16 +112,18 @@ def declarations(names: Sequence[str]) -> list[tuple[str, tuple[str, ...] | None
     return [(s, tuple(values[s]) if v is not None else None) for s, v in out]
 
 
+def values_of(names: Iterable[str]) -> list[str]:
+    """The values of the valued names among ``names``, in order.
+
+    >>> values_of(["x=a", "go", "x=c d"])
+    ['a', 'c d']
+    """
+    return [n.partition("=")[2] for n in names if is_valued(n)]
+
+
 def is_valid_symbol(symbol: Iterable[str]) -> bool:
     """At most one valued name per enumerated signal."""
-    seen: set[str] = set()
-    for n in symbol:
-        parts = split(n)
-        if parts is not None:
-            if parts[0] in seen:
-                return False
-            seen.add(parts[0])
-    return True
+    return conflict(symbol) is None
 
 
 def conflict(symbol: Iterable[str]) -> tuple[str, str] | None:
@@ -159,8 +161,7 @@ def symbols(names: Sequence[str]) -> Iterator[frozenset[str]]:
 def count_symbols(names: Sequence[str]) -> int:
     """How many valid input symbols there are over ``names``."""
     total = 1
-    for sig, values in groups(names).items():
-        del sig
+    for values in groups(names).values():
         total *= len(values) + 1
     pure = sum(1 for n in names if not is_valued(n))
     return total << pure
@@ -236,4 +237,5 @@ __all__ = [
     "symbols",
     "value_text",
     "valued",
+    "values_of",
 ]

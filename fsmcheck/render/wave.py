@@ -29,7 +29,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 from ..errors import Diagnostic, FsmUsageError, did_you_mean
 from ..model.machine import Machine
-from ..model.signals import groups, signal_of
+from ..model.signals import groups, signal_of, values_of
 from ..model.trace import Trace
 
 STATE_ROW = "state"
@@ -122,7 +122,7 @@ def wave_of_trace(machine: Machine, trace: Trace,
             role = "input" if enums[name][0] in machine.inputs else "output"
 
             def value_in(symbol: frozenset[str], values: tuple[str, ...] = enums[name]) -> str:
-                return next((v.partition("=")[2] for v in values if v in symbol), "")
+                return next(iter(values_of(v for v in values if v in symbol)), "")
 
             rows.append(Row(name, "data", role,
                             (*(value_in(s.input if role == "input" else s.output)

@@ -32,6 +32,12 @@ from .ic3 import prove
 
 EXPLICIT_LIMIT = 10**6  # `auto`: state spaces up to this size are enumerated
 BMC_DEPTH = 50  # `bmc`: the default bound
+AUTO_DEPTH = 20  # `auto` on a large system: the bound of its first, quick search
+
+
+def with_auto_note(r: CheckResult, note: str) -> CheckResult:
+    """``r`` with what ``--engine auto`` picked said at the end of its message."""
+    return CheckResult(r.status, f"{r.message} [auto: {note}]", r.witnesses, r.counterexample)
 
 
 
@@ -169,12 +175,10 @@ def check_never_symbolic(subject: Subject, guard: E.Expr, engine: Engine,
 
         r = check_never(subject, guard, limits, text)
         if engine == "auto":
-            return CheckResult(r.status, f"{r.message} [auto: explicit, at most "
-                                         f"{p.enc.state_size:,} states]", r.witnesses,
-                               r.counterexample)
+            return with_auto_note(r, f"explicit, at most {p.enc.state_size:,} states")
         return r
-    picked = "" if engine != "auto" else (f" [auto: bmc to depth 20, then pdr, for "
-                                          f"{p.enc.state_size:.2e} states]")
+    picked = "" if engine != "auto" else (f" [auto: bmc to depth {AUTO_DEPTH}, then pdr, "
+                                          f"for {p.enc.state_size:.2e} states]")
 
     def elapsed() -> str:
         return f"{time.monotonic() - start:.2f} s"
@@ -220,7 +224,7 @@ def check_never_symbolic(subject: Subject, guard: E.Expr, engine: Engine,
                                       "stopped at the time limit (--timeout)")
     # pdr (and auto: a quick bounded search first, so that a violation fails fast)
     if engine == "auto":
-        status, trace, d = _bmc(p, 20, deadline)
+        status, trace, d = _bmc(p, AUTO_DEPTH, deadline)
         if status == "found" and trace is not None:
             return found(trace, f"bmc, depth {d}")
         if status == "violation":

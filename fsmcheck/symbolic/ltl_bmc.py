@@ -44,9 +44,7 @@ from ..temporal.fairness import Fairness
 from ..temporal.ltl import Buchi, check_ltl, holds_on_lasso, is_cosafe, simplify, to_buchi
 from ..temporal.ltl_syntax import Formula, Not, to_string
 from .choice import Engine
-from .engines import BMC_DEPTH, EXPLICIT_LIMIT
-
-AUTO_DEPTH = 20  # `auto` on a large system: the bound of its bounded search
+from .engines import AUTO_DEPTH, BMC_DEPTH, EXPLICIT_LIMIT, with_auto_note
 
 Letter = tuple[frozenset[str], dict[str, int | bool], dict[str | None, str]]
 
@@ -239,8 +237,7 @@ def check_ltl_symbolic(subject: Subject, formula: Formula, fairness: Fairness | 
 
 def _explicit(subject: Subject, formula: Formula, fairness: Fairness, limits: Limits,
               text: str | None, note: str) -> CheckResult:
-    r = check_ltl(subject, formula, fairness, limits, text)
-    return CheckResult(r.status, f"{r.message} [auto: {note}]", r.witnesses, r.counterexample)
+    return with_auto_note(check_ltl(subject, formula, fairness, limits, text), note)
 
 
 def _bmc_ltl(subject: Subject, enc: Z.Encoding, formula: Formula, shown: str, depth: int,

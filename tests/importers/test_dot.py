@@ -28,6 +28,7 @@ from fsmcheck.importers.dot import (
     read_dot_machine,
     split_label,
 )
+from fsmcheck.importers.kiss2 import machine_name
 from fsmcheck.lang.loader import load_file, load_text
 from fsmcheck.model.fsm_text import to_fsm_text, without_lines
 from fsmcheck.model.machine import Machine, Symbol
@@ -134,7 +135,7 @@ def test_mealy_reading() -> None:
 
 
 def to_dm(text: str, path: str = "t.dot", kind: dot_module.Kind = "auto") -> DotMachine:
-    return dot_module.to_machine(read_dot(Source(path, text)), dot_module.dot_name(path), kind)
+    return dot_module.to_machine(read_dot(Source(path, text)), machine_name(path), kind)
 
 
 def test_state_names_do_not_clash() -> None:
@@ -365,7 +366,7 @@ def test_the_corpora_have_159_and_33_files() -> None:
 def test_every_corpus_file_loads(path: Path) -> None:
     dm = _load(path)
     m = dm.machine
-    assert m.name == dot_module.dot_name(path) and m.states and m.transitions
+    assert m.name == machine_name(path) and m.states and m.transitions
     text = path.read_text(encoding="utf-8")
     edges = text.count("->") - text.count("__start0 ->")
     assert len(m.transitions) == edges  # one transition per edge
