@@ -12,7 +12,8 @@
   failure, and the message shows a locally minimal input sequence (:func:`minimal_inputs`).
 
 ``st.from_type(Machine)`` draws from ``machines()`` (registered when hypothesis starts,
-through fsmcheck's ``hypothesis`` entry point, and again when this module is imported).
+through fsmcheck's ``hypothesis`` entry point, :mod:`fsmcheck.hypothesis_hook`, and again
+when this module is imported).
 
 Examples
 --------
@@ -29,6 +30,11 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Sequence
 from typing import Any, Protocol
 
+# Installs made before the hook moved to its own module name it here, and hypothesis
+# looks it up while this module is still importing hypothesis: it must exist first.
+from .hypothesis_hook import _hypothesis_setup_hook  # noqa: F401
+
+# isort: split
 from hypothesis import assume
 from hypothesis import strategies as st
 from hypothesis.stateful import RuleBasedStateMachine, rule
@@ -523,12 +529,9 @@ def _explain(spec: Machine, history: Sequence[tuple[Symbol, Symbol]],
     return "\n".join(lines)
 
 
-def _hypothesis_setup_hook() -> None:
-    """Run by hypothesis at start-up (entry point ``hypothesis``): ``from_type(Machine)``."""
-    st.register_type_strategy(Machine, machines())
-
-
-_hypothesis_setup_hook()
+# Also registered by fsmcheck's hypothesis entry point (fsmcheck/hypothesis_hook.py);
+# here too, for a checkout that is on the path but not installed.
+st.register_type_strategy(Machine, machines())
 
 __all__ = [
     "INPUT_NAMES",
