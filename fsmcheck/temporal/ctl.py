@@ -1,20 +1,37 @@
 """CTL model checking by fixpoint labelling of the reachable reaction graph.
 
-Positions are reactions, as in LTL and invariants: the nodes of the graph are the
-reachable reactions ``(state, reaction)``, and a node's successors are the reactions of
-the state it leads to. An atom holds at a node when the guard holds on the state,
-variables and signals of that reaction. Path quantifiers range over infinite runs (with
-``fair`` declarations, over fair runs only), so a reaction into a state without
-reactions starts no path; ``EX``, ``E[f U g]`` and ``EG`` are computed over fair nodes
-(Clarke, Emerson and Sistla's fair ``EG`` by strongly connected components) and the
-universal operators by duality. A formula holds when it holds at every initial reaction
-that starts a fair run, except that an existential formula at the top (``EF green``,
-``EG red``) is about some run from each initial state, its first reaction included.
+The Kripke structure. A *position* is a reaction, as in LTL and invariants: a reachable
+state (its mode and variables), an input symbol, and the transition taken (one per member
+in a system). Its atoms are those of a guard in a ``check``: the state and the variables
+before the reaction, and the signals present in it (the inputs of the symbol and the
+outputs emitted). The successors of a position are the reactions of the state it leads
+to. (Reactions that differ only in inputs no atom reads are one node: they have the same
+atoms and the same successors, so no CTL formula tells them apart.)
 
-A failing universal formula at the top (``AG``, ``AF``, ``AX``, ``A[f U g]``) comes
-with a counterexample (a path, or a lasso for ``AF``/``A[f U g]`` failures), and a
-holding existential one (``EF``, ``EG``, ``EX``, ``E[f U g]``) with a witness, both
-replayed through the simulator.
+Paths and fairness. A path is an infinite sequence of positions, each a successor of the
+one before. With ``fair`` declarations only fair paths count: every fair guard holds at
+infinitely many of its positions. Every path quantifier ranges over the fair paths from a
+position (``EX f``: some successor satisfies ``f`` and starts a fair path). A position
+that starts no fair path, a reaction into a dead end (a state without reactions) or into
+a part of the graph that no fair path leaves, satisfies every ``A`` formula and no ``E``
+formula; its atoms are read as anywhere else.
+
+The verdict. The *initial positions* are the reactions of the initial states that start
+a fair path; a formula holds when it holds at every initial position (vacuously when
+there is none), with no special rule for the top of a formula. The operators are computed
+as fixpoints (``EX``, ``E[f U g]``, and Clarke, Emerson and Sistla's fair ``EG`` by
+strongly connected components) and the universal ones as their duals, so ``EF f`` and
+``!AG !f``, ``EX f`` and ``!AX !f``, ``E[f U g]`` and ``!A[!g W (!f && !g)]`` hold at
+the same positions, the initial ones included: each pair has one verdict. ``EX f`` at an
+initial position is about the second reaction. To say that ``green`` is possible from
+the start (on some run, not on every one), write ``check not ctl AG !green``: it holds
+when some initial position satisfies ``EF green``, and its evidence is the path there.
+
+A failing formula whose top is universal (``AG``, ``AF``, ``AX``, ``A[f U g]``,
+``A[f W g]``, or the negation of an existential one) comes with a counterexample from the
+initial position where it fails (a path, or a lasso for ``AF`` and ``A[f U g]``), and a
+holding existential one (``EF``, ``EG``, ``EX``, ``E[f U g]``, ``E[f W g]``) with a
+witness from the first initial position, both replayed through the simulator.
 
 Examples
 --------
@@ -33,13 +50,14 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 from ..analyses.statespace import Subject, explored, replayed, step_of, stopped, trace_to
 from ..engine.model import Edge, StateSpace
 from ..engine.predicate import compile_guard
-from ..engine.search import Limits, current_limits, explore
+from ..engine.search import Limits, Search, current_limits, explore
 from ..model import expr as E
-from ..model.trace import Trace
+from ..model.trace import Step, Trace, Valuation, format_symbol
 from ..results import CheckResult
 from .fairness import Fairness
 from .ltl_syntax import (
@@ -55,6 +73,7 @@ from .ltl_syntax import (
     Or,
     Quantified,
     Until,
+    WeakUntil,
     atoms,
     to_string,
 )
@@ -107,8 +126,11 @@ class ReactionGraph:
         return self.nodes_of(self.target[n])
 
     def initial(self) -> list[int]:
+        """The initial positions: the reactions of the initial states that start a fair
+        run, in the order of the initial states and of their reactions."""
         index = {c: i for i, c in enumerate(self.codes)}
-        return [n for c in self.space.initial() for n in self.nodes_of(index[c])]
+        codes = dict.fromkeys(self.space.initial())
+        return [n for c in codes for n in self.nodes_of(index[c]) if self.fair[n]]
 
     def atom(self, e: E.Expr) -> Sat:
         test = compile_guard(e, self.space)
@@ -274,13 +296,48 @@ class ReactionGraph:
         return nodes, len(stem) - 1
 
 
-def check_ctl(subject: Subject, formula: Formula, fairness: Fairness | None = None,
-              limits: Limits | None = None, text: str | None = None) -> CheckResult:
-    """Whether ``formula`` holds at every initial reaction of ``subject`` that starts a
-    fair run (for ``E...`` at the top: at some such reaction of every initial state)."""
+@dataclass(frozen=True, slots=True)
+class Position:
+    """A reachable reaction, as :func:`satisfaction` labels it: ``step`` (the state, its
+    variables, the inputs present and the outputs emitted), the state it leads to, and
+    ``reads``, the inputs whose presence the position fixes (the others may be present
+    or absent: no atom reads them and the reaction does not depend on them)."""
+
+    step: Step
+    target: str
+    target_vars: Valuation
+    reads: frozenset[str]
+    fair: bool  # whether a fair path starts here
+
+
+def satisfaction(subject: Subject, formula: Formula, fairness: Fairness | None = None,
+                 limits: Limits | None = None) -> list[tuple[Position, bool]] | CheckResult:
+    """Every position of ``subject`` and whether ``formula`` holds there; a
+    :class:`CheckResult` instead when the positions cannot all be built (a range
+    violation, a limit)."""
+    built = _reaction_graph(subject, formula, fairness or Fairness(), limits, None)
+    if isinstance(built, CheckResult):
+        return built
+    graph, _search = built
+    sat = _Labeller(graph).sat(formula)
+    space = graph.space
+    out = []
+    for n in range(graph.size):
+        e = graph.edge[n]
+        target, target_vars = space.show(graph.codes[graph.target[n]])
+        out.append((Position(step_of(space, graph.codes[graph.state[n]], e), target,
+                             target_vars, space.symbol(e.care & space.input_mask),
+                             bool(graph.fair[n])), bool(sat[n])))
+    return out
+
+
+def _reaction_graph(subject: Subject, formula: Formula, fairness: Fairness,
+                    limits: Limits | None, text: str | None
+                    ) -> tuple[ReactionGraph, Search] | CheckResult:
+    """The reaction graph of ``subject`` for ``formula``, or the result that says why
+    there is none (a range violation on the way, a limit)."""
     shown = text or to_string(formula)
     limits = limits or current_limits()
-    fairness = fairness or Fairness()
     observed = frozenset().union(*(E.signals_of(a) for a in [*atoms(formula),
                                                               *fairness.guards]))
     space = StateSpace(subject, observed)
@@ -293,42 +350,42 @@ def check_ctl(subject: Subject, formula: Formula, fairness: Fairness | None = No
                                     f"before {shown} could be decided", counterexample=broken)
     if not search.complete:
         return CheckResult("unknown", f"{shown} not decided; {stopped(search)}")
-    graph = ReactionGraph(space, search.states, fairness)
+    return ReactionGraph(space, search.states, fairness), search
+
+
+def check_ctl(subject: Subject, formula: Formula, fairness: Fairness | None = None,
+              limits: Limits | None = None, text: str | None = None) -> CheckResult:
+    """Whether ``formula`` holds at every initial position of ``subject``: at every
+    reaction of an initial state that starts a fair run (see the module docstring)."""
+    shown = text or to_string(formula)
+    fairness = fairness or Fairness()
+    built = _reaction_graph(subject, formula, fairness, limits, text)
+    if isinstance(built, CheckResult):
+        return built
+    graph, search = built
     sat = _Labeller(graph).sat(formula)
     runs = fairness.describe()
     size = f"{graph.size:,} reachable reactions, {explored(search)}"
-    some = isinstance(formula, Quantified) and formula.path == "E"
-    index = {c: i for i, c in enumerate(graph.codes)}
-    starts = [[n for n in graph.nodes_of(index[c]) if graph.fair[n]]
-              for c in dict.fromkeys(space.initial())]
-    starts = [ns for ns in starts if ns]
+    starts = graph.initial()
     if not starts:
-        return CheckResult("holds", f"{shown} holds vacuously: no initial state starts "
-                                    f"an infinite run ({runs}; {size})")
-    witnesses = []
-    for k, nodes in enumerate(starts):
-        good = [n for n in nodes if sat[n]]
-        if some and not good:
-            return CheckResult("fails", f"{shown} fails: no run from initial state "
-                                        f"{_state_name(graph, nodes[0])} satisfies it "
-                                        f"({runs}; {size})")
-        if not some and len(good) < len(nodes):
-            bad = next(n for n in nodes if not sat[n])
-            trace = _evidence(graph, subject, formula, bad, holds=False)
-            return CheckResult("fails", f"{shown} fails on a run from initial state "
-                                        f"{_state_name(graph, bad)} ({runs}; {size})",
-                               counterexample=trace)
-        witnesses.append(good[0])
-        del k
-    trace = _evidence(graph, subject, formula, witnesses[0], holds=True)
-    where = "on some run from every initial state" if some else "on every run"
-    return CheckResult("holds", f"{shown} holds {where} ({runs}; {size})",
+        return CheckResult("holds", f"{shown} holds vacuously: no initial reaction starts "
+                                    f"a run ({runs}; {size})")
+    bad = next((n for n in starts if not sat[n]), None)
+    if bad is not None:
+        trace = _evidence(graph, subject, formula, bad, holds=False)
+        return CheckResult("fails", f"{shown} fails at the initial reaction "
+                                    f"{_reaction_text(graph, bad)} ({runs}; {size})",
+                           counterexample=trace)
+    trace = _evidence(graph, subject, formula, starts[0], holds=True)
+    return CheckResult("holds", f"{shown} holds at every initial reaction ({runs}; {size})",
                        counterexample=trace)
 
 
-def _state_name(graph: ReactionGraph, node: int) -> str:
-    state = graph.space.show(graph.codes[graph.state[node]])[0]
-    return str(state)
+def _reaction_text(graph: ReactionGraph, node: int) -> str:
+    """The reaction of ``node`` in the seed's notation, ``(input, state, output)``."""
+    step = step_of(graph.space, graph.codes[graph.state[node]], graph.edge[node])
+    return (f"({format_symbol(step.input, graph.space.inputs)}, {step.state}, "
+            f"{format_symbol(step.output)})")
 
 
 class _Labeller:
@@ -370,6 +427,9 @@ class _Labeller:
                     return g.eu(everywhere, self.sat(inner.arg))
                 if isinstance(inner, Until):
                     return g.eu(self.sat(inner.left), self.sat(inner.right))
+                if isinstance(inner, WeakUntil):  # E[a W b] = E[a U b] || EG a
+                    a = self.sat(inner.left)
+                    return _or(g.eu(a, self.sat(inner.right)), g.eg(a))
                 return g.eg(self.sat(inner.arg))
             if isinstance(inner, Next):
                 return _not(g.ex(_not(self.sat(inner.arg))))
@@ -379,8 +439,10 @@ class _Labeller:
                 return _not(g.eu(everywhere, _not(self.sat(inner.arg))))
             a, b = self.sat(inner.left), self.sat(inner.right)
             nb = _not(b)
-            stuck = g.eu(nb, bytearray(x & y for x, y in zip(_not(a), nb, strict=True)))
-            return _not(bytearray(x | y for x, y in zip(stuck, g.eg(nb), strict=True)))
+            stuck = g.eu(nb, _and(_not(a), nb))  # a fair path that breaks a before b
+            if isinstance(inner, WeakUntil):  # A[a W b] = !E[!b U (!a && !b)]
+                return _not(stuck)
+            return _not(_or(stuck, g.eg(nb)))  # A[a U b]: neither that nor EG !b
         raise ValueError(f"'{to_string(f)}' is not CTL: temporal operators need A or E")
 
 
@@ -388,61 +450,76 @@ def _not(x: Sat) -> Sat:
     return bytearray(1 - v for v in x)
 
 
+def _and(x: Sat, y: Sat) -> Sat:
+    return bytearray(a & b for a, b in zip(x, y, strict=True))
+
+
+def _or(x: Sat, y: Sat) -> Sat:
+    return bytearray(a | b for a, b in zip(x, y, strict=True))
+
+
 def _evidence(graph: ReactionGraph, subject: Subject, f: Formula, start: int,
               holds: bool) -> Trace | None:
     """A counterexample (``holds`` False) or witness for ``f`` at node ``start``; None
     for formulas whose evidence is not one run (boolean combinations, atoms)."""
-    found = _evidence_nodes(graph, f, start, holds)
+    found = _evidence_nodes(graph, _Labeller(graph), f, start, holds)
     if found is None:
         return None
     return _trace_of(graph, subject, *found)
 
 
-def _evidence_nodes(graph: ReactionGraph, f: Formula, start: int,
+def _evidence_nodes(graph: ReactionGraph, lab: _Labeller, f: Formula, start: int,
                     holds: bool) -> tuple[list[int], int | None] | None:
-    lab = _Labeller(graph)
-    if not isinstance(f, Quantified):
-        return None
+    """The nodes of one run from ``start`` that shows ``f`` holding (``holds``) or
+    failing there, and where its loop starts (None: a finite path)."""
+    if isinstance(f, Not):
+        return _evidence_nodes(graph, lab, f.arg, start, not holds)
+    # The run to show is always the witness of an existential formula: of ``f`` when an
+    # ``E`` formula holds, of its dual when an ``A`` formula fails.
+    if not isinstance(f, Quantified) or (f.path == "A") == holds:
+        return None  # no single run shows it: a formula about every run holds, ...
     inner = f.arg
     fair = graph.fair
-    # Either way the run to show is one of an existential formula: for a failing `A`
-    # formula, its dual's witness.
-    if (f.path == "A") == holds:
-        return None  # holds for all (no single run shows it) / fails to exist (none)
+
+    def shown(x: Formula) -> Sat:  # the inner formula as the run shows it
+        return lab.sat(x) if holds else _not(lab.sat(x))
+
     nodes: list[int] | None
     loop: int | None = None
-    if isinstance(inner, Next):
-        target = lab.sat(inner.arg) if holds else _not(lab.sat(inner.arg))
+    if isinstance(inner, Next):  # EX g, or AX g failing (EX !g)
+        target = shown(inner.arg)
         nodes = graph.path([start], lambda n: bool(target[n] and fair[n]), min_one=True)
-    elif isinstance(inner, (Eventually, Always)) and (isinstance(inner, Eventually) == holds):
-        # EF g (witness) or AG g (counterexample: EF !g)
-        target = lab.sat(inner.arg) if holds else _not(lab.sat(inner.arg))
+    elif isinstance(inner, (Eventually, Always)) and isinstance(inner, Eventually) == holds:
+        target = shown(inner.arg)  # EF g, or AG g failing (EF !g)
         nodes = graph.path([start], lambda n: bool(target[n] and fair[n]))
     elif isinstance(inner, (Eventually, Always)):
-        # EG g (witness) or AF g (counterexample: EG !g)
-        g = lab.sat(inner.arg) if holds else _not(lab.sat(inner.arg))
+        g = shown(inner.arg)  # EG g, or AF g failing (EG !g)
         graph.eg(g)
         nodes, loop = graph.lasso(start, g)
     else:
-        assert isinstance(inner, Until)
         a, b = lab.sat(inner.left), lab.sat(inner.right)
-        if holds:
-            nodes = graph.path([start], lambda n: bool(b[n] and fair[n]), a)
-        else:
+        if holds:  # E[a U b], or E[a W b]: the same path, or else EG a
+            if isinstance(inner, WeakUntil) and not graph.eu(a, b)[start]:
+                graph.eg(a)
+                nodes, loop = graph.lasso(start, a)
+            else:
+                nodes = graph.path([start], lambda n: bool(b[n] and fair[n]), a)
+        else:  # A[a U b] or A[a W b] failing: b never comes, or a breaks before it
             nb = _not(b)
-            goal = bytearray(x & (1 - y) for x, y in zip(nb, a, strict=True))
-            reach = graph.eu(nb, goal)
-            if reach[start]:
+            goal = _and(nb, _not(a))
+            if graph.eu(nb, goal)[start]:
                 nodes = graph.path([start], lambda n: bool(goal[n] and fair[n]), nb)
             else:
+                assert isinstance(inner, Until), "A[a W b] fails only when a breaks"
                 graph.eg(nb)
                 nodes, loop = graph.lasso(start, nb)
+        return None if nodes is None else (nodes, loop)
     if nodes is None:
         return None
-    if loop is None and not isinstance(inner, Until):
+    if loop is None:
         # The path ends where the inner formula fails (or holds): extend it with that
         # formula's own evidence there, e.g. the lasso of `AF g` after `AG AF g` fails.
-        more = _evidence_nodes(graph, inner.arg, nodes[-1], holds)
+        more = _evidence_nodes(graph, lab, inner.arg, nodes[-1], holds)
         if more is not None:
             return nodes[:-1] + more[0], None if more[1] is None else len(nodes) - 1 + more[1]
     return nodes, loop

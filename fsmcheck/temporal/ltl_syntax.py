@@ -1,8 +1,9 @@
 """Temporal formulas as trees: the syntax of LTL and CTL, a parser and a printer.
 
 One tree serves both logics: LTL uses the operators ``X G F U R W`` directly; CTL puts
-each of ``X G F U`` under a path quantifier (:class:`Quantified`: ``AG f`` is
-``Quantified("A", Always(f))``, ``E[f U g]`` is ``Quantified("E", Until(f, g))``).
+each of ``X G F U W`` under a path quantifier (:class:`Quantified`: ``AG f`` is
+``Quantified("A", Always(f))``, ``E[f U g]`` is ``Quantified("E", Until(f, g))``,
+``A[f W g]`` is ``Quantified("A", WeakUntil(f, g))``).
 Atoms are guard expressions (:mod:`fsmcheck.model.expr`): signals, states,
 ``Member.state``, variable comparisons. The parser leaves their meaning to a resolver,
 so that a spec resolves names against its machine (:mod:`fsmcheck.lang.lower`) and the
@@ -119,10 +120,11 @@ class WeakUntil:
 
 @dataclass(frozen=True, slots=True)
 class Quantified:
-    """A CTL path quantifier (``A`` all paths, ``E`` some path) over ``X G F`` or ``U``."""
+    """A CTL path quantifier (``A`` all paths, ``E`` some path) over ``X G F``, ``U`` or
+    ``W``."""
 
     path: Literal["A", "E"]
-    arg: Next | Always | Eventually | Until
+    arg: Next | Always | Eventually | Until | WeakUntil
 
 
 Formula = (Atom | Not | And | Or | Implies | Iff | Next | Always | Eventually | Until
@@ -195,8 +197,9 @@ def _show(f: Formula) -> tuple[str, int]:
         return f"{op} {_wrap(f.arg, _P_UNARY)}", _P_UNARY
     if isinstance(f, Quantified):
         inner = f.arg
-        if isinstance(inner, Until):
-            return f"{f.path}[{to_string(inner.left)} U {to_string(inner.right)}]", _P_ATOM
+        if isinstance(inner, (Until, WeakUntil)):
+            op = "U" if isinstance(inner, Until) else "W"
+            return f"{f.path}[{to_string(inner.left)} {op} {to_string(inner.right)}]", _P_ATOM
         op = {Next: "X", Always: "G", Eventually: "F"}[type(inner)]
         return f"{f.path}{op} {_wrap(inner.arg, _P_UNARY)}", _P_UNARY
     if isinstance(f, (Until, Release, WeakUntil)):
@@ -456,11 +459,12 @@ class _Parser:
         left = self._unary()
         tok = self.tok
         if tok.kind == "name" and tok.text in _BINARY_LTL:
-            if self.logic == "ctl" and tok.text == "U" and self.until_left:
-                return left  # the U of an enclosing A[f U g]
+            if self.logic == "ctl" and tok.text in ("U", "W") and self.until_left:
+                return left  # the U of an enclosing A[f U g] (or W of A[f W g])
             if self.logic == "ctl":
+                op = "W" if tok.text == "W" else "U"
                 self._fail(f"'{tok.text}' needs a path quantifier in CTL", tok.start, 1,
-                           "write A[f U g] or E[f U g]")
+                           f"write A[f {op} g] or E[f {op} g]")
             self._take()
             a, b = self._formula(left), self._formula(self._binary())
             if tok.text == "U":
@@ -488,19 +492,19 @@ class _Parser:
                 path: Literal["A", "E"] = "A" if tok.text == "A" else "E"
                 self._expect("[")
                 left = self._formula(self._imp_no_until())
-                if not (self.tok.kind == "name" and self.tok.text == "U"):
-                    self._error_here("'U'")
-                self._take()
+                if not (self.tok.kind == "name" and self.tok.text in ("U", "W")):
+                    self._error_here("'U' or 'W'")
+                weak = self._take().text == "W"
                 right = self._formula(self._iff())
                 self._expect("]")
-                return Quantified(path, Until(left, right))
+                return Quantified(path, WeakUntil(left, right) if weak else Until(left, right))
             inner = _temporal(tok.text[1], self._formula(self._unary()))
             assert not isinstance(inner, Not)
             return Quantified("A" if tok.text[0] == "A" else "E", inner)
         return self._compare()
 
     def _imp_no_until(self) -> Formula | Node:
-        # Inside A[f U g] the U belongs to the quantifier (CTL mode forbids a bare U).
+        # Inside A[f U g] the U (or W) belongs to the quantifier (CTL forbids a bare one).
         self.until_left += 1
         try:
             return self._iff()

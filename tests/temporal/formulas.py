@@ -43,7 +43,8 @@ def ctl_formulas(max_leaves: int = 8) -> st.SearchStrategy[T.Formula]:
             st.tuples(st.sampled_from([T.And, T.Or, T.Implies, T.Iff]), sub, sub)
             .map(lambda p: p[0](p[1], p[2])),
             st.tuples(path, unary, sub).map(lambda p: T.Quantified(p[0], p[1](p[2]))),
-            st.tuples(path, sub, sub).map(lambda p: T.Quantified(p[0], T.Until(p[1], p[2]))),
+            st.tuples(path, st.sampled_from([T.Until, T.WeakUntil]), sub, sub)
+            .map(lambda p: T.Quantified(p[0], p[1](p[2], p[3]))),
         )
 
     return st.recursive(leaf, extend, max_leaves=max_leaves)

@@ -79,10 +79,14 @@ def test_the_traffic_light() -> None:
         return check_ctl(LIGHT, T.parse(text, "ctl", atom=STATES), fairness).status
 
     assert ctl("AG EF green") == "holds"
-    assert ctl("EG red") == "holds"
+    assert ctl("EG red") == "fails"  # not from the initial reaction that turns green
+    assert ctl("AF !red") == "fails"  # but from the others red may last forever
     assert ctl("AG (sigY -> AX (sigY || sigR))") == "holds"
     assert ctl("AF green") == "fails"
     assert ctl("EF (green && sigR)") == "fails"
+    assert ctl("A[red W green]") == "holds"
+    assert ctl("A[red U green]") == "fails"
+    assert ctl("E[!yellow U green]") == "holds"
 
 
 def test_evidence_replays_and_closes() -> None:
@@ -92,9 +96,10 @@ def test_evidence_replays_and_closes() -> None:
     w = check_ctl(LIGHT, T.parse("EF yellow", "ctl", atom=STATES))
     assert w.status == "holds" and w.counterexample is not None
     assert w.counterexample.final == "yellow"
-    g = check_ctl(LIGHT, T.parse("EG !green", "ctl", atom=STATES))
-    assert g.status == "holds" and g.counterexample is not None
-    assert_closes(g.counterexample)
+    g = check_ctl(LIGHT, T.parse("AF !red", "ctl", atom=STATES))
+    assert g.status == "fails" and g.counterexample is not None
+    assert_closes(g.counterexample)  # EG red, from the initial reaction where it holds
+    assert {s.state for s in g.counterexample.steps} == {"red"}
     u = check_ctl(LIGHT, T.parse("AG (red -> A[red U green])", "ctl", atom=STATES))
     assert u.status == "fails"
 

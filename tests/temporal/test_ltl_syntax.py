@@ -57,6 +57,8 @@ def test_ctl_operators() -> None:
         "A", T.Until(a, T.Quantified("E", T.Until(b, c))))
     assert T.parse("AG (a -> AF b)", "ctl") == T.Quantified(
         "A", T.Always(T.Implies(a, T.Quantified("A", T.Eventually(b)))))
+    assert T.parse("E[a W A[b W c] || a]", "ctl") == T.Quantified(
+        "E", T.WeakUntil(a, T.Or(T.Quantified("A", T.WeakUntil(b, c)), a)))
 
 
 @pytest.mark.parametrize(("text", "logic", "column", "message"), [
@@ -64,9 +66,10 @@ def test_ctl_operators() -> None:
     ("AG a", "ltl", 1, "'AG' is a CTL operator"),
     ("AG (a U b)", "ctl", 7, "'U' needs a path quantifier in CTL"),
     ("G a", "ctl", 1, "'G' needs a path quantifier in CTL"),
+    ("AG (a W b)", "ctl", 7, "'W' needs a path quantifier in CTL"),
     ("a $ b", "ltl", 3, "unexpected character '$'"),
     ("count + 1", "ltl", 1, "expected a condition, found a number"),
-    ("A[a b]", "ctl", 5, "expected 'U', found 'b'"),
+    ("A[a b]", "ctl", 5, "expected 'U' or 'W', found 'b'"),
     ("(a || b", "ltl", 8, "expected ')'"),
 ])
 def test_errors_point_at_the_token(text: str, logic: T.Logic, column: int,
