@@ -3,6 +3,10 @@ counterexamples that replay and close."""
 
 from __future__ import annotations
 
+import doctest
+import importlib
+
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -111,3 +115,9 @@ def test_a_limit_gives_unknown_never_holds() -> None:
     system = load_file("specs/intersection.fsm").systems["Intersection"]
     r = check_ltl(system, T.parse("G (sigG -> !pedG)"), limits=Limits(max_states=20))
     assert r.status == "unknown" and "state limit" in r.message
+
+
+@pytest.mark.parametrize("name", ["fsmcheck.temporal.ltl_normal", "fsmcheck.temporal.ltl_tableau"])
+def test_the_modules_examples_run(name: str) -> None:
+    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
+    assert result.failed == 0 and result.attempted > 0
