@@ -64,7 +64,7 @@ def machine_text(name: str, overlap: bool, seed: int = 1) -> str:
 def time_in_process(path: Path, repeat: int) -> tuple[list[float], list[float], list[float]]:
     """(load seconds, check seconds, check CPU seconds) per repetition, in this process
     (z3 already loaded)."""
-    from fsmcheck.analyses.checks import run_checks
+    from fsmcheck.checks import run_checks
     from fsmcheck.compile import z3guards  # noqa: F401  (z3 loaded before timing)
     from fsmcheck.lang.loader import load_file
 

@@ -17,7 +17,7 @@ far too many combinations of modes and values to enumerate blindly (about 10^16 
 N = 8, 10^60 for N = 32; only about 41 N of them are reachable, which is why a sampled
 explicit search helps PDR). ``never`` two lights green at once is not inductive as
 stated (it needs "a light is green only in its turn"). PDR (IC3 over z3 with
-localization abstraction and a Houdini strengthening, :mod:`fsmcheck.symbolic.ic3`)
+localization abstraction and a Houdini strengthening, :mod:`fsmcheck.compile.z3ic3`)
 proves it for N = 8, 16 and 32 (N = 32 in well under a minute on two cores); a mutant
 whose scheduler starts two lights at once fails fast with a replayed trace (``auto``:
 BMC first). The first spurious abstract path is refuted by the scheduler's ``turn``
@@ -46,7 +46,7 @@ from fsmcheck.export.promela import to_promela
 from fsmcheck.lang.loader import load_text
 from fsmcheck.temporal.fairness import Fairness
 from fsmcheck.temporal.ltl import check_ltl
-from fsmcheck.temporal.ltl_syntax import parse
+from fsmcheck.lang.formula import parse
 
 # (fsmcheck formula, SPIN formula, expected verdict)
 PROPERTIES = [

@@ -15,8 +15,8 @@ import sys
 from pathlib import Path
 
 from fsmcheck.analyses.determinacy import check_deterministic, check_receptive
+from fsmcheck.errors import read_source
 from fsmcheck.importers.kiss2 import load_kiss2, read_kiss2
-from fsmcheck.lang.loader import read_source
 
 ROOT = Path(__file__).resolve().parent.parent
 REPORT = ROOT / "docs" / "kiss2-report.md"

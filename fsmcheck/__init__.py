@@ -18,6 +18,8 @@ True
 
 __version__ = "0.1.0"
 
+import sys
+
 from .analyses.determinacy import check_deterministic, check_receptive
 from .analyses.simulate import (
     all_traces,
@@ -33,6 +35,23 @@ from .lang.loader import Spec, load_file, load_text
 from .model.machine import ABSENT, Machine, Transition
 from .model.trace import Step, Trace
 from .results import CheckResult, Witness
+
+
+def load_ipython_extension(shell: object) -> None:
+    """``%load_ext fsmcheck``: machines show as their state diagrams."""
+    from .render.notebook import register
+
+    register(shell)
+
+
+def _in_ipython() -> object | None:
+    """The running IPython shell, if this import happens inside one (never imports it)."""
+    ipython = sys.modules.get("IPython")
+    return ipython.get_ipython() if ipython is not None else None
+
+
+if (_shell := _in_ipython()) is not None:
+    load_ipython_extension(_shell)
 
 __all__ = [
     "ABSENT",

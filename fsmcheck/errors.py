@@ -12,8 +12,10 @@ carrying one or more :class:`Diagnostic` records. A diagnostic renders as::
 from __future__ import annotations
 
 import difflib
+import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 
 @dataclass(frozen=True, slots=True)
@@ -148,3 +150,47 @@ def _edit_distance(a: str, b: str) -> int:
                 cur[j] = min(cur[j], prev2[j - 2] + 1)
         prev2, prev = prev, cur
     return prev[len(b)]
+
+
+MAX_FILE_BYTES = 16 * 1024 * 1024
+
+
+def read_source(path: str | os.PathLike[str]) -> Source:
+    """The text of a spec file, or an :class:`FsmError` saying why it cannot be read."""
+    p = Path(path)
+    shown = str(path)
+    if p.is_dir():
+        raise FsmUsageError(Diagnostic("is a directory, not a file", None, path=shown,
+                                       hint="'fsmcheck check' takes directories"))
+    try:
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise FsmUsageError(Diagnostic(f"file is too large ({size} bytes)", None,
+                                           path=shown))
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise FsmUsageError(Diagnostic("no such file", None, path=shown)) from None
+    except PermissionError:
+        raise FsmUsageError(Diagnostic("permission denied", None, path=shown)) from None
+    except OSError as err:
+        raise FsmUsageError(Diagnostic(f"cannot read: {err.strerror}", None,
+                                       path=shown)) from None
+    if b"\x00" in data:
+        raise FsmUsageError(Diagnostic("not a text file (it contains NUL bytes)", None,
+                                       path=shown))
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        raise FsmUsageError(_not_utf8(shown, data, err)) from None
+    return Source(shown, text)
+
+
+def _not_utf8(shown: str, data: bytes, err: UnicodeDecodeError) -> Diagnostic:
+    """Point at the first byte that is not UTF-8, in the line shown with U+FFFD for it."""
+    line = data[: err.start].count(b"\n") + 1
+    line_start = data.rfind(b"\n", 0, err.start) + 1
+    column = len(data[line_start: err.start].decode("utf-8", "replace")) + 1
+    source = Source(shown, data.decode("utf-8", "replace"))
+    return Diagnostic(f"not UTF-8 text: byte 0x{data[err.start]:02x} cannot be decoded",
+                      Span(source, line, column, line, column + 1),
+                      "save the file as UTF-8")

@@ -8,7 +8,7 @@ and a check that cannot be decided (a limit was reached, or its kind is not impl
 fails too, so that nothing unproven is reported as passing. A spec that does not load is
 a collection error that shows the ``file:line:col`` diagnostics.
 
-The checks are run by :func:`fsmcheck.analyses.checks.run_check`, the same code as
+The checks are run by :func:`fsmcheck.checks.run_check`, the same code as
 ``fsmcheck check``.
 """
 
@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 import pytest
 
 if TYPE_CHECKING:
-    from .analyses.checks import CheckOutcome
+    from .checks import CheckOutcome
     from .lang.loader import Spec
     from .lang.lower import CheckSpec
 
@@ -92,7 +92,7 @@ class FsmCheckItem(pytest.Item):
         self.check = check
 
     def runtest(self) -> None:
-        from .analyses.checks import NotImplementedCheck, run_check
+        from .checks import NotImplementedCheck, run_check
 
         try:
             outcome = run_check(self.spec, self.check)

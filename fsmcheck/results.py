@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -57,16 +57,13 @@ class CheckResult:
     """The verdict on one property of one subject.
 
     ``holds`` is about the property itself (``deterministic``), not about a ``check
-    not`` line; the caller applies the negation. ``statistics`` says what a search had
-    explored when a limit stopped it (``limit``, ``states``, ``depth``, ``seconds``,
-    ``resident_memory``), for an ``unknown`` verdict.
+    not`` line; the caller applies the negation.
     """
 
     status: Status
     message: str
     witnesses: tuple[Witness, ...] = ()
     counterexample: Trace | None = None
-    statistics: Mapping[str, Any] | None = None
 
     @property
     def holds(self) -> bool:

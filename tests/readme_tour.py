@@ -69,6 +69,8 @@ def _session_env() -> dict[str, str]:
     # summary lines when CI is set, which would change the output shown).
     env = {k: v for k, v in os.environ.items() if k not in ("CI", "BUILD_NUMBER")}
     env["COLUMNS"] = "80"
+    # this checkout's code, even when another checkout is installed in editable mode
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [env.get("PYTHONPATH")])])
     return env
 
 

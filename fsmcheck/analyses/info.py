@@ -5,10 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..compose.system import System
 from ..engine.model import StateSpace
 from ..engine.search import Limits, current_limits, explore
 from ..model.machine import Machine
+from ..model.system import System
 from ..model.trace import state_json
 from .statespace import Subject
 

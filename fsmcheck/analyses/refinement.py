@@ -97,7 +97,7 @@ def in_environment_of(impl: Machine, spec: Machine) -> Machine:
                       and signal_of(i) in spec_groups)
     if not extra:
         return impl
-    from ..compose.system import without_inputs
+    from ..model.system import without_inputs
 
     return without_inputs(impl, extra)
 

@@ -13,8 +13,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ..analyses.checks import CheckOutcome, NotImplementedCheck, run_check, run_checks
 from ..analyses.statespace import subject_of
+from ..checks import CheckOutcome, NotImplementedCheck, run_check, run_checks
 from ..errors import Diagnostic, FsmUsageError
 from ..explorer import DEFAULT_MAX_STATES, TraceInput, explorer_html
 from ..lang.loader import Spec, load_file

@@ -25,10 +25,10 @@ from typing import Any
 
 import z3
 
-from ..compose.system import System
 from ..model import expr as E
 from ..model.machine import Machine, ProductState
 from ..model.signals import groups
+from ..model.system import System
 from ..model.trace import Step, Valuation
 
 

@@ -13,8 +13,8 @@ from collections.abc import Iterable
 from ..model import expr as E
 from ..model.fsm_text import KEYWORDS, is_identifier, to_fsm_text
 from ..model.machine import Assignment, Machine, ProductState, Transition, Variable
+from ..model.system import System
 from .flatten import flatten
-from .system import System
 
 
 def _spell(raw: str, taken: set[str]) -> str:

@@ -18,24 +18,16 @@ import itertools
 from collections.abc import Iterator
 
 from ..model import expr as E
-from ..model.machine import Assignment, Machine, ProductState, Transition, Variable
-from .rewrite import specialise
-from .system import Member, System
-
-
-def member_transitions(m: Machine, state: str) -> list[Transition]:
-    """The transitions of ``m`` from ``state``, with stuttering made explicit.
-
-    A ``stutter`` machine gets a self-loop on "no input present" (no outputs, no
-    assignments), and its own transitions are restricted to "some input present".
-    """
-    own = list(m.transitions_from(state))
-    if not m.stutter:
-        return own
-    some = E.disj(*(E.Signal(s) for s in m.inputs))
-    loop = Transition(state, state, E.negate(some), frozenset(), False, (), 0)
-    return [loop, *(Transition(t.source, t.target, E.conj(t.guard, some), t.outputs,
-                               t.is_else, t.assignments, t.line, t.span) for t in own)]
+from ..model.machine import (
+    Assignment,
+    Machine,
+    ProductState,
+    Transition,
+    Variable,
+    member_transitions,
+)
+from ..model.rewrite import specialise
+from ..model.system import Member, System
 
 
 def _var_names(m: Member) -> dict[str, str]:

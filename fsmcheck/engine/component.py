@@ -13,10 +13,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from ..compose.flatten import member_transitions
-from ..compose.rewrite import specialise
 from ..model import expr as E
-from ..model.machine import Machine, Transition
+from ..model.machine import Machine, Transition, member_transitions
+from ..model.rewrite import specialise
 from ..model.signals import Exclusion, groups
 from ..model.trace import Valuation
 

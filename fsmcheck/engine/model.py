@@ -12,9 +12,9 @@ import itertools
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-from ..compose.system import System
 from ..model.machine import Machine, ProductState
 from ..model.signals import Exclusion
+from ..model.system import System
 from ..model.trace import Valuation
 from .component import VIOLATION, Component, LocalReaction
 
@@ -70,7 +70,7 @@ class StateSpace:
     ----------
     subject
         A :class:`~fsmcheck.model.machine.Machine` or a
-        :class:`~fsmcheck.compose.system.System`.
+        :class:`~fsmcheck.model.system.System`.
     observe
         Input signals that every edge must decide (for properties that read inputs the
         guards do not): edges are split on them.

@@ -27,11 +27,11 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..compose.system import System
 from ..engine.model import Edge, StateSpace
 from ..errors import Diagnostic, FsmUsageError
 from ..model import expr as E
 from ..model.machine import Machine, Transition
+from ..model.system import System
 from ..model.trace import format_symbol, state_json
 
 Subject = Machine | System

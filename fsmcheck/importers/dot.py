@@ -74,17 +74,14 @@ import os
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
-from ..errors import Diagnostic, FsmSyntaxError, FsmUsageError, Source, Span
+from ..errors import Diagnostic, FsmSyntaxError, FsmUsageError, Source, Span, read_source
 from ..model import expr as E
 from ..model.fsm_text import is_identifier
 from ..model.machine import Machine, Transition
 from ..model.signals import valued
 from .kiss2 import machine_name, unique_identifiers
-
-if TYPE_CHECKING:
-    from ..lang.loader import Spec
 
 Kind = Literal["auto", "mealy", "moore", "dfa"]
 KINDS: tuple[str, ...] = ("auto", "mealy", "moore", "dfa")
@@ -717,31 +714,12 @@ def parse_dot(text: str, path: str = "<string>", name: str | None = None,
 def read_dot_machine(path: str | os.PathLike[str], kind: Kind = "auto") -> DotMachine:
     """A ``.dot`` file (read with the same checks as ``.fsm`` files) as a
     :class:`DotMachine`."""
-    from ..lang.loader import read_source
-
     return to_machine(read_dot(read_source(path)), machine_name(path), kind)
 
 
 def load_dot(path: str | os.PathLike[str], kind: Kind = "auto") -> Machine:
     """The machine of a ``.dot`` file."""
     return read_dot_machine(path, kind).machine
-
-
-def load_dot_spec(path: str | os.PathLike[str]) -> Spec:
-    """A ``.dot`` file as a :class:`~fsmcheck.lang.loader.Spec` with one machine.
-
-    Like a KISS2 file, a DOT model states no properties; the spec carries the two the
-    format raises, ``check deterministic`` (an ONFSM is not) and ``check receptive``
-    (a partial machine is not), located at the first edge.
-    """
-    from ..lang.loader import read_source
-    from . import format_spec
-
-    source = read_source(path)
-    graph = read_dot(source)
-    m = to_machine(graph, machine_name(path)).machine
-    line = m.transitions[0].line if m.transitions else (graph.span.line if graph.span else 1)
-    return format_spec(source, m, line)
 
 
 def common_alphabet(*machines: Machine) -> tuple[Machine, ...]:
@@ -771,7 +749,6 @@ __all__ = [
     "DotNode",
     "common_alphabet",
     "load_dot",
-    "load_dot_spec",
     "parse_dot",
     "read_dot",
     "read_dot_machine",

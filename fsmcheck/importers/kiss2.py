@@ -43,15 +43,12 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
-from ..errors import Diagnostic, FsmSyntaxError, FsmUsageError, Source, Span
+from ..errors import Diagnostic, FsmSyntaxError, FsmUsageError, Source, Span, read_source
 from ..model import expr as E
 from ..model.fsm_text import KEYWORDS, is_identifier
 from ..model.machine import Machine, Transition
-
-if TYPE_CHECKING:
-    from ..lang.loader import Spec
 
 DontCare = Literal["absent", "choice"]
 
@@ -309,26 +306,8 @@ def parse_kiss2(text: str, path: str = "<string>", name: str | None = None,
 
 def load_kiss2(path: str | os.PathLike[str], dont_care: DontCare = "absent") -> Machine:
     """The machine of a ``.kiss2`` file (read with the same checks as ``.fsm`` files)."""
-    from ..lang.loader import read_source
-
     source = read_source(path)
     return to_machine(read_kiss2(source), machine_name(path), dont_care)
-
-
-def load_kiss2_spec(path: str | os.PathLike[str]) -> Spec:
-    """A ``.kiss2`` file as a :class:`~fsmcheck.lang.loader.Spec` with one machine.
-
-    A KISS2 file states no properties; the spec carries the two that the format raises,
-    ``check deterministic`` and ``check receptive`` (located at the first row), so that
-    ``fsmcheck check FILE.kiss2`` says whether the rows overlap and where they leave gaps.
-    """
-    from ..lang.loader import read_source
-    from . import format_spec
-
-    source = read_source(path)
-    k = read_kiss2(source)
-    return format_spec(source, to_machine(k, machine_name(path)),
-                       k.rows[0].line if k.rows else 1)
 
 
 __all__ = [
@@ -337,7 +316,6 @@ __all__ = [
     "Kiss2Row",
     "identifier",
     "load_kiss2",
-    "load_kiss2_spec",
     "machine_name",
     "parse_kiss2",
     "read_kiss2",

@@ -11,7 +11,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..compose.system import System
 from ..errors import (
     Diagnostic,
     FsmError,
@@ -20,14 +19,14 @@ from ..errors import (
     Source,
     Span,
     did_you_mean,
+    read_source,
 )
 from ..model.machine import Machine
+from ..model.system import System
 from .ast import FileAst
 from .lower import CheckSpec, lower_machine
 from .lower_system import Machines, lower_system
 from .parser import parse_text
-
-MAX_FILE_BYTES = 16 * 1024 * 1024
 
 
 @dataclass(frozen=True)
@@ -59,45 +58,27 @@ class Spec:
         raise FsmUsageError(Diagnostic(f"no machine '{name}' in {self.path}", None, hint))
 
 
-def read_source(path: str | os.PathLike[str]) -> Source:
-    """The text of a spec file, or an :class:`FsmError` saying why it cannot be read."""
-    p = Path(path)
-    shown = str(path)
-    if p.is_dir():
-        raise FsmUsageError(Diagnostic("is a directory, not a file", None, path=shown,
-                                       hint="'fsmcheck check' takes directories"))
-    try:
-        size = p.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise FsmUsageError(Diagnostic(f"file is too large ({size} bytes)", None,
-                                           path=shown))
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise FsmUsageError(Diagnostic("no such file", None, path=shown)) from None
-    except PermissionError:
-        raise FsmUsageError(Diagnostic("permission denied", None, path=shown)) from None
-    except OSError as err:
-        raise FsmUsageError(Diagnostic(f"cannot read: {err.strerror}", None,
-                                       path=shown)) from None
-    if b"\x00" in data:
-        raise FsmUsageError(Diagnostic("not a text file (it contains NUL bytes)", None,
-                                       path=shown))
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as err:
-        raise FsmUsageError(_not_utf8(shown, data, err)) from None
-    return Source(shown, text)
+def _format_spec(path: str) -> Spec:
+    """The spec a ``.kiss2`` or ``.dot`` file stands for: its one machine, and the two
+    checks the format raises, located at its first row or edge, since such a file states
+    no properties: ``check deterministic`` (rows or edges may overlap; an ONFSM is not)
+    and ``check receptive`` (an incompletely specified or partial machine is not)."""
+    from ..importers import dot, kiss2
 
-
-def _not_utf8(shown: str, data: bytes, err: UnicodeDecodeError) -> Diagnostic:
-    """Point at the first byte that is not UTF-8, in the line shown with U+FFFD for it."""
-    line = data[: err.start].count(b"\n") + 1
-    line_start = data.rfind(b"\n", 0, err.start) + 1
-    column = len(data[line_start: err.start].decode("utf-8", "replace")) + 1
-    source = Source(shown, data.decode("utf-8", "replace"))
-    return Diagnostic(f"not UTF-8 text: byte 0x{data[err.start]:02x} cannot be decoded",
-                      Span(source, line, column, line, column + 1),
-                      "save the file as UTF-8")
+    source = read_source(path)
+    if path.endswith(".kiss2"):
+        k = kiss2.read_kiss2(source)
+        machine = kiss2.to_machine(k, kiss2.machine_name(path))
+        line = k.rows[0].line if k.rows else 1
+    else:
+        graph = dot.read_dot(source)
+        machine = dot.to_machine(graph, kiss2.machine_name(path)).machine
+        line = machine.transitions[0].line if machine.transitions else (
+            graph.span.line if graph.span else 1)
+    span = Span(source, line, 1, line, 1 + len(source.line_text(line).rstrip()))
+    checks = tuple(CheckSpec(subject=machine.name, kind=kind, negated=False, arg=None,
+                             text=kind, span=span) for kind in ("deterministic", "receptive"))
+    return Spec(source.path, source, {machine.name: machine}, (machine.name,), checks)
 
 
 class _Loader:
@@ -108,15 +89,8 @@ class _Loader:
         key = path.resolve()
         if key in self.cache:
             return self.cache[key]
-        if path.suffix == ".kiss2":  # KISS2 benchmarks load as one machine (docs/cli.md)
-            from ..importers.kiss2 import load_kiss2_spec
-
-            self.cache[key] = load_kiss2_spec(shown)
-            return self.cache[key]
-        if path.suffix == ".dot":  # Mealy/Moore/DFA models in DOT load as one machine
-            from ..importers.dot import load_dot_spec
-
-            self.cache[key] = load_dot_spec(shown)
+        if path.suffix in (".kiss2", ".dot"):  # other formats load as one machine
+            self.cache[key] = _format_spec(shown)
             return self.cache[key]
         source = read_source(shown)
         spec = self.build(parse_text(source.text, shown), key, (*stack, key))

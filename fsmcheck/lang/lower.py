@@ -10,10 +10,10 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 
 from ..errors import Diagnostic, ModelError, Span, did_you_mean
+from ..lang.formula import Formula, parse_formula
 from ..model import expr as E
 from ..model.machine import Assignment, Machine, Transition, Variable, resolve_else
 from ..model.signals import groups, quoted_value, signal_of, value_text, valued, values_of
-from ..temporal.ltl_syntax import Formula, parse_formula
 from .ast import CheckAst, MachineAst, Name, Node
 
 

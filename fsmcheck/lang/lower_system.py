@@ -1,4 +1,4 @@
-"""``system`` blocks to :class:`~fsmcheck.compose.system.System`: members resolved,
+"""``system`` blocks to :class:`~fsmcheck.model.system.System`: members resolved,
 signals renamed, the composition validated, the checks lowered; errors located.
 
 A system is a machine everywhere else: :class:`Machines` is the mapping a
@@ -10,18 +10,18 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
 
+from ..compose.build import make_system
 from ..compose.flatten import flatten
-from ..compose.system import (
+from ..errors import Diagnostic, did_you_mean
+from ..model.machine import Machine, Variable
+from ..model.signals import groups, signal_of, split, valued
+from ..model.system import (
     Member,
     System,
     align_enumerations,
     composition_problems,
-    make_system,
     rename_machine,
 )
-from ..errors import Diagnostic, did_you_mean
-from ..model.machine import Machine, Variable
-from ..model.signals import groups, signal_of, split, valued
 from .ast import SystemAst
 from .lower import CheckSpec, _Errors, _lower_check, make_scope, with_fairness
 

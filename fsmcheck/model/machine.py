@@ -265,32 +265,6 @@ class Machine:
         return (f"Machine({self.name!r}, states={list(self.states)!r}, "
                 f"inputs={list(self.inputs)!r}, outputs={list(self.outputs)!r})")
 
-    # -- Jupyter: a machine shows as its state diagram ---------------------------------
-
-    def _repr_svg_(self) -> str | None:
-        """The state diagram as SVG, or None when no Graphviz program is installed."""
-        try:  # a notebook's display must never raise; without 'dot' it shows repr()
-            from ..render.diagram import machine_dot, render_dot
-
-            return render_dot(machine_dot(self), "svg").decode("utf-8")
-        except Exception:
-            return None
-
-    def _repr_mimebundle_(self, include: object = None,
-                          exclude: object = None) -> dict[str, str]:
-        """SVG when it can be drawn, the DOT source always, and the plain repr."""
-        bundle = {"text/plain": repr(self)}
-        try:
-            from ..render.diagram import machine_dot
-
-            bundle["text/vnd.graphviz"] = machine_dot(self)
-        except Exception:
-            return bundle
-        svg = self._repr_svg_()
-        if svg is not None:
-            bundle["image/svg+xml"] = svg
-        return bundle
-
 
 def resolve_else(transitions: list[Transition] | tuple[Transition, ...]) -> tuple[Transition, ...]:
     """Replace each ``else`` guard by the complement of the other guards of its source.
@@ -323,3 +297,18 @@ __all__ = [
     "Variable",
     "resolve_else",
 ]
+
+
+def member_transitions(m: Machine, state: str) -> list[Transition]:
+    """The transitions of ``m`` from ``state``, with stuttering made explicit.
+
+    A ``stutter`` machine gets a self-loop on "no input present" (no outputs, no
+    assignments), and its own transitions are restricted to "some input present".
+    """
+    own = list(m.transitions_from(state))
+    if not m.stutter:
+        return own
+    some = disj(*(Signal(s) for s in m.inputs))
+    loop = Transition(state, state, negate(some), frozenset(), False, (), 0)
+    return [loop, *(Transition(t.source, t.target, conj(t.guard, some), t.outputs,
+                               t.is_else, t.assignments, t.line, t.span) for t in own)]

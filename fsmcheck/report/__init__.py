@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from ..analyses.checks import CheckOutcome
+from ..checks import CheckOutcome
 from ..errors import FsmError
 from ..lang.loader import Spec
 

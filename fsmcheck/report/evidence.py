@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-from ..analyses.checks import CheckOutcome
+from ..checks import CheckOutcome
 from ..lang.loader import Spec
 from ..model.machine import Machine, Transition
 from ..model.trace import Trace, trace_table

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from ..analyses.checks import CheckOutcome
+from ..checks import CheckOutcome
 from . import FileReport
 from .evidence import evidence_text
 from .rules import check_rule, error_rule

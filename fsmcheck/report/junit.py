@@ -11,7 +11,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 
 from .. import __version__
-from ..analyses.checks import CheckOutcome
+from ..checks import CheckOutcome
 from . import FileReport
 from .evidence import evidence_text
 from .rules import error_rule

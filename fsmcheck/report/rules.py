@@ -51,7 +51,7 @@ def rule_description(rule: str) -> str:
 
 
 def error_rule(err: FsmError) -> str:
-    from ..analyses.checks import NotImplementedCheck
+    from ..checks import NotImplementedCheck
 
     if isinstance(err, NotImplementedCheck):
         return "fsmcheck/not-implemented"

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from .. import __version__
-from ..analyses.checks import CheckOutcome
+from ..checks import CheckOutcome
 from ..errors import Span
 from ..model.trace import format_symbol
 from . import FileReport

@@ -23,12 +23,12 @@ from typing import Any
 
 from ..analyses.statespace import Subject, replayed
 from ..compile import z3system as Z
+from ..compile.z3ic3 import prove
 from ..engine.search import Limits, current_limits
 from ..model import expr as E
 from ..model.trace import Trace
 from ..results import CheckResult
 from .choice import Engine
-from .ic3 import prove
 
 EXPLICIT_LIMIT = 10**6  # `auto`: state spaces up to this size are enumerated
 BMC_DEPTH = 50  # `bmc`: the default bound

@@ -18,7 +18,7 @@ A bound proves nothing beyond it: without a violation the verdict is ``unknown``
 Examples
 --------
 >>> from fsmcheck.lang.loader import load_file
->>> from fsmcheck.temporal.ltl_syntax import parse
+>>> from fsmcheck.lang.formula import parse
 >>> light = load_file("specs/traffic_light.fsm").machine("TrafficLight")
 >>> r = check_ltl_symbolic(light, parse("G (sigG -> X sigG)"), None, "bmc")
 >>> r.status, len(r.counterexample.steps)
@@ -32,17 +32,16 @@ from __future__ import annotations
 import time
 from typing import Any
 
-import z3
-
 from ..analyses.statespace import Subject, replayed
 from ..compile import z3system as Z
+from ..compile.z3unroll import Automaton, Unrolling
 from ..engine.search import Limits, current_limits
+from ..lang.formula import Formula, Not, to_string
 from ..model import expr as E
 from ..model.trace import Step, Trace
 from ..results import CheckResult
 from ..temporal.fairness import Fairness
-from ..temporal.ltl import Buchi, check_ltl, holds_on_lasso, is_cosafe, simplify, to_buchi
-from ..temporal.ltl_syntax import Formula, Not, to_string
+from ..temporal.ltl import check_ltl, holds_on_lasso, is_cosafe, simplify, to_buchi
 from .choice import Engine
 from .engines import AUTO_DEPTH, BMC_DEPTH, EXPLICIT_LIMIT, with_auto_note
 
@@ -53,125 +52,6 @@ def is_safety(formula: Formula) -> bool:
     """Whether the symbolic engines decide ``formula``: its negation is co-safe (every
     violation has a bad prefix, where the automaton of the negation is in a sink)."""
     return is_cosafe(simplify(Not(formula)))
-
-
-class _Unrolling:
-    """The system unrolled together with the automaton of the negated formula."""
-
-    def __init__(self, subject: Subject, enc: Z.Encoding, buchi: Buchi,
-                 deadline: float | None):
-        self.subject, self.enc, self.buchi, self.deadline = subject, enc, buchi, deadline
-        self.sol = Z.solver()
-        self.frames = [enc.frame("s0")]
-        self.xs: list[Z.Reaction] = []
-        # the automaton as its subset construction: nodes[i][n] says that some run of
-        # the automaton on the first i reactions is in node n (no choice to encode)
-        self.nodes = [[z3.BoolVal(n in buchi.initial) for n in range(buchi.size)]]
-        self.tail: tuple[tuple[Z.Frame, ...], tuple[Z.Reaction, ...]] = ((), ())
-        self.sol.add(enc.init(self.frames[0]), enc.valid(self.frames[0]))
-
-    def _enabled(self, s: Z.Frame, x: Z.Reaction) -> list[Any]:
-        """For each node, whether the reaction ``x`` from ``s`` satisfies its literals."""
-        b, enc = self.buchi, self.enc
-        props = [enc.prop(a, s, x) for a in b.atoms]
-        out = []
-        for n in range(b.size):
-            lits = [props[k] for k in range(len(b.atoms)) if b.positive[n] >> k & 1]
-            lits += [z3.Not(props[k]) for k in range(len(b.atoms)) if b.negative[n] >> k & 1]
-            out.append(z3.And(lits) if lits else z3.BoolVal(True))
-        return out
-
-    def _check(self) -> str:
-        if self.deadline is not None:
-            self.sol.set(timeout=max(1, int((self.deadline - time.monotonic()) * 1000)))
-        r = self.sol.check()
-        return "sat" if Z.is_sat(r) else "unsat" if Z.is_unsat(r) else "timeout"
-
-    def extend(self) -> None:
-        """One more position: reaction ``d`` (satisfying node ``d``), then node ``d+1``."""
-        d = len(self.xs)
-        s, x, t = self.frames[d], self.enc.reaction(f"x{d}"), self.enc.frame(f"s{d + 1}")
-        b, now = self.buchi, self.nodes[d]
-        ok = self._enabled(s, x)
-        q2 = [z3.Bool(f"q{d + 1}!{n}") for n in range(b.size)]
-        into: list[list[Any]] = [[] for _ in range(b.size)]
-        for m in range(b.size):
-            for n in b.successors[m]:
-                into[n].append(z3.And(now[m], ok[m]))
-        self.sol.add(self.enc.step(s, x, t),
-                     *(q2[n] == z3.Or(into[n]) if into[n] else z3.Not(q2[n])
-                       for n in range(b.size)))
-        self.frames.append(t)
-        self.xs.append(x)
-        self.nodes.append(q2)
-
-    def sink_now(self, lasso: int) -> tuple[str, Any, int]:
-        """Whether the automaton can be in a sink at the last position, with at most
-        ``lasso`` reactions after it that close a cycle (an infinite run through the
-        prefix): ("sat", model, where the cycle begins), ("unsat", ...)
-        when no prefix reaches a sink here, ("dead", ...) when every such prefix stops,
-        ("open", ...) when no lasso closes within the bound, or ("timeout", ...)."""
-        d = len(self.xs)
-        sol, enc = self.sol, self.enc
-        sol.push()
-        pushed = 1
-        lemmas: list[Any] = []
-        try:
-            in_sink = z3.Or([self.nodes[d][n] for n in sorted(self.buchi.sinks)])
-            sol.add(in_sink)
-            r = self._check()
-            if r != "sat":
-                if r == "unsat":  # a lemma for the deeper searches
-                    lemmas.append(z3.Not(in_sink))
-                return r, None, 0
-            tail, xs = [self.frames[d]], []
-            for m in range(1, lasso + 1):
-                x, t = enc.reaction(f"after{d}x{m}"), enc.frame(f"after{d}s{m}")
-                sol.add(enc.step(tail[-1], x, t))
-                tail.append(t)
-                xs.append(x)
-                sol.push()
-                pushed += 1
-                # the run closes on a state before it (of the prefix or after it)
-                seen = [*self.frames, *tail[1:-1]]
-                sol.add(z3.Or([z3.Not(Z.distinct_states(t, v)) for v in seen]))
-                r = self._check()
-                if r == "sat":
-                    model = sol.model()
-                    loop = next(i for i, v in enumerate(seen)
-                                if not Z.is_true_in(model, Z.distinct_states(t, v)))
-                    self.tail = (tuple(tail), tuple(xs))
-                    return "sat", model, loop
-                sol.pop()
-                pushed -= 1
-                if r == "timeout":
-                    return r, None, 0
-                r = self._check()  # can the path go on at all?
-                if r != "sat":
-                    return ("dead" if r == "unsat" else r), None, 0
-            return "open", None, 0
-        finally:
-            for _ in range(pushed):
-                sol.pop()
-            # implied by the unrolling (no path of d reactions reaches a sink), but z3
-            # finds the deeper searches much faster with it stated
-            sol.add(*lemmas)
-
-    def violation_now(self) -> str:
-        """Whether a reaction at the last position leaves a variable's range."""
-        d = len(self.xs)
-        x = self.enc.reaction(f"v{d}")
-        leaves = self.enc.violation(self.frames[d], x)
-        if z3.is_false(leaves):
-            return "unsat"
-        self.sol.push()
-        try:
-            ok = self._enabled(self.frames[d], x)
-            self.sol.add(leaves, z3.Or([z3.And(q, e) for q, e in zip(self.nodes[d], ok,
-                                                                      strict=True)]))
-            return self._check()
-        finally:
-            self.sol.pop()
 
 
 def _letters(steps: tuple[Step, ...], names: tuple[str, ...] | None) -> list[Letter]:
@@ -185,7 +65,7 @@ def _letters(steps: tuple[Step, ...], names: tuple[str, ...] | None) -> list[Let
     return out
 
 
-def _automaton_reaches_sink(buchi: Buchi, letters: list[Letter]) -> bool:
+def _automaton_reaches_sink(buchi: Automaton, letters: list[Letter]) -> bool:
     """The automaton run on the prefix ``letters`` can be in a sink after it."""
     now = set(buchi.initial)
     for sym, env, states in letters:
@@ -245,7 +125,7 @@ def _bmc_ltl(subject: Subject, enc: Z.Encoding, formula: Formula, shown: str, de
     start = time.monotonic()
     deadline = None if limits.timeout is None else start + limits.timeout
     buchi = to_buchi(Not(formula))
-    u = _Unrolling(subject, enc, buchi, deadline)
+    u = Unrolling(enc, buchi, deadline)
     lasso = max(depth, BMC_DEPTH)
     unconfirmed: list[int] = []
 
@@ -257,7 +137,7 @@ def _bmc_ltl(subject: Subject, enc: Z.Encoding, formula: Formula, shown: str, de
             u.extend()
         r, model, loop = u.sink_now(lasso)
         if r == "sat":
-            return _found(u, model, loop, formula, shown, d, elapsed(), picked)
+            return _found(subject, u, model, loop, formula, shown, d, elapsed(), picked)
         if r == "timeout":
             upto = f"up to depth {d - 1}" if d else "found"
             return CheckResult("unknown", f"no violation of {shown} {upto}; stopped at the "
@@ -282,9 +162,9 @@ def _bmc_ltl(subject: Subject, enc: Z.Encoding, formula: Formula, shown: str, de
                                   f"{elapsed()}){note}{picked}")
 
 
-def _found(u: _Unrolling, model: Any, loop: int, formula: Formula, shown: str, n: int,
-           elapsed: str, picked: str) -> CheckResult:
-    enc, subject = u.enc, u.subject
+def _found(subject: Subject, u: Unrolling, model: Any, loop: int, formula: Formula,
+           shown: str, n: int, elapsed: str, picked: str) -> CheckResult:
+    enc = u.enc
     steps = tuple(enc.step_of(model, u.frames[i], u.xs[i]) for i in range(n))
     final, vals = enc.state_of(model, u.frames[n])
     trace = replayed(subject, Trace(steps, final, vals))

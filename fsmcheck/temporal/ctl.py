@@ -36,7 +36,7 @@ witness from the first initial position, both replayed through the simulator.
 Examples
 --------
 >>> from fsmcheck.lang.loader import load_file
->>> from fsmcheck.temporal.ltl_syntax import parse, states_named
+>>> from fsmcheck.lang.formula import parse, states_named
 >>> light = load_file("specs/traffic_light.fsm").machine("TrafficLight")
 >>> states = states_named(light.states)
 >>> check_ctl(light, parse("AG EF green", "ctl", atom=states)).status
@@ -56,11 +56,7 @@ from ..analyses.statespace import Subject, explored, replayed, step_of, stopped,
 from ..engine.model import Edge, StateSpace
 from ..engine.predicate import compile_guard
 from ..engine.search import Limits, Search, current_limits, explore
-from ..model import expr as E
-from ..model.trace import Step, Trace, Valuation, format_symbol
-from ..results import CheckResult
-from .fairness import Fairness
-from .ltl_syntax import (
+from ..lang.formula import (
     Always,
     And,
     Atom,
@@ -77,6 +73,10 @@ from .ltl_syntax import (
     atoms,
     to_string,
 )
+from ..model import expr as E
+from ..model.trace import Step, Trace, Valuation, format_symbol
+from ..results import CheckResult
+from .fairness import Fairness
 
 Sat = bytearray  # one flag per node
 

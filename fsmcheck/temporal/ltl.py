@@ -22,7 +22,7 @@ The check is made of one module per concern:
 Examples
 --------
 >>> from fsmcheck.lang.loader import load_file
->>> from fsmcheck.temporal.ltl_syntax import parse
+>>> from fsmcheck.lang.formula import parse
 >>> light = load_file("specs/traffic_light.fsm").machine("TrafficLight")
 >>> check_ltl(light, parse("G (sigY -> X (sigY || sigR))")).status
 'holds'
@@ -36,6 +36,7 @@ from __future__ import annotations
 from ..analyses.statespace import Subject, replayed, step_of
 from ..engine.model import StateSpace
 from ..engine.search import Limits, current_limits
+from ..lang.formula import Formula, Not, to_string
 from ..model import expr as E
 from ..model.trace import Blocked, Trace
 from ..results import CheckResult
@@ -44,7 +45,6 @@ from .ltl_emptiness import find_accepting_scc
 from .ltl_lasso import confirm_lasso, continues, find_lasso, holds_on_lasso, shortest_path, to_trace
 from .ltl_normal import is_cosafe, nnf, simplify
 from .ltl_product import Product
-from .ltl_syntax import Formula, Not, to_string
 from .ltl_tableau import Buchi, to_buchi
 
 __all__ = ["Buchi", "check_ltl", "holds_on_lasso", "is_cosafe", "nnf", "simplify", "to_buchi"]

@@ -9,11 +9,7 @@ from collections.abc import Callable
 
 from ..analyses.statespace import Subject, env_of, replayed, state_map, step_of
 from ..engine.model import Edge, StateSpace
-from ..model import expr as E
-from ..model.trace import Trace
-from .fairness import Fairness
-from .ltl_product import Product
-from .ltl_syntax import (
+from ..lang.formula import (
     FALSE,
     TRUE,
     Always,
@@ -31,6 +27,10 @@ from .ltl_syntax import (
     WeakUntil,
     to_string,
 )
+from ..model import expr as E
+from ..model.trace import Trace
+from .fairness import Fairness
+from .ltl_product import Product
 
 Path = list[tuple[int, Edge]]  # (product state, reaction taken from it)
 

@@ -7,8 +7,7 @@ the checker when a violation has a bad prefix.
 
 from __future__ import annotations
 
-from ..model import expr as E
-from .ltl_syntax import (
+from ..lang.formula import (
     FALSE,
     TRUE,
     Always,
@@ -27,12 +26,13 @@ from .ltl_syntax import (
     WeakUntil,
     to_string,
 )
+from ..model import expr as E
 
 
 def nnf(f: Formula, negated: bool = False) -> Formula:
     """``f`` (or ``!f``) with negations on atoms only, over ``&& || X U R``.
 
-    >>> from fsmcheck.temporal.ltl_syntax import parse
+    >>> from fsmcheck.lang.formula import parse
     >>> to_string(nnf(parse("!G (p -> F q)")))
     'true U (p && false R !q)'
     """
@@ -75,7 +75,7 @@ def simplify(f: Formula) -> Formula:
     """``f`` in negation normal form, with constants folded and redundant operators
     removed (``F F a = F a``, ``G G a = G a``, ``a && a = a``, ``a && !a = false``...).
 
-    >>> from fsmcheck.temporal.ltl_syntax import parse
+    >>> from fsmcheck.lang.formula import parse
     >>> to_string(simplify(parse("F F (p && true) || false")))
     'true U p'
     >>> to_string(simplify(parse("X (p && !p) || G true")))

@@ -11,9 +11,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-from ..model import expr as E
-from .ltl_normal import negation, simplify
-from .ltl_syntax import (
+from ..lang.formula import (
     FALSE,
     And,
     Atom,
@@ -25,6 +23,8 @@ from .ltl_syntax import (
     Until,
     atoms,
 )
+from ..model import expr as E
+from .ltl_normal import negation, simplify
 
 
 @dataclass(frozen=True, slots=True)
@@ -61,7 +61,7 @@ def to_buchi(f: Formula, extra_atoms: tuple[E.Expr, ...] = ()) -> Buchi:
 
     ``extra_atoms`` are numbered after the formula's own (fairness guards read them).
 
-    >>> from fsmcheck.temporal.ltl_syntax import parse
+    >>> from fsmcheck.lang.formula import parse
     >>> b = to_buchi(parse("F p"))
     >>> b.size, b.sets
     (3, 1)

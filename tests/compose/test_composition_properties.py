@@ -18,15 +18,16 @@ from hypothesis import strategies as st
 
 from fsmcheck.analyses.invariants import check_never
 from fsmcheck.analyses.simulate import behaviors, is_trace, reactions
+from fsmcheck.analyses.system_replay import is_system_trace
 from fsmcheck.compose.as_text import system_fsm_text
+from fsmcheck.compose.build import make_system
 from fsmcheck.compose.flatten import flatten
-from fsmcheck.compose.replay import is_system_trace
-from fsmcheck.compose.system import Member, System, make_system
 from fsmcheck.engine.model import StateSpace
 from fsmcheck.engine.search import explore
 from fsmcheck.lang.loader import load_text
 from fsmcheck.model import expr as E
 from fsmcheck.model.machine import Assignment, Machine, Symbol, Transition, Variable
+from fsmcheck.model.system import Member, System
 
 EXTERNAL = ("a", "b")
 

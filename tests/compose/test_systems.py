@@ -6,11 +6,11 @@ from pathlib import Path
 
 import pytest
 
-from fsmcheck.analyses.checks import run_check, run_checks
 from fsmcheck.analyses.invariants import check_never, check_reachable
 from fsmcheck.analyses.reachable_part import check_deterministic_reachable
 from fsmcheck.analyses.simulate import is_trace, run
-from fsmcheck.compose.replay import is_system_trace
+from fsmcheck.analyses.system_replay import is_system_trace
+from fsmcheck.checks import run_check, run_checks
 from fsmcheck.engine.model import StateSpace
 from fsmcheck.engine.search import explore
 from fsmcheck.errors import FsmError

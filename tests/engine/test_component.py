@@ -7,9 +7,8 @@ from __future__ import annotations
 import pytest
 from hypothesis import given, settings
 
-from fsmcheck.compose.flatten import member_transitions
 from fsmcheck.engine.component import Component
-from fsmcheck.model.machine import Machine
+from fsmcheck.model.machine import Machine, member_transitions
 
 from ..refine.strategies import machines
 

@@ -19,13 +19,13 @@ from hypothesis import strategies as st
 
 from fsmcheck.analyses.invariants import check_never
 from fsmcheck.analyses.statespace import replayed, trace_to
-from fsmcheck.compose.system import System
 from fsmcheck.engine import vector
 from fsmcheck.engine.model import Edge, StateSpace
 from fsmcheck.engine.predicate import compile_guard, compile_guard_array, compile_state_guard_array
 from fsmcheck.engine.search import Limits, Search, expansion_of, explore, use_limits
 from fsmcheck.lang.loader import load_text
 from fsmcheck.model import expr as E
+from fsmcheck.model.system import System
 
 from ..compose.helpers import lights, lights_text
 from ..compose.test_composition_properties import (

@@ -208,7 +208,7 @@ def test_temporal_atoms_read_values() -> None:
     check ltl G (y == q -> X !(y == q))
     check ctl AG (x == "c d" -> AX t)
     check never y == p && z"""))
-    from fsmcheck.analyses.checks import run_checks
+    from fsmcheck.checks import run_checks
     outcomes = {o.check.text: o.status for o in run_checks(spec)}
     assert outcomes == {"ltl G (y == q -> X !(y == q))": "holds",
                         'ctl AG (x == "c d" -> AX t)': "fails",

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from fsmcheck.errors import FsmError, FsmSemanticError, FsmUsageError
-from fsmcheck.lang.loader import load_file, read_source
+from fsmcheck.errors import FsmError, FsmSemanticError, FsmUsageError, read_source
+from fsmcheck.lang.loader import load_file
 
 SPEC = "machine Spec {\n output x\n initial s\n s -> s / x\n}\n"
 

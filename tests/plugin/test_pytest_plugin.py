@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from fsmcheck.analyses import checks
+from fsmcheck import checks
 from fsmcheck.lang.loader import Spec
 from fsmcheck.lang.lower import CheckSpec
 from fsmcheck.model.trace import Step, Trace

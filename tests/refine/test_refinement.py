@@ -72,7 +72,7 @@ def test_mutants_fail_with_the_shortest_counterexample(name: str, trace: str, st
 
 
 def test_spec_file_checks_all_hold() -> None:
-    from fsmcheck.analyses.checks import run_checks
+    from fsmcheck.checks import run_checks
 
     outcomes = list(run_checks(load_file(SPECS / "refinement.fsm")))
     assert outcomes and all(getattr(o, "status", None) == "holds" for o in outcomes)
@@ -207,7 +207,7 @@ machine Ticker {
     assert r.states_before == ("s[n=0]",)
     assert "s[n=0]" in r.message
 def test_check_lines_report_failures_with_a_replayable_counterexample() -> None:
-    from fsmcheck.analyses.checks import CheckOutcome, NotImplementedCheck, run_checks
+    from fsmcheck.checks import CheckOutcome, NotImplementedCheck, run_checks
     from fsmcheck.model.trace import Trace
 
     spec = load_text("""

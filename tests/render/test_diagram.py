@@ -15,7 +15,7 @@ from fsmcheck.errors import FsmUsageError
 from fsmcheck.lang.loader import load_file, load_text
 from fsmcheck.model.machine import Machine
 from fsmcheck.model.trace import Step, Trace
-from fsmcheck.render import diagram
+from fsmcheck.render import diagram, notebook
 from fsmcheck.render.diagram import machine_dot, render_dot
 
 from .conftest import (
@@ -227,19 +227,31 @@ def test_graphviz_pure_cannot_write_pdf() -> None:
         render_dot("digraph {}", "pdf", pure)
 
 
-def test_repr_mimebundle_never_raises(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_notebook_bundle_never_raises(monkeypatch: pytest.MonkeyPatch) -> None:
     m = traffic_light()
     monkeypatch.setattr(diagram, "find_renderer", lambda prefer=None: None)
-    bundle = m._repr_mimebundle_()
+    bundle = notebook.mimebundle(m)
     assert "image/svg+xml" not in bundle
     assert bundle["text/vnd.graphviz"].startswith("digraph TrafficLight")
-    assert m._repr_svg_() is None
+    assert notebook.svg(m) is None
 
 
 @needs_renderer
-def test_repr_svg_is_the_diagram() -> None:
-    svg = traffic_light()._repr_svg_()
+def test_notebook_svg_is_the_diagram() -> None:
+    svg = notebook.svg(traffic_light())
     assert svg is not None and "yellow" in svg_texts(svg)
+
+
+@needs_renderer
+def test_ipython_shows_a_machine_as_its_diagram() -> None:
+    shell_module = pytest.importorskip("IPython.core.interactiveshell")
+    import fsmcheck
+
+    shell = shell_module.InteractiveShell.instance()
+    fsmcheck.load_ipython_extension(shell)
+    data, _ = shell.display_formatter.format(traffic_light())
+    assert "yellow" in svg_texts(data["image/svg+xml"])
+    assert data["text/vnd.graphviz"].startswith("digraph TrafficLight")
 
 
 # -- the command ---------------------------------------------------------------------------

@@ -11,7 +11,7 @@ from pathlib import Path
 import jsonschema
 import pytest
 
-from fsmcheck.analyses.checks import CheckOutcome, NotImplementedCheck, run_checks
+from fsmcheck.checks import CheckOutcome, NotImplementedCheck, run_checks
 from fsmcheck.errors import Diagnostic, FsmError
 from fsmcheck.lang.loader import load_file, load_text
 from fsmcheck.model.trace import Step, Trace

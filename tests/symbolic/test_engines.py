@@ -8,10 +8,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fsmcheck.analyses.invariants import check_always, check_never
-from fsmcheck.compose.system import Member, System, make_system, rename_machine
+from fsmcheck.compose.build import make_system
 from fsmcheck.lang.loader import load_file
 from fsmcheck.model import expr as E
 from fsmcheck.model.machine import Machine
+from fsmcheck.model.system import Member, System, rename_machine
 from fsmcheck.symbolic.engines import check_always_symbolic, check_never_symbolic
 
 from ..random_machines import guards, machines
@@ -127,8 +128,8 @@ def test_an_enumerated_input_has_one_value_at_a_time() -> None:
 
 
 def test_pdr_checks_its_invariant_before_holds() -> None:
+    from fsmcheck.compile import z3ic3 as ic3
     from fsmcheck.compile.z3system import Encoding
-    from fsmcheck.symbolic import ic3
 
     system = load_file("specs/intersection.fsm").systems["Intersection"]
     enc = Encoding(system)

@@ -8,12 +8,12 @@ from pathlib import Path
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from fsmcheck.lang import formula as T
 from fsmcheck.lang.loader import load_file
 from fsmcheck.model.expr import Signal
 from fsmcheck.model.machine import Machine, Transition
 from fsmcheck.results import CheckResult
 from fsmcheck.symbolic.ltl_bmc import check_ltl_symbolic, is_safety
-from fsmcheck.temporal import ltl_syntax as T
 from fsmcheck.temporal.fairness import Fairness
 from fsmcheck.temporal.ltl import check_ltl
 

@@ -6,8 +6,8 @@ from collections.abc import Sequence
 
 from hypothesis import strategies as st
 
+from fsmcheck.lang import formula as T
 from fsmcheck.model import expr as E
-from fsmcheck.temporal import ltl_syntax as T
 
 
 def atoms(signals: Sequence[str] = ("a", "b", "x", "y"),

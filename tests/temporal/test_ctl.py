@@ -12,9 +12,9 @@ from hypothesis import strategies as st
 from fsmcheck.analyses.invariants import check_always
 from fsmcheck.engine.model import StateSpace
 from fsmcheck.engine.search import explore
+from fsmcheck.lang import formula as T
 from fsmcheck.lang.loader import load_file
 from fsmcheck.model.machine import Machine
-from fsmcheck.temporal import ltl_syntax as T
 from fsmcheck.temporal.ctl import check_ctl
 from fsmcheck.temporal.fairness import Fairness
 from fsmcheck.temporal.ltl import check_ltl

@@ -28,18 +28,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
+from fsmcheck.checks import run_checks
 from hypothesis import event, given, settings
 from hypothesis import strategies as st
 
-from fsmcheck.analyses.checks import run_checks
 from fsmcheck.analyses.simulate import is_trace
 from fsmcheck.errors import FsmError
+from fsmcheck.lang import formula as T
 from fsmcheck.lang.loader import load_file
 from fsmcheck.model import expr as E
 from fsmcheck.model.machine import Machine, Symbol
 from fsmcheck.model.trace import Trace
 from fsmcheck.results import CheckResult
-from fsmcheck.temporal import ltl_syntax as T
 from fsmcheck.temporal.ctl import check_ctl, satisfaction
 from fsmcheck.temporal.fairness import Fairness
 

@@ -10,11 +10,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from fsmcheck.lang import formula as T
 from fsmcheck.lang.loader import load_file
 from fsmcheck.model import expr as E
 from fsmcheck.model.machine import Machine, Transition
 from fsmcheck.model.trace import Trace
-from fsmcheck.temporal import ltl_syntax as T
 from fsmcheck.temporal.fairness import Fairness
 from fsmcheck.temporal.ltl import check_ltl, holds_on_lasso, is_cosafe, simplify, to_buchi
 

@@ -9,13 +9,13 @@ from pathlib import Path
 
 import pytest
 
-from fsmcheck.analyses.checks import run_checks
+from fsmcheck.checks import run_checks
 from fsmcheck.errors import FsmError
 from fsmcheck.lang.loader import load_file
 from fsmcheck.model import expr as E
 
 
-@pytest.mark.parametrize("name", ["fsmcheck.temporal.ltl_syntax", "fsmcheck.temporal.ltl",
+@pytest.mark.parametrize("name", ["fsmcheck.lang.formula", "fsmcheck.temporal.ltl",
                                   "fsmcheck.temporal.ctl", "fsmcheck.temporal.fairness"])
 def test_doctests(name: str) -> None:
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)

@@ -21,9 +21,9 @@ from hypothesis import given, reject, settings
 from hypothesis import strategies as st
 
 from fsmcheck.export.promela import to_promela
+from fsmcheck.lang import formula as T
 from fsmcheck.model import expr as E
 from fsmcheck.model.machine import Machine, Transition, resolve_else
-from fsmcheck.temporal import ltl_syntax as T
 from fsmcheck.temporal.ltl import check_ltl
 
 from ..random_machines import guards

@@ -50,7 +50,7 @@ from typing import Any
 
 import z3
 
-from ..compile.z3system import Encoding, Frame, Reaction
+from .z3system import Encoding, Frame, Reaction
 
 Literal = tuple[int, str, int]  # (state constant, "ge" | "le" | "b", bound or 0/1)
 Cube = tuple[Literal, ...]

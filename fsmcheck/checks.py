@@ -9,20 +9,22 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
-from ..errors import Diagnostic, FsmError
-from ..lang.loader import Spec
-from ..lang.lower import CheckSpec
-from ..model.expr import Expr
-from ..model.machine import Machine
-from ..results import CheckResult, Status
-from ..symbolic.choice import Engine, current_engine
-from ..temporal.checks import check_ctl_line, check_ltl_line
-from .bisimulation import check_equivalent
-from .invariants import check_always, check_never, check_reachable
-from .reachable_part import check_deterministic_reachable, check_receptive_reachable
-from .refinement import UnsupportedMachine, check_refines
-from .simulation import check_simulates
-from .statespace import Subject, subject_of
+from .analyses.bisimulation import check_equivalent
+from .analyses.invariants import check_always, check_never, check_reachable
+from .analyses.reachable_part import check_deterministic_reachable, check_receptive_reachable
+from .analyses.refinement import UnsupportedMachine, check_refines
+from .analyses.simulation import check_simulates
+from .analyses.statespace import Subject, subject_of
+from .errors import Diagnostic, FsmError
+from .lang.loader import Spec
+from .lang.lower import CheckSpec
+from .model.expr import Expr
+from .model.machine import Machine
+from .results import CheckResult, Status
+from .symbolic.choice import Engine, current_engine
+from .temporal.ctl import check_ctl
+from .temporal.fairness import Fairness
+from .temporal.ltl import check_ltl
 
 Analysis = Callable[[Spec, CheckSpec], CheckResult]
 
@@ -47,6 +49,26 @@ def _on_subject(f: Callable[[Subject], CheckResult]) -> Analysis:
     return lambda spec, check: f(subject_of(spec, check.subject))
 
 
+def check_ltl_line(subject: Subject, check: CheckSpec) -> CheckResult:
+    """The verdict on a ``check ltl FORMULA`` line (its block's ``fair`` guards apply),
+    by the engine ``--engine`` chose: the symbolic engines decide safety formulas by
+    bounded model checking (:mod:`fsmcheck.symbolic.ltl_bmc`)."""
+    assert check.formula is not None, "lowering rejects a formula it cannot parse"
+    engine = current_engine()
+    if engine != "explicit":
+        from .symbolic.ltl_bmc import check_ltl_symbolic  # loads z3
+
+        return check_ltl_symbolic(subject, check.formula, Fairness(check.fairness), engine,
+                                  text=str(check.arg))
+    return check_ltl(subject, check.formula, Fairness(check.fairness), text=str(check.arg))
+
+
+def check_ctl_line(subject: Subject, check: CheckSpec) -> CheckResult:
+    """The verdict on a ``check ctl FORMULA`` line (its block's ``fair`` guards apply)."""
+    assert check.formula is not None, "lowering rejects a formula it cannot parse"
+    return check_ctl(subject, check.formula, Fairness(check.fairness), text=str(check.arg))
+
+
 def _invariant(spec: Spec, check: CheckSpec, explicit: Callable[[Subject, Expr], CheckResult],
                kind: str) -> CheckResult:
     """``never``/``always`` by the engine ``--engine`` chose (explicit by default)."""
@@ -54,7 +76,7 @@ def _invariant(spec: Spec, check: CheckSpec, explicit: Callable[[Subject, Expr],
     subject = subject_of(spec, check.subject)
     if engine == "explicit":
         return explicit(subject, _expr(check))
-    from ..symbolic.engines import check_always_symbolic, check_never_symbolic  # loads z3
+    from .symbolic.engines import check_always_symbolic, check_never_symbolic  # loads z3
 
     symbolic = check_never_symbolic if kind == "never" else check_always_symbolic
     return symbolic(subject, _expr(check), engine)
@@ -115,8 +137,6 @@ class CheckOutcome:
             out["witnesses"] = [w.to_json() for w in r.witnesses]
         if r.counterexample is not None:
             out["counterexample"] = r.counterexample.to_json()
-        if r.statistics is not None:
-            out["statistics"] = dict(r.statistics)
         return out
 
 

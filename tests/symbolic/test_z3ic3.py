@@ -1,4 +1,4 @@
-"""IC3's abstraction refinement (:mod:`fsmcheck.symbolic.ic3`) on the token lights of
+"""IC3's abstraction refinement (:mod:`fsmcheck.compile.z3ic3`) on the token lights of
 ``benchmarks/bench_temporal.py``, small enough to check exactly."""
 
 from __future__ import annotations
@@ -11,10 +11,10 @@ from typing import Any
 import z3
 
 from fsmcheck.analyses.invariants import check_never
+from fsmcheck.compile import z3ic3 as ic3
 from fsmcheck.compile.z3system import Encoding
 from fsmcheck.lang.loader import load_text
 from fsmcheck.model import expr as E
-from fsmcheck.symbolic import ic3
 
 
 def _bench() -> ModuleType:

@@ -31,8 +31,8 @@ from dataclasses import dataclass
 from typing import Literal
 
 from ..errors import Diagnostic, FsmSyntaxError, Source, Span
-from ..lang.ast import Node
 from ..model import expr as E
+from .ast import Node
 
 Logic = Literal["ltl", "ctl"]
 

@@ -11,10 +11,10 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterator
 
-from ..analyses.simulate import Reaction, reactions
 from ..model.machine import ProductState, Symbol
+from ..model.system import System
 from ..model.trace import Trace, Valuation, format_symbol
-from .system import System
+from .simulate import Reaction, reactions
 
 
 def _split(system: System, state: str, vals: Valuation) -> list[tuple[str, Valuation]] | None:

@@ -13,9 +13,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from ..errors import Span
-from ..model import expr as E
-from ..model.machine import Assignment, Machine, Transition
-from ..model.signals import groups, split, value_text, values_of
+from . import expr as E
+from .machine import Assignment, Machine, Transition
+from .signals import groups, split, value_text, values_of
 
 
 @dataclass(frozen=True, slots=True)
@@ -33,7 +33,7 @@ class Member:
 
 @dataclass(frozen=True, slots=True)
 class System:
-    """A composition of members; build it with :func:`make_system`."""
+    """A composition of members; build it with :func:`fsmcheck.compose.build.make_system`."""
 
     name: str
     members: tuple[Member, ...]
@@ -225,7 +225,7 @@ def composition_problems(members: tuple[Member, ...], hidden: frozenset[str],
     """What is wrong with composing ``members``: ``(message, member index or None)``.
 
     Cycles of instantaneous dependencies are not problems here (see
-    :func:`feedback_cycles`).
+    :func:`fsmcheck.compose.build.feedback_cycles`).
     """
     problems: list[tuple[str, int | None]] = []
     names: dict[str, int] = {}
@@ -252,34 +252,3 @@ def composition_problems(members: tuple[Member, ...], hidden: frozenset[str],
     for h in sorted(hidden - set(emitter)):
         problems.append((f"cannot hide '{h}': it is not an output of any member", None))
     return problems
-
-
-def feedback_cycles(members: tuple[Member, ...], asynchronous: bool = False) -> list[str]:
-    """Every cycle of instantaneous dependencies, named (empty for a cascade)."""
-    from ..compile.graph import find_cycles
-
-    deps = dependencies(members, asynchronous)
-    cycles = find_cycles(list(range(len(members))), [(a, b) for a, b, _s in deps])
-    return [describe_cycle(members, [int(i) for i in c], deps)  # type: ignore[call-overload]
-            for c in cycles]
-
-
-def make_system(name: str, members: tuple[Member, ...], hidden: frozenset[str] = frozenset(),
-                asynchronous: bool = False, span: Span | None = None) -> System:
-    """A :class:`System` with its reaction order computed.
-
-    Raises
-    ------
-    ValueError
-        When :func:`composition_problems` finds a problem.
-    """
-    problems = composition_problems(members, hidden, asynchronous)
-    if problems:
-        raise ValueError(problems[0][0])
-    from ..compile.graph import topological_order
-
-    deps = dependencies(members, asynchronous)
-    order = topological_order(list(range(len(members))), [(a, b) for a, b, _s in deps])
-    return System(name, members, hidden, asynchronous,
-                  tuple(int(i) for i in order), span,  # type: ignore[call-overload]
-                  tuple(feedback_cycles(members, asynchronous)))

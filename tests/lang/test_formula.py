@@ -8,12 +8,12 @@ import pytest
 from hypothesis import given
 
 from fsmcheck.errors import FsmError, FsmSyntaxError
+from fsmcheck.lang import formula as T
 from fsmcheck.lang.ast import Node
 from fsmcheck.lang.loader import load_file
 from fsmcheck.model import expr as E
-from fsmcheck.temporal import ltl_syntax as T
 
-from .formulas import ctl_formulas, ltl_formulas
+from ..temporal.formulas import ctl_formulas, ltl_formulas
 
 a, b, c = (T.Atom(E.Signal(n)) for n in "abc")
 
