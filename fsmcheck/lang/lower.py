@@ -10,11 +10,11 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 
 from ..errors import Diagnostic, ModelError, Span, did_you_mean
-from ..lang.formula import Formula, parse_formula
 from ..model import expr as E
 from ..model.machine import Assignment, Machine, Transition, Variable, resolve_else
 from ..model.signals import groups, quoted_value, signal_of, value_text, valued, values_of
-from .ast import CheckAst, MachineAst, Name, Node
+from .ast import CheckAst, MachineAst, Name, Node, TransitionAst
+from .formula import Formula, parse_formula
 
 
 @dataclass(frozen=True, slots=True)
@@ -287,24 +287,38 @@ def _check_names_unique(names: Iterable[Name], what: str, errors: _Errors) -> No
             seen[n.text] = n
 
 
-def lower_machine(
-    m: MachineAst, errors_out: list[Diagnostic], visible: Iterable[str] = ()
-) -> tuple[Machine | None, list[CheckSpec]]:
-    """Build the :class:`Machine` of one ``machine`` block (None if it has errors)."""
-    errors = _Errors()
-    name = m.name.text
-    inputs: list[Name] = []
-    outputs: list[Name] = []
-    states_decl: list[Name] | None = None
-    initial: list[Name] = []
-    stutter = False
-    domains: dict[str, tuple[Name, ...]] = {}  # enumerated signal -> its values
+@dataclass(slots=True)
+class _Declarations:
+    """The declaration lines of one ``machine`` block, gathered."""
+
+    inputs: list[Name] = field(default_factory=list)
+    outputs: list[Name] = field(default_factory=list)
+    states: list[Name] | None = None  # None: no 'states' line
+    initial: list[Name] = field(default_factory=list)
+    stutter: bool = False
+    domains: dict[str, tuple[Name, ...]] = field(default_factory=dict)  # enumerated: values
+
+    def encoded(self, names: list[Name]) -> tuple[str, ...]:
+        """The signal names of the machine: ``x=a, x=b`` for ``x : {a, b}``."""
+        out: dict[str, None] = {}
+        for n in names:
+            if n.text in self.domains:
+                out.update(dict.fromkeys(valued(n.text, v.text) for v in self.domains[n.text]))
+            else:
+                out[n.text] = None
+        return tuple(out)
+
+
+def _declarations(m: MachineAst, errors: _Errors) -> _Declarations:
+    """The signals, states, initial states and stuttering a machine declares; names
+    declared twice, values listed twice and signals both input and output reported."""
+    decls = _Declarations()
     for d in m.decls:
         if d.kind in ("input", "output"):
-            (inputs if d.kind == "input" else outputs).extend(d.names)
+            (decls.inputs if d.kind == "input" else decls.outputs).extend(d.names)
             for n, values in zip(d.names, d.values or [None] * len(d.names), strict=True):
                 if values is not None:
-                    domains.setdefault(n.text, values)
+                    decls.domains.setdefault(n.text, values)
                     seen_values: dict[str, Name] = {}
                     for val in values:
                         if val.text in seen_values:
@@ -313,30 +327,38 @@ def lower_machine(
                                        f"first at column {seen_values[val.text].span.column}")
                         seen_values.setdefault(val.text, val)
         elif d.kind == "states":
-            states_decl = [*(states_decl or []), *d.names]
+            decls.states = [*(decls.states or []), *d.names]
         elif d.kind == "initial":
-            initial.extend(d.names)
+            decls.initial.extend(d.names)
         elif d.kind == "stutter":
-            stutter = True
-    _check_names_unique(inputs, "input", errors)
-    _check_names_unique(outputs, "output", errors)
-    output_names = {o.text for o in outputs}
-    for i in inputs:
+            decls.stutter = True
+    _check_names_unique(decls.inputs, "input", errors)
+    _check_names_unique(decls.outputs, "output", errors)
+    output_names = {o.text for o in decls.outputs}
+    for i in decls.inputs:
         if i.text in output_names:
             errors.add(f"signal '{i.text}' is declared both input and output", i.span)
-    if states_decl is not None:
-        _check_names_unique(states_decl, "state", errors)
+    if decls.states is not None:
+        _check_names_unique(decls.states, "state", errors)
+    return decls
 
+
+def _variables(m: MachineAst, decls: _Declarations, errors: _Errors) -> dict[str, Variable]:
+    """The machine's variables by name, their ranges and initial values checked.
+
+    A variable with a bad declaration is still entered (with a harmless initial value),
+    so that its uses are not reported again as unknown names; the machine is not built
+    anyway.
+    """
+    name = m.name.text
+    signals = {n.text for n in (*decls.inputs, *decls.outputs)}
     variables: dict[str, Variable] = {}
     for v in m.variables:
         if v.name.text in variables:
             errors.add(f"variable '{v.name.text}' is declared twice", v.name.span)
             continue
-        if v.name.text in output_names or v.name.text in {i.text for i in inputs}:
+        if v.name.text in signals:
             errors.add(f"'{v.name.text}' is already a signal of {name}", v.name.span)
-        # A variable with a bad declaration is still entered (with a harmless initial
-        # value), so that its uses are not reported again as unknown names; the machine
-        # is not built anyway.
         if not v.is_bool and v.low > v.high:
             errors.add(f"empty range {v.low}..{v.high} for variable '{v.name.text}'", v.span)
             variables[v.name.text] = Variable(v.name.text, v.low, v.low, v.low)
@@ -358,55 +380,110 @@ def lower_machine(
                                               False if v.is_bool else v.low, v.is_bool)
             continue
         variables[v.name.text] = Variable(v.name.text, v.low, v.high, v.initial, v.is_bool)
+    return variables
 
-    # States: the declared list, or the order of first appearance.
-    if states_decl is not None:
-        states = [s.text for s in states_decl]
+
+def _states(m: MachineAst, decls: _Declarations, errors: _Errors) -> list[str]:
+    """The machine's states: the declared list, or the order of first appearance (then
+    every state named is one); the initial states checked."""
+    name = m.name.text
+    if decls.states is not None:
+        states = [s.text for s in decls.states]
         known = set(states)
-
-        def check_state(n: Name, role: str) -> None:
+        for n in decls.initial:
             if n.text not in known:
-                errors.add(f"unknown state '{n.text}' ({role}); it is not in 'states'",
-                           n.span, did_you_mean(n.text, states) or
-                           f"add it to the 'states' line of {name}")
+                errors.add(f"initial state '{n.text}' is not in 'states'", n.span,
+                           did_you_mean(n.text, states))
     else:
         order: dict[str, None] = {}
-        for n in initial:
+        for n in decls.initial:
             order.setdefault(n.text)
         for t in m.transitions:
             order.setdefault(t.source.text)
             order.setdefault(t.target.text)
         states = list(order)
-
-        def check_state(n: Name, role: str) -> None:
-            return None
-
-    for n in initial:
-        if states_decl is not None and n.text not in set(states):
-            errors.add(f"initial state '{n.text}' is not in 'states'", n.span,
-                       did_you_mean(n.text, states))
-    _check_names_unique(initial, "initial state", errors)
-    if not initial:
+    _check_names_unique(decls.initial, "initial state", errors)
+    if not decls.initial:
         errors.add(f"machine {name} has no initial state", m.name.span,
                    "add a line 'initial STATE'")
+    return states
 
-    def encoded(names: list[Name]) -> tuple[str, ...]:
-        """The signal names of the machine: ``x=a, x=b`` for ``x : {a, b}``."""
-        out: dict[str, None] = {}
-        for n in names:
-            if n.text in domains:
-                out.update(dict.fromkeys(valued(n.text, v.text) for v in domains[n.text]))
+
+def _emitted(t: TransitionAst, scope: _Scope, decls: _Declarations,
+             errors: _Errors) -> frozenset[str]:
+    """The output signals a transition emits (``y = p`` as the valued name ``y=p``)."""
+    name = scope.machine
+    output_names = {o.text for o in decls.outputs}
+    outs: list[str] = []
+    emitted: dict[str, Name] = {}
+    for o, ov in zip(t.outputs, t.output_values or [None] * len(t.outputs), strict=True):
+        if o.text in scope.output_enums:
+            choices = [v.text for v in decls.domains[o.text]]
+            if ov is None:
+                errors.add(f"'{o.text}' is an enumerated output; say which value it "
+                           "has", o.span,
+                           f"write '{o.text} = {value_text(choices[0])}' (its values are "
+                           + ", ".join(value_text(v) for v in choices) + ")")
+            elif ov.text not in choices:
+                errors.add(f"{quoted_value(ov.text)} is not a value of '{o.text}'",
+                           ov.span, did_you_mean(ov.text, choices) or
+                           "its values are " + ", ".join(value_text(v) for v in choices))
+            elif o.text in emitted:
+                errors.add(f"'{o.text}' is given two values in one reaction", o.span,
+                           f"it is already emitted at column {emitted[o.text].span.column}")
             else:
-                out[n.text] = None
-        return tuple(out)
+                emitted[o.text] = o
+                outs.append(valued(o.text, ov.text))
+            continue
+        if ov is not None and o.text in output_names:
+            errors.add(f"'{o.text}' is a pure output; it has no value", ov.span,
+                       f"declare its values, e.g. 'output {o.text} : "
+                       f"{{{value_text(ov.text)}, ...}}'")
+            continue
+        if o.text not in output_names:
+            if o.text in scope.inputs or o.text in groups(scope.inputs):
+                errors.add(f"'{o.text}' is an input of {name}; only outputs can be "
+                           "emitted", o.span)
+            else:
+                errors.add(f"'{o.text}' is not declared as an output of {name}", o.span,
+                           did_you_mean(o.text, output_names) or
+                           f"declare it with 'output {o.text}'")
+        outs.append(o.text)
+    return frozenset(outs)
 
-    scope = make_scope(name, encoded(inputs), encoded(outputs), variables)
-    output_enums = scope.output_enums
+
+def _assignments(t: TransitionAst, scope: _Scope, errors: _Errors) -> tuple[Assignment, ...]:
+    """The ``do`` part of a transition: each target a variable, assigned once, the value
+    of its type."""
+    out: list[Assignment] = []
+    assigned: set[str] = set()
+    for target, value in t.assignments:
+        var = scope.variables.get(target.text)
+        if var is None:
+            errors.add(f"'{target.text}' is not a variable of {scope.machine}", target.span,
+                       did_you_mean(target.text, scope.variables))
+            continue
+        if target.text in assigned:
+            errors.add(f"'{target.text}' is assigned twice in one transition", target.span)
+        assigned.add(target.text)
+        rhs = _lower_expr(value, scope, errors, "bool" if var.is_bool else "int")
+        out.append(Assignment(target.text, rhs))
+    return tuple(out)
+
+
+def _transitions(m: MachineAst, scope: _Scope, decls: _Declarations,
+                 errors: _Errors) -> list[Transition]:
+    """The machine's transitions, states, guards and outputs resolved (``else`` kept as
+    such; at most one per state)."""
     transitions: list[Transition] = []
     else_seen: dict[str, Span] = {}
     for t in m.transitions:
-        check_state(t.source, "source of a transition")
-        check_state(t.target, "target of a transition")
+        for n, role in ((t.source, "source of a transition"),
+                        (t.target, "target of a transition")):
+            if decls.states is not None and n.text not in scope.states:
+                errors.add(f"unknown state '{n.text}' ({role}); it is not in 'states'",
+                           n.span, did_you_mean(n.text, scope.states) or
+                           f"add it to the 'states' line of {scope.machine}")
         if t.is_else:
             if t.source.text in else_seen:
                 errors.add(f"two 'else' transitions leave state '{t.source.text}'",
@@ -415,59 +492,25 @@ def lower_machine(
             else:
                 else_seen[t.source.text] = t.span
         guard = _lower_expr(t.guard, scope, errors) if t.guard is not None else E.TRUE
-        outs: list[str] = []
-        emitted: dict[str, Name] = {}
-        for o, ov in zip(t.outputs, t.output_values or [None] * len(t.outputs),
-                         strict=True):
-            if o.text in output_enums:
-                choices = [v.text for v in domains[o.text]]
-                if ov is None:
-                    errors.add(f"'{o.text}' is an enumerated output; say which value it "
-                               "has", o.span,
-                               f"write '{o.text} = {value_text(choices[0])}' (its values are "
-                               + ", ".join(value_text(v) for v in choices) + ")")
-                elif ov.text not in choices:
-                    errors.add(f"{quoted_value(ov.text)} is not a value of '{o.text}'",
-                               ov.span, did_you_mean(ov.text, choices) or
-                               "its values are " + ", ".join(value_text(v) for v in choices))
-                elif o.text in emitted:
-                    errors.add(f"'{o.text}' is given two values in one reaction", o.span,
-                               f"it is already emitted at column {emitted[o.text].span.column}")
-                else:
-                    emitted[o.text] = o
-                    outs.append(valued(o.text, ov.text))
-                continue
-            if ov is not None and o.text in output_names:
-                errors.add(f"'{o.text}' is a pure output; it has no value", ov.span,
-                           f"declare its values, e.g. 'output {o.text} : "
-                           f"{{{value_text(ov.text)}, ...}}'")
-                continue
-            if o.text not in output_names:
-                if o.text in scope.inputs or o.text in groups(scope.inputs):
-                    errors.add(f"'{o.text}' is an input of {name}; only outputs can be "
-                               "emitted", o.span)
-                else:
-                    errors.add(f"'{o.text}' is not declared as an output of {name}", o.span,
-                               did_you_mean(o.text, output_names) or
-                               f"declare it with 'output {o.text}'")
-            outs.append(o.text)
-        assignments: list[Assignment] = []
-        assigned: set[str] = set()
-        for target, value in t.assignments:
-            var = variables.get(target.text)
-            if var is None:
-                errors.add(f"'{target.text}' is not a variable of {name}", target.span,
-                           did_you_mean(target.text, variables))
-                continue
-            if target.text in assigned:
-                errors.add(f"'{target.text}' is assigned twice in one transition",
-                           target.span)
-            assigned.add(target.text)
-            rhs = _lower_expr(value, scope, errors, "bool" if var.is_bool else "int")
-            assignments.append(Assignment(target.text, rhs))
-        transitions.append(Transition(t.source.text, t.target.text, guard, frozenset(outs),
-                                      t.is_else, tuple(assignments), t.span.line, t.span))
+        outputs = _emitted(t, scope, decls, errors)
+        transitions.append(Transition(t.source.text, t.target.text, guard, outputs,
+                                      t.is_else, _assignments(t, scope, errors),
+                                      t.span.line, t.span))
+    return transitions
 
+
+def lower_machine(
+    m: MachineAst, errors_out: list[Diagnostic], visible: Iterable[str] = ()
+) -> tuple[Machine | None, list[CheckSpec]]:
+    """Build the :class:`Machine` of one ``machine`` block (None if it has errors)."""
+    errors = _Errors()
+    name = m.name.text
+    decls = _declarations(m, errors)
+    variables = _variables(m, decls, errors)
+    states = _states(m, decls, errors)
+    scope = make_scope(name, decls.encoded(decls.inputs), decls.encoded(decls.outputs),
+                       variables, tuple(states))
+    transitions = _transitions(m, scope, decls, errors)
     check_scope = make_scope(name, scope.inputs, scope.outputs, variables, tuple(states),
                              True)
     checks = with_fairness([_lower_check(c, name, check_scope, errors, visible)
@@ -478,8 +521,8 @@ def lower_machine(
         return None, []
     try:
         machine = Machine(name, scope.inputs, scope.outputs, tuple(states),
-                          tuple(n.text for n in initial), resolve_else(transitions), stutter,
-                          tuple(variables.values()), m.span)
+                          tuple(n.text for n in decls.initial), resolve_else(transitions),
+                          decls.stutter, tuple(variables.values()), m.span)
     except ModelError as err:  # the checks above should have caught it; say where anyway
         errors_out.extend(Diagnostic(d.message, m.name.span) for d in err.diagnostics)
         return None, []
