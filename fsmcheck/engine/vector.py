@@ -239,11 +239,14 @@ class _Visited:
 class _Expansion:
     """The reactions of a chunk of frontier states, in the per-state search's order."""
 
-    def __init__(self, space: StateSpace, signals: bool = False, symbols: bool = False):
+    def __init__(self, space: StateSpace, signals: bool = False, symbols: bool = False,
+                 cubes: bool = False):
         self.space = space
-        self.signals = signals  # also give each reaction's present signals
+        self.signals = signals or cubes  # also give each reaction's present signals
         self.symbols = symbols  # also count the input symbols each reaction covers
         self.weights: I64 | None = None  # those counts, for the last chunk
+        self.cubes = cubes  # also keep each reaction's care, value and emitted bits
+        self.cube: tuple[I64, I64, I64] | None = None  # those, for the last chunk
         self.order = space.order
         self.tables = [_Table(space, i) for i in range(len(space.components))]
         # Care and value bits need tracking only when some member reads a signal that an
@@ -256,7 +259,7 @@ class _Expansion:
             reads = sum(1 << bits[s] for s in m.inputs if s in bits)
             self.check.append(bool(reads & decided))
             decided |= reads | space.internal_masks[i]
-        self.track = any(self.check) or signals or symbols
+        self.track = any(self.check) or self.signals or symbols
         self.bits_mask = space.input_mask
         self.shown = space.visible_mask
 
@@ -300,6 +303,8 @@ class _Expansion:
             else None
         if self.symbols:
             self.weights = _symbol_counts(self.space, care, value)
+        if self.cubes:
+            self.cube = (care, value, outputs)
         return src, np.where(broken, -1, packed), bits
 
 

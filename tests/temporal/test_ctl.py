@@ -10,15 +10,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fsmcheck.analyses.invariants import check_always
+from fsmcheck.compose.system import System
 from fsmcheck.engine.model import StateSpace
 from fsmcheck.engine.search import explore
 from fsmcheck.lang import formula as T
 from fsmcheck.lang.loader import load_file
+from fsmcheck.model import expr as E
 from fsmcheck.model.machine import Machine
 from fsmcheck.temporal.ctl import check_ctl
 from fsmcheck.temporal.fairness import Fairness
 from fsmcheck.temporal.ltl import check_ltl
 
+from ..compose.test_composition_properties import systems
 from ..random_machines import machines
 from .formulas import atoms
 from .test_ltl import assert_closes
@@ -105,9 +108,21 @@ def test_evidence_replays_and_closes() -> None:
 
 
 def test_fair_ctl() -> None:
-    from fsmcheck.model import expr as E
-
     fair = Fairness((E.And((E.Signal("timeR"), E.Signal("isCar"))), E.Signal("timeG"),
                      E.Signal("timeY")))
     assert check_ctl(LIGHT, T.parse("AG AF green", "ctl", atom=STATES), fair).status == "holds"
     assert check_ctl(LIGHT, T.parse("AG AF green", "ctl", atom=STATES)).status == "fails"
+
+
+@settings(max_examples=60, deadline=None)
+@given(systems(), st.sampled_from(range(len(PAIRS))), st.data())
+def test_ltl_and_ctl_agree_on_systems(system: System, k: int, data: st.DataObject) -> None:
+    """The same on random compositions (interleaving, variables, range violations), whose
+    reaction arrays the vector expansion or the per-state one builds."""
+    names = sorted({*system.inputs, *system.outputs} - set(system.hidden))
+    pool = [E.Signal(n) for n in names] + [E.InState(s, m.name) for m in system.members
+                                             for s in m.machine.states]
+    p, q = (T.Atom(data.draw(st.sampled_from(pool))) for _ in range(2))
+    ltl, ctl = PAIRS[k](p, q)
+    r1, r2 = check_ltl(system, ltl), check_ctl(system, ctl)
+    assert r1.status == r2.status, (T.to_string(ltl), r1.message, r2.message)

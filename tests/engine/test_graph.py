@@ -1,0 +1,114 @@
+"""The reaction graph in arrays against the per-state reactions it lists.
+
+For every state of a complete search, the entries ``first[i]:first[i+1]`` must be that
+state's :meth:`StateSpace.edges`, in order (target state number, inputs present, signals
+emitted), with observed inputs split, on random systems (synchronous and interleaving,
+with variables and range violations), whichever way the arrays were built (frontier
+chunks of any size, or state by state); the matrices hold exactly the kept reactions.
+"""
+
+from __future__ import annotations
+
+import time
+from unittest import mock
+
+import pytest
+from hypothesis import Phase, given, settings
+from hypothesis import strategies as st
+
+from fsmcheck.compose.system import System
+from fsmcheck.engine import graph as G
+from fsmcheck.engine import vector
+from fsmcheck.engine.model import StateSpace
+from fsmcheck.engine.search import Limits, Search, explore
+from fsmcheck.lang.loader import load_text
+
+from ..compose.test_composition_properties import EXTERNAL, systems
+
+PHASES = tuple(p for p in Phase if p != Phase.explain)
+
+
+def listed(space: StateSpace, search: Search) -> list[list[tuple[int, int, int, int]]]:
+    """Per state, its reactions as the engine lists them one by one."""
+    return [[(i, -1 if e.target is None else search.index[e.target],
+              e.value & e.care & space.input_mask, e.outputs) for e in space.edges(code)]
+            for i, code in enumerate(search.states)]
+
+
+def rows(g: G.ReactionGraph) -> list[list[tuple[int, int, int, int]]]:
+    out = []
+    for i in range(g.count):
+        lo, hi = int(g.first[i]), int(g.first[i + 1])
+        out.append([(int(g.source[k]), int(g.target[k]), int(g.inputs[k]),
+                     int(g.outputs[k])) for k in range(lo, hi)])
+    return out
+
+
+def built(space: StateSpace, search: Search, how: str, chunk: int) -> G.ReactionGraph:
+    if how == "per state":
+        with mock.patch.object(G, "_vector_reason", lambda s: "forced"):
+            return G.reaction_graph(space, search)
+    with mock.patch.object(vector, "CHUNK", chunk):
+        return G.reaction_graph(space, search)
+
+
+@settings(max_examples=80, deadline=None, phases=PHASES)
+@given(systems(), st.sets(st.sampled_from(EXTERNAL)), st.sampled_from(["chunks", "per state"]),
+       st.sampled_from([1, 3, vector.CHUNK]))
+def test_the_arrays_are_the_per_state_reactions(system: System, observe: set[str], how: str,
+                                                chunk: int) -> None:
+    space = StateSpace(system, frozenset(observe))
+    search = explore(StateSpace(system), stop_on_violation=False)
+    g = built(space, search, how, chunk)
+    assert rows(g) == listed(space, search)
+    assert g.first[0] == 0 and g.first[-1] == g.size
+    for k in range(g.size):  # each entry is the edge it stands for
+        i = int(g.source[k])
+        assert g.edge(k) == list(space.edges(search.states[i]))[k - int(g.first[i])]
+    keep = (g.inputs & 1) == 0
+    pairs = {(int(s), int(t)) for s, t, kept in zip(g.source, g.target, keep, strict=True)
+             if kept and t >= 0}
+    m = g.matrix(keep).tocoo()
+    assert set(zip(m.row.tolist(), m.col.tolist(), strict=True)) == pairs
+    r = g.matrix(keep, reverse=True, extra=[0]).tocoo()
+    assert set(zip(r.row.tolist(), r.col.tolist(), strict=True)) == \
+        {(t, s) for s, t in pairs} | {(g.count, 0)}
+
+
+ENUMERATED = """\
+machine Valve {
+    input k : {on, off, auto}
+    input go
+    output open
+    initial shut
+    shut -> shut when !go
+    shut -> wide when go / open
+    wide -> shut when k == off
+    wide -> wide else / open
+}
+"""
+
+
+def test_observed_enumerated_inputs_split_into_valid_symbols() -> None:
+    """``shut`` does not read ``k``: observed, its reactions split into k absent or one
+    of its three values (never two at once), in the order of the edges."""
+    machine = load_text(ENUMERATED, "<valve>").machine("Valve")
+    space = StateSpace(machine, frozenset({"k=on", "k=off", "k=auto", "go"}))
+    search = explore(StateSpace(machine))
+    g = G.reaction_graph(space, search)
+    assert rows(g) == listed(space, search)
+    assert int(g.first[1]) == 2 * 4  # shut: !go and go, each with 4 values of k
+
+
+def test_limits_stop_the_construction() -> None:
+    machine = load_text(ENUMERATED, "<valve>").machine("Valve")
+    space = StateSpace(machine)
+    search = explore(space)
+    with pytest.raises(G.LimitReached) as stopped:
+        G.reaction_graph(space, search, deadline=time.monotonic() - 1)
+    assert stopped.value.limit == "timeout"
+    with pytest.raises(G.LimitReached) as stopped:
+        G.reaction_graph(space, search, Limits(max_memory=search.memory + 1))
+    assert stopped.value.limit == "max-memory"
+    with pytest.raises(ValueError, match="complete"):
+        G.reaction_graph(space, explore(space, Limits(max_states=1)))
