@@ -29,8 +29,7 @@ from scipy.sparse.csgraph import breadth_first_order, connected_components
 
 from ..engine.graph import LimitReached, ReactionGraph
 from ..engine.predicate import compile_guard, compile_guard_array
-from ..model import expr as E
-from .ltl_syntax import (
+from ..lang.formula import (
     Always,
     And,
     Atom,
@@ -45,6 +44,7 @@ from .ltl_syntax import (
     WeakUntil,
     to_string,
 )
+from ..model import expr as E
 
 Sat = Any  # numpy bool arrays, one entry per reaction (or per state)
 

@@ -16,12 +16,12 @@ import pytest
 from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
-from fsmcheck.compose.system import System
 from fsmcheck.engine import graph as G
 from fsmcheck.engine import vector
 from fsmcheck.engine.model import StateSpace
 from fsmcheck.engine.search import Limits, Search, explore
 from fsmcheck.lang.loader import load_text
+from fsmcheck.model.system import System
 
 from ..compose.test_composition_properties import EXTERNAL, systems
 
@@ -112,3 +112,10 @@ def test_limits_stop_the_construction() -> None:
     assert stopped.value.limit == "max-memory"
     with pytest.raises(ValueError, match="complete"):
         G.reaction_graph(space, explore(space, Limits(max_states=1)))
+
+
+def test_the_docstring_examples() -> None:
+    import doctest
+
+    result = doctest.testmod(G, optionflags=doctest.ELLIPSIS)
+    assert result.failed == 0 and result.attempted > 0

@@ -10,13 +10,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fsmcheck.analyses.invariants import check_always
-from fsmcheck.compose.system import System
 from fsmcheck.engine.model import StateSpace
 from fsmcheck.engine.search import explore
 from fsmcheck.lang import formula as T
 from fsmcheck.lang.loader import load_file
 from fsmcheck.model import expr as E
 from fsmcheck.model.machine import Machine
+from fsmcheck.model.system import System
 from fsmcheck.temporal.ctl import check_ctl
 from fsmcheck.temporal.fairness import Fairness
 from fsmcheck.temporal.ltl import check_ltl

@@ -11,7 +11,7 @@ from unittest import mock
 
 from fsmcheck.engine.model import StateSpace
 from fsmcheck.engine.search import Limits, explore
-from fsmcheck.temporal import ltl_syntax as T
+from fsmcheck.lang import formula as T
 from fsmcheck.temporal.ctl import check_ctl
 
 from ..compose.helpers import lights, lights_text

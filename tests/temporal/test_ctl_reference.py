@@ -28,11 +28,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
-from fsmcheck.checks import run_checks
 from hypothesis import event, given, settings
 from hypothesis import strategies as st
 
 from fsmcheck.analyses.simulate import is_trace
+from fsmcheck.checks import run_checks
 from fsmcheck.errors import FsmError
 from fsmcheck.lang import formula as T
 from fsmcheck.lang.loader import load_file
