@@ -190,8 +190,25 @@ class _Guard:
             raise LimitReached("max-memory", f"listing the reactions of {done:,} states")
 
 
-def _state_numbers(states: Array) -> Callable[[Array], Array]:
-    """Packed codes -> state numbers (-1 stays -1), by binary search in the sorted codes."""
+# A table over every packed code (a look-up instead of a binary search) when the space
+# has at most DENSE times as many codes as reachable states, or at most DENSE_MIN.
+DENSE, DENSE_MIN = 4, 1 << 20
+
+
+def _state_numbers(states: Array, size: int) -> Callable[[Array], Array]:
+    """Packed codes -> state numbers (-1 stays -1): a table over the ``size`` packed
+    codes when that is not much more than the states, else binary search."""
+    if size <= max(DENSE_MIN, DENSE * len(states)):
+        table = np.full(size + 1, -1, dtype=np.int64)  # entry ``size``: a code of -1
+        table[states] = np.arange(len(states), dtype=np.int64)
+
+        def look_up(codes: Array) -> Array:
+            out = table[np.where(codes < 0, size, codes)]
+            if (out[codes >= 0] < 0).any():
+                raise AssertionError("internal error: a reaction leaves the explored states")
+            return out
+
+        return look_up
     order = np.argsort(states, kind="stable")
     ordered = states[order]
 
@@ -211,7 +228,7 @@ def _by_chunks(space: StateSpace, plain: StateSpace, search: Search,
     ``plain`` (``space`` without observed inputs)."""
     view = getattr(search.states, "view", None)  # the vector search's column of codes
     states = np.asarray(view() if view is not None else list(search.states), dtype=np.int64)
-    number = _state_numbers(states)
+    number = _state_numbers(states, space.size)
     index_type = np.int32 if len(states) < 1 << 31 else np.int64
     expand = vector._Expansion(plain, cubes=True)
     parts: list[tuple[Array, Array, Array, Array]] = []

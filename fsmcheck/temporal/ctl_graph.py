@@ -68,8 +68,12 @@ class Labelling:
         self.valid = graph.target >= 0  # reactions that stay within the ranges
         self.target = np.where(self.valid, graph.target, 0)
         self.fair_sets = [self.atom(f) for f in fairness]
-        self._eg: tuple[Sat, Sat, Sat] | None = None  # (g, components, fair ones) of eg
-        self.fair = self.eg(np.ones(graph.size, dtype=bool))  # a fair path starts here
+        self._eg: list[tuple[Sat, Sat, Sat]] = []  # (g, components, fair ones) of eg(g)
+        every = np.ones(graph.size, dtype=bool)
+        if not fairness and self.valid.all() and (np.diff(graph.first) > 0).all():
+            self.fair = every  # no dead end, no fairness: every path goes on forever
+        else:
+            self.fair = self.eg(every)  # the positions that start a fair path
 
     # -- limits ------------------------------------------------------------------------
 
@@ -148,8 +152,17 @@ class Labelling:
             meets = np.zeros(len(fair), dtype=bool)
             meets[comp[src[inside & f]]] = True
             fair &= meets
-        self._eg = (g, comp, fair)
+        self._eg.append((g, comp, fair))
         return g & self.at_target(self.backward(fair[comp], g))
+
+    def components(self, g: Sat) -> tuple[Sat, Sat]:
+        """The strong components of the ``g`` reactions' graph (a component number per
+        state) and which components are fair, as the last :meth:`eg` of ``g`` found."""
+        for h, comp, fair in reversed(self._eg):
+            if h is g or np.array_equal(h, g):
+                return comp, fair
+        self.eg(g)
+        return self._eg[-1][1:]
 
     # -- formulas ----------------------------------------------------------------------
 
@@ -246,10 +259,7 @@ class Labelling:
     def lasso(self, start: int, g: Sat) -> tuple[list[int], int]:
         """A fair path from ``start`` (which satisfies fair ``EG g``) that stays in
         ``g`` forever: its positions, and where the loop starts."""
-        if self._eg is None or self._eg[0] is not g:
-            self.eg(g)
-        assert self._eg is not None
-        _g, comp, fair = self._eg
+        comp, fair = self.components(g)
         within = g & self.valid
         source, target = self.g.source, self.g.target
         core = fair[comp]

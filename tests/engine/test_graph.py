@@ -48,12 +48,15 @@ def built(space: StateSpace, search: Search, how: str, chunk: int) -> G.Reaction
     if how == "per state":
         with mock.patch.object(G, "_vector_reason", lambda s: "forced"):
             return G.reaction_graph(space, search)
-    with mock.patch.object(vector, "CHUNK", chunk):
+    dense = (G.DENSE, G.DENSE_MIN) if how == "chunks" else (0, 0)  # or binary search
+    with mock.patch.object(vector, "CHUNK", chunk), mock.patch.object(G, "DENSE", dense[0]), \
+            mock.patch.object(G, "DENSE_MIN", dense[1]):
         return G.reaction_graph(space, search)
 
 
 @settings(max_examples=80, deadline=None, phases=PHASES)
-@given(systems(), st.sets(st.sampled_from(EXTERNAL)), st.sampled_from(["chunks", "per state"]),
+@given(systems(), st.sets(st.sampled_from(EXTERNAL)),
+       st.sampled_from(["chunks", "chunks, sorted codes", "per state"]),
        st.sampled_from([1, 3, vector.CHUNK]))
 def test_the_arrays_are_the_per_state_reactions(system: System, observe: set[str], how: str,
                                                 chunk: int) -> None:
