@@ -137,6 +137,8 @@ class CheckOutcome:
             out["witnesses"] = [w.to_json() for w in r.witnesses]
         if r.counterexample is not None:
             out["counterexample"] = r.counterexample.to_json()
+        if r.statistics is not None:
+            out["statistics"] = dict(r.statistics)
         return out
 
 

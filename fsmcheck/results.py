@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -57,13 +57,16 @@ class CheckResult:
     """The verdict on one property of one subject.
 
     ``holds`` is about the property itself (``deterministic``), not about a ``check
-    not`` line; the caller applies the negation.
+    not`` line; the caller applies the negation. ``statistics`` says what a search had
+    explored when a limit stopped it (``limit``, ``states``, ``depth``, ``seconds``,
+    ``resident_memory``), for an ``unknown`` verdict.
     """
 
     status: Status
     message: str
     witnesses: tuple[Witness, ...] = ()
     counterexample: Trace | None = None
+    statistics: Mapping[str, Any] | None = None
 
     @property
     def holds(self) -> bool:

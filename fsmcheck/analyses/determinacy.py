@@ -9,6 +9,11 @@ reported, each with a witness that is re-checked by evaluating the guards direct
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+from ..engine.limits import Budget, LimitReached, Limits, as_budget
 from ..model import expr as E
 from ..model.machine import Machine, Transition
 from ..model.signals import is_valued, signal_of
@@ -19,6 +24,24 @@ def _solver(machine: Machine):  # type: ignore[no-untyped-def]
     from ..compile.z3guards import GuardSolver  # z3 is loaded only when needed
 
     return GuardSolver(machine.inputs, machine.variables)
+
+
+@contextmanager
+def _bounded(budget: Budget, examined: Callable[[], int]) -> Iterator[Callable[[Any], None]]:
+    """Limits for a loop of z3 queries over the states: the callable it yields is called
+    before each query (it gives the solver the time left and checks the limits, with
+    ``examined()`` states looked at); a query that runs out of time ends the loop with
+    :class:`LimitReached` too."""
+    from ..compile.z3guards import SolverTimeout
+
+    def before(gs: Any) -> None:
+        budget.require(examined())
+        gs.time_limit(budget.remaining())
+
+    try:
+        yield before
+    except SolverTimeout:
+        raise budget.stop("timeout", examined()) from None
 
 
 def _enabled_lines(machine: Machine, state: str, w: Witness) -> tuple[int, ...]:
@@ -32,26 +55,45 @@ def _not_absent(machine: Machine) -> list[E.Expr]:
     return [E.disj(*(E.Signal(s) for s in machine.inputs))] if machine.stutter else []
 
 
-def find_nondeterminism(machine: Machine) -> list[Witness]:
+def find_nondeterminism(machine: Machine, limits: Limits | Budget | None = None
+                        ) -> list[Witness]:
     """Every state with two transitions enabled together (one witness per pair), and
-    the initial states when there are several."""
+    the initial states when there are several.
+
+    Raises
+    ------
+    LimitReached
+        When a limit (``limits``, by default the current ones) ends the search: the
+        states it counts are the machine's states examined.
+    """
     found: list[Witness] = []
     gs = _solver(machine)
     extra = _not_absent(machine)
     by_source: dict[str, list[Transition]] = {}
     for t in machine.transitions:
         by_source.setdefault(t.source, []).append(t)
-    for state in machine.states:
-        for a, b in _candidate_pairs(by_source.get(state, [])):
-            hit = gs.find(a.guard, b.guard, *extra)
-            if hit is None:
-                continue
-            w = Witness(state, hit[0], (a.line, b.line), hit[1])
-            _confirm_overlap(machine, state, w, a, b)
-            found.append(w)
+    examined = [0]
+    with _bounded(as_budget(limits), lambda: examined[0]) as before:
+        for state in machine.states:
+            _overlaps(machine, state, by_source.get(state, []), gs, extra, before, found)
+            examined[0] += 1
     if len(machine.initial) > 1:
         found.append(Witness(None, frozenset(), initial=machine.initial))
     return found
+
+
+def _overlaps(machine: Machine, state: str, outgoing: list[Transition], gs: Any,
+              extra: list[E.Expr], before: Callable[[Any], None],
+              found: list[Witness]) -> None:
+    """The witnesses of ``state``: one per pair of its transitions enabled together."""
+    for a, b in _candidate_pairs(outgoing):
+        before(gs)
+        hit = gs.find(a.guard, b.guard, *extra)
+        if hit is None:
+            continue
+        w = Witness(state, hit[0], (a.line, b.line), hit[1])
+        _confirm_overlap(machine, state, w, a, b)
+        found.append(w)
 
 
 def _literals(g: E.Expr) -> tuple[frozenset[str], frozenset[str]]:
@@ -94,22 +136,33 @@ def _candidate_pairs(outgoing: list[Transition]) -> list[tuple[Transition, Trans
     return out
 
 
-def find_unreceptive(machine: Machine) -> list[Witness]:
-    """Every state with an input symbol (and valuation) that enables no transition."""
+def find_unreceptive(machine: Machine, limits: Limits | Budget | None = None
+                     ) -> list[Witness]:
+    """Every state with an input symbol (and valuation) that enables no transition.
+
+    Raises
+    ------
+    LimitReached
+        As :func:`find_nondeterminism`.
+    """
     found: list[Witness] = []
     gs = _solver(machine)
     extra = _not_absent(machine)
     if machine.stutter and not machine.inputs:
         return found  # the only input symbol is absent, and stuttering handles it
-    for state in machine.states:
-        guards = [t.guard for t in machine.transitions_from(state)]
-        hit = gs.find(E.negate(E.disj(*guards)), *extra)
-        if hit is None:
-            continue
-        w = Witness(state, hit[0], (), hit[1])
-        if _enabled_lines(machine, state, w):
-            raise AssertionError(f"receptiveness witness does not replay: {w}")
-        found.append(w)
+    examined = 0
+    with _bounded(as_budget(limits), lambda: examined) as before:
+        for state in machine.states:
+            guards = [t.guard for t in machine.transitions_from(state)]
+            before(gs)
+            hit = gs.find(E.negate(E.disj(*guards)), *extra)
+            examined += 1
+            if hit is None:
+                continue
+            w = Witness(state, hit[0], (), hit[1])
+            if _enabled_lines(machine, state, w):
+                raise AssertionError(f"receptiveness witness does not replay: {w}")
+            found.append(w)
     return found
 
 
@@ -120,7 +173,8 @@ def _confirm_overlap(machine: Machine, state: str, w: Witness, a: Transition,
         raise AssertionError(f"determinacy witness does not replay: {w}")
 
 
-def check_deterministic(machine: Machine) -> CheckResult:
+def check_deterministic(machine: Machine, limits: Limits | Budget | None = None
+                        ) -> CheckResult:
     """Whether ``machine`` is deterministic, with every witness if it is not.
 
     Examples
@@ -137,7 +191,10 @@ def check_deterministic(machine: Machine) -> CheckResult:
     >>> r.status, r.witnesses[0].describe()
     ('fails', 'update(s, {a, b}) enables lines 4 and 5')
     """
-    ws = find_nondeterminism(machine)
+    try:
+        ws = find_nondeterminism(machine, limits)
+    except LimitReached as stop:
+        return _stopped(machine, "deterministic", stop)
     scope = _scope(machine)
     if not ws:
         return CheckResult("holds", f"{machine.name} is deterministic{scope}")
@@ -151,15 +208,28 @@ def check_deterministic(machine: Machine) -> CheckResult:
                        tuple(ws))
 
 
-def check_receptive(machine: Machine) -> CheckResult:
+def check_receptive(machine: Machine, limits: Limits | Budget | None = None
+                    ) -> CheckResult:
     """Whether ``machine`` is receptive, with a witness for every state that is not."""
-    ws = find_unreceptive(machine)
+    try:
+        ws = find_unreceptive(machine, limits)
+    except LimitReached as stop:
+        return _stopped(machine, "receptive", stop)
     scope = _scope(machine)
     if not ws:
         return CheckResult("holds", f"{machine.name} is receptive{scope}")
     states = ", ".join(w.state or "" for w in ws)
     return CheckResult("fails", f"{machine.name} is not receptive: no transition for some "
                                 f"input in {states}", tuple(ws))
+
+
+def _stopped(machine: Machine, kind: str, stop: LimitReached) -> CheckResult:
+    """``unknown``: a limit ended the z3 queries, after ``stop.states`` states."""
+    stats = stop.statistics()
+    return CheckResult("unknown", f"{machine.name}: {kind} not decided; stopped at "
+                                  f"{stop.budget.describe(stop.limit)} after "
+                                  f"{stop.states:,} of {len(machine.states):,} states, in "
+                                  f"{stats.seconds:.2f} s", statistics=stats.to_json())
 
 
 def _scope(machine: Machine) -> str:

@@ -34,6 +34,7 @@ from .statespace import (
     state_map,
     stopped,
     trace_to,
+    unknown,
 )
 
 
@@ -50,8 +51,8 @@ def check_never(subject: Subject, guard: E.Expr, limits: Limits | None = None,
     f = search.found
     if f is None:
         if not search.complete:
-            return CheckResult("unknown", f"no reaction satisfies {shown} so far; "
-                                          f"{stopped(search)}")
+            return unknown(search, f"no reaction satisfies {shown} so far; "
+                                   f"{stopped(search)}")
         return CheckResult("holds", f"no reachable reaction satisfies {shown} "
                                     f"({explored(search)})")
     trace = replayed(subject, trace_to(search, f.index, f.edge))
@@ -83,7 +84,8 @@ def check_always(subject: Subject, guard: E.Expr, limits: Limits | None = None) 
                            counterexample=r.counterexample)
     if r.status == "unknown":
         return CheckResult("unknown", f"every reaction so far satisfies {shown}; "
-                                      f"{r.message.split('; ', 1)[1]}")
+                                      f"{r.message.split('; ', 1)[1]}",
+                           statistics=r.statistics)
     return r
 
 
@@ -107,7 +109,7 @@ def check_reachable(subject: Subject, target: E.Expr,
         return CheckResult("holds", f"{shown} is reached after {_reactions(len(trace.steps))}",
                            counterexample=trace)
     if not search.complete:
-        return CheckResult("unknown", f"{shown} not reached so far; {stopped(search)}")
+        return unknown(search, f"{shown} not reached so far; {stopped(search)}")
     return CheckResult("fails", f"no run reaches {shown} ({explored(search)})")
 
 

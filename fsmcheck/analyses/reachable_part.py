@@ -14,18 +14,20 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from ..engine.component import LocalReaction
+from ..engine.limits import Budget, Limits, as_budget
 from ..engine.model import StateSpace, Stuck
-from ..engine.search import Limits, current_limits, explore
+from ..engine.search import explore
 from ..model.machine import Machine
 from ..model.system import System
 from ..model.trace import format_symbol
 from ..results import CheckResult, Witness
 from .determinacy import check_deterministic, check_receptive
 from .simulate import reactions
-from .statespace import Subject, explored, replayed, stopped, trace_to
+from .statespace import Subject, explored, replayed, stopped, trace_to, unknown
 
 
-def find_on_reachable_part(subject: Subject, kind: str, limits: Limits | None = None,
+def find_on_reachable_part(subject: Subject, kind: str,
+                           limits: Limits | Budget | None = None,
                            ) -> tuple[Witness | None, CheckResult | None, str]:
     """The first reachable state (breadth first) where some member has several
     reactions (``kind == "deterministic"``) or none (``"receptive"``).
@@ -39,12 +41,12 @@ def find_on_reachable_part(subject: Subject, kind: str, limits: Limits | None = 
     def bad(s: Stuck) -> bool:
         return len(s.reactions) > 1 if want_many else not s.reactions
 
-    search = explore(space, limits or current_limits(),
+    search = explore(space, as_budget(limits),
                      on_expand=lambda code, stuck: any(bad(s) for s in stuck),
                      stop_on_violation=False)
     if search.found is None:
         if not search.complete:
-            return None, CheckResult("unknown", stopped(search)), explored(search)
+            return None, unknown(search, stopped(search)), explored(search)
         return None, None, explored(search)
     stuck = next(s for s in search.found.stuck if bad(s))
     trace = replayed(subject, trace_to(search, search.found.index))
@@ -98,24 +100,26 @@ def _who(space: StateSpace, stuck: Stuck, want_many: bool) -> str:
         " can each react (interleaving)"
 
 
-def check_deterministic_reachable(subject: Subject, limits: Limits | None = None
+def check_deterministic_reachable(subject: Subject, limits: Limits | Budget | None = None
                                   ) -> CheckResult:
     """``check deterministic`` for a system or a machine (see the module docstring)."""
     return _check(subject, "deterministic", limits)
 
 
-def check_receptive_reachable(subject: Subject, limits: Limits | None = None) -> CheckResult:
+def check_receptive_reachable(subject: Subject, limits: Limits | Budget | None = None
+                              ) -> CheckResult:
     """``check receptive`` for a system or a machine (see the module docstring)."""
     return _check(subject, "receptive", limits)
 
 
-def _check(subject: Subject, kind: str, limits: Limits | None) -> CheckResult:
+def _check(subject: Subject, kind: str, limits: Limits | Budget | None) -> CheckResult:
     decide = check_deterministic if kind == "deterministic" else check_receptive
+    budget = as_budget(limits)  # one for the whole check: z3's queries, then the search
     if isinstance(subject, Machine):
-        r = decide(subject)
-        if not subject.variables or r.status == "holds":
+        r = decide(subject, budget)
+        if not subject.variables or r.status != "fails":
             return r
-        w, unknown, summary = find_on_reachable_part(subject, kind, limits)
+        w, unknown, summary = find_on_reachable_part(subject, kind, budget)
         if unknown is not None:
             note = f"on the reachable part: unknown, {unknown.message}"
         elif w is None:
@@ -125,26 +129,31 @@ def _check(subject: Subject, kind: str, limits: Limits | None) -> CheckResult:
                     f"{format_symbol(w.input, subject.inputs)}, {summary}")
         return replace(r, message=f"{r.message} over every valuation of its variables "
                                   f"within their ranges; {note}")
-    return _check_system(subject, kind, decide, limits)
+    return _check_system(subject, kind, decide, budget)
 
 
-def _check_system(system: System, kind: str, decide: Callable[[Machine], CheckResult],
-                  limits: Limits | None) -> CheckResult:
-    bad_members = [m.name for m in system.members
-                   if decide(m.machine).status != "holds"]
+def _check_system(system: System, kind: str,
+                  decide: Callable[[Machine, Budget], CheckResult],
+                  budget: Budget) -> CheckResult:
+    verdicts = [decide(m.machine, budget) for m in system.members]
+    stopped_early = next((r for r in verdicts if r.status == "unknown"), None)
+    if stopped_early is not None:
+        return stopped_early
+    bad_members = [m.name for m, r in zip(system.members, verdicts, strict=True)
+                   if r.status != "holds"]
     interleaved = system.asynchronous and kind == "deterministic" and len(system.members) > 1
     if not bad_members and not interleaved:
         return CheckResult("holds", f"{system.name} is {kind}: every member is {kind} "
                                     "over every valuation of its variables")
-    w, unknown, summary = find_on_reachable_part(system, kind, limits)
+    w, unknown, summary = find_on_reachable_part(system, kind, budget)
     one = len(bad_members) == 1
     who = f"{', '.join(bad_members)} {'is' if one else 'are'} not {kind} on " \
           f"{'its' if one else 'their'} own"
     if not bad_members:  # interleaving chooses which member reacts
         who = "the interleaving chooses which member reacts"
     if unknown is not None:
-        return CheckResult("unknown", f"{who}; on the reachable part of {system.name}: "
-                                      f"{unknown.message}")
+        return replace(unknown, message=f"{who}; on the reachable part of {system.name}: "
+                                        f"{unknown.message}")
     if w is None:
         return CheckResult("holds", f"{system.name} is {kind} on its reachable part "
                                     f"({summary}), although {who}")

@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import itertools
 
+from ..engine.limits import Limits, format_size, limit_text
 from ..engine.model import Edge, StateSpace
 from ..engine.search import Search
 from ..lang.loader import Spec
 from ..model.machine import Machine
 from ..model.system import System
 from ..model.trace import Blocked, Step, Trace
+from ..results import CheckResult
 from .simulate import is_trace
 from .system_replay import is_system_trace
 
@@ -114,8 +116,18 @@ def explored(search: Search) -> str:
 
 
 def stopped(search: Search) -> str:
-    """Why a search stopped before it was complete."""
-    why = {"max-states": "the state limit (--max-states)",
-           "timeout": "the time limit (--timeout)",
-           "max-memory": "the memory limit (--max-memory)"}.get(search.limit or "", "a limit")
-    return f"stopped at {why} after {explored(search)}"
+    """Why a search stopped before it was complete, and what it had explored:
+    ``stopped at the time limit (--timeout) after 1,024 states, 2,048 reactions, depth 9,
+    in 1.00 s``."""
+    limits = search.budget.limits if search.budget is not None else Limits()
+    out = f"stopped at {limit_text(search.limit, limits)} after {explored(search)}"
+    if search.limit == "timeout":
+        out += f", in {search.seconds:.2f} s"
+    elif search.limit == "max-memory":
+        out += f", {format_size(search.resident)} resident"
+    return out
+
+
+def unknown(search: Search, message: str) -> CheckResult:
+    """The inconclusive verdict of a search a limit stopped, with its statistics."""
+    return CheckResult("unknown", message, statistics=search.statistics())

@@ -8,12 +8,13 @@ from pathlib import Path
 
 from ..analyses.statespace import subject_of
 from ..checks import CheckOutcome, NotImplementedCheck, run_checks
-from ..engine.search import Limits, use_limits
+from ..engine.limits import use_limits
 from ..errors import Diagnostic, FsmError
 from ..lang.loader import Spec, load_file
 from ..report import REPORT_FORMATS, FileReport, Item, write_report
 from ..symbolic.choice import ENGINES, use_engine
 from . import exit_codes, jsonout
+from .limits import add_limit_options, limits_of
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -22,40 +23,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                                    "are searched for *.fsm files.")
     p.add_argument("paths", nargs="+", metavar="PATH")
     p.add_argument("--format", choices=["text", "json", *REPORT_FORMATS], default="text")
-    p.add_argument("--max-states", type=int, default=None, metavar="N",
-                   help="stop a state-space exploration after N states (verdict unknown)")
-    p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
-                   help="stop after SECONDS (verdict unknown)")
-    add_max_memory(p)
+    add_limit_options(p)
     p.add_argument("--engine", choices=ENGINES, default="explicit",
                    help="how `never`/`always` are decided: explicit enumeration (default), "
                         "bmc (bounded), induction (k-induction), pdr (IC3 over z3), or auto "
                         "(explicit when small, else bmc then pdr; the result says which)")
     p.set_defaults(execute=execute)
-
-
-def add_max_memory(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--max-memory", default=None, metavar="SIZE",
-                   help="stop a state-space exploration when its visited states and parent "
-                        "links need more than SIZE bytes (K, M, G suffixes; verdict unknown)")
-
-
-_UNITS = {"": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30, "T": 1 << 40}
-
-
-def parse_size(text: str) -> int:
-    """``512M`` -> bytes (``K``/``M``/``G``/``T`` are powers of 1024; ``B`` optional)."""
-    t = text.strip().upper().removesuffix("IB").removesuffix("B")
-    unit = t[-1:] if t[-1:] in _UNITS else ""
-    number = t[:len(t) - len(unit)]
-    try:
-        value = float(number)
-    except ValueError:
-        value = -1.0
-    if not value > 0:
-        raise FsmError(Diagnostic(f"--max-memory must be a positive size such as 512M or 2G, "
-                                  f"got {text!r}"))
-    return int(value * _UNITS[unit])
 
 
 def collect_files(paths: list[str]) -> tuple[list[str], list[Diagnostic]]:
@@ -74,24 +47,6 @@ def collect_files(paths: list[str]) -> tuple[list[str], list[Diagnostic]]:
         else:
             problems.append(Diagnostic("no such file or directory", None, path=raw))
     return list(dict.fromkeys(files)), problems
-
-
-def limits_of(args: argparse.Namespace) -> Limits:
-    """``--max-states``, ``--timeout`` and ``--max-memory``, with progress on stderr for
-    long searches."""
-    if args.max_states is not None and args.max_states < 1:
-        raise FsmError(Diagnostic(f"--max-states must be at least 1, got {args.max_states}"))
-    if args.timeout is not None and not args.timeout > 0:
-        raise FsmError(Diagnostic(f"--timeout must be positive, got {args.timeout}"))
-    raw = getattr(args, "max_memory", None)
-    memory = None if raw is None else parse_size(raw)
-    return Limits(args.max_states, args.timeout, progress=print_progress, max_memory=memory)
-
-
-def print_progress(states: int, depth: int, seconds: float) -> None:
-    rate = states / seconds if seconds > 0 else 0.0
-    print(f"fsmcheck: exploring: {states:,} states, depth {depth}, {rate:,.0f} states/s",
-          file=sys.stderr, flush=True)
 
 
 def execute(args: argparse.Namespace) -> int:

@@ -9,7 +9,7 @@ from ..analyses.info import Info, describe
 from ..analyses.statespace import subject_of
 from ..lang.loader import load_file
 from . import exit_codes, jsonout
-from .check_cmd import add_max_memory, limits_of
+from .limits import add_limit_options, limits_of
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -20,11 +20,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.add_argument("file", metavar="FILE")
     p.add_argument("name", metavar="NAME", help="a machine or a system of FILE")
     p.add_argument("--format", choices=["text", "json"], default="text")
-    p.add_argument("--max-states", type=int, default=None, metavar="N",
-                   help="stop exploring after N states (exit 3)")
-    p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
-                   help="stop exploring after SECONDS (exit 3)")
-    add_max_memory(p)
+    add_limit_options(p, states="stop exploring after N states (exit 3)")
     p.set_defaults(execute=execute)
 
 

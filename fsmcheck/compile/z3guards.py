@@ -18,6 +18,11 @@ from ..model.signals import groups
 from ..model.trace import Valuation
 
 Witness = tuple[frozenset[str], Valuation]
+NO_LIMIT = 4294967295  # z3's "no timeout" (milliseconds)
+
+
+class SolverTimeout(TimeoutError):
+    """z3 gave up on a query (its time limit, see :meth:`GuardSolver.time_limit`)."""
 
 
 class GuardSolver:
@@ -141,7 +146,7 @@ class GuardSolver:
         """
         s = self._solver
         assumed = [self._literal(c) for c in constraints]
-        if s.check(*assumed) != z3.sat:
+        if not self._sat(*assumed):
             return None
         model = s.model()
         if not minimise:
@@ -157,7 +162,7 @@ class GuardSolver:
             # Otherwise the current model answers "can it be absent?" when it already
             # has it absent; only the remaining case needs z3.
             if name in relevant and z3.is_true(model.eval(var, model_completion=True)):
-                if s.check(*assumed, self._absent[name]) == z3.sat:
+                if self._sat(*assumed, self._absent[name]):
                     model = s.model()
                 else:
                     assumed.append(var)
@@ -169,14 +174,14 @@ class GuardSolver:
             x = self._var[v.name]
             if v.is_bool:
                 value: int | bool = z3.is_true(model.eval(x, model_completion=True))
-                if value and s.check(*assumed, self._value_is(v.name, False)) == z3.sat:
+                if value and self._sat(*assumed, self._value_is(v.name, False)):
                     model, value = s.model(), False
                 assumed.append(self._value_is(v.name, value))
             else:
                 low, high = v.low, model.eval(x, model_completion=True).as_long()
                 while low < high:  # the least value: binary search below the model's
                     mid = (low + high) // 2
-                    if s.check(*assumed, self._bound(v.name, mid)) == z3.sat:
+                    if self._sat(*assumed, self._bound(v.name, mid)):
                         model = s.model()
                         high = model.eval(x, model_completion=True).as_long()
                     else:
@@ -185,6 +190,17 @@ class GuardSolver:
                 assumed.append(self._value_is(v.name, value))
             vals.append((v.name, value))
         return frozenset(present), tuple(vals)
+
+    def time_limit(self, seconds: float | None) -> None:
+        """Give every later query at most ``seconds`` (None: no limit); a query that
+        runs out raises :class:`SolverTimeout`."""
+        self._solver.set(timeout=NO_LIMIT if seconds is None else max(1, int(seconds * 1000)))
+
+    def _sat(self, *assumed: Any) -> bool:
+        r = self._solver.check(*assumed)
+        if r == z3.unknown:
+            raise SolverTimeout(self._solver.reason_unknown())
+        return bool(r == z3.sat)
 
     def _bound(self, name: str, value: int) -> Any:
         """The literal for ``name <= value`` (kept, so that repeated queries reuse it)."""

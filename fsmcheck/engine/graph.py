@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 
 from . import vector
+from .limits import Budget
 from .model import Edge, StateSpace
 from .search import Limits, Search, _vector_reason
 
@@ -230,7 +231,7 @@ def _by_chunks(space: StateSpace, plain: StateSpace, search: Search,
     states = np.asarray(view() if view is not None else list(search.states), dtype=np.int64)
     number = _state_numbers(states, space.size)
     index_type = np.int32 if len(states) < 1 << 31 else np.int64
-    expand = vector._Expansion(plain, cubes=True)
+    expand = vector._Expansion(plain, Budget(guard.limits), cubes=True)
     parts: list[tuple[Array, Array, Array, Array]] = []
     held = states.nbytes * 2
     chunk = vector.CHUNK

@@ -16,31 +16,26 @@ from __future__ import annotations
 import sys
 import time
 from array import array
-from collections.abc import Callable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
-from contextvars import ContextVar
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from .limits import (
+    Budget,
+    Limits,
+    Progress,
+    as_budget,
+    current_limits,
+    resident_memory,
+    use_limits,
+)
 from .model import Edge, StateSpace, Stuck
 
-Progress = Callable[[int, int, float], None]  # states, depth, seconds elapsed
 StateGoal = Callable[[int], bool]  # packed state -> found?
 EdgeGoal = Callable[[int, Edge], bool]  # packed source, edge -> found?
 ExpandHook = Callable[[int, list[Stuck]], bool]  # packed state, stuck members -> stop?
 StateGoalArray = Callable[[Any], Any]  # numpy array of packed states -> boolean mask
 EdgeGoalArray = Callable[[Any, Any], Any]  # sources, present signal bits -> boolean mask
-
-
-@dataclass(frozen=True, slots=True)
-class Limits:
-    """When to give up: ``None`` means no limit."""
-
-    max_states: int | None = None
-    timeout: float | None = None
-    progress: Progress | None = None
-    progress_every: float = 1.0  # seconds between progress reports
-    max_memory: int | None = None  # bytes for the visited set, states and parent links
 
 
 @dataclass(slots=True)
@@ -67,13 +62,20 @@ class Search:
     limit: str | None = None  # why it stopped early: "max-states", "timeout", "max-memory"
     found: Found | None = None
     seconds: float = 0.0
-    next_report: float = 0.0  # when to call the progress callback next
     violations: int = 0  # reactions found whose assignments leave a variable's range
     engine: str = "per-state"  # how states were expanded (see the module docstring)
     memory: int = 0  # bytes held for the visited set, states and parent links at the end
+    resident: int = 0  # bytes of the process's resident memory at the end
     # With ``count_symbols``: the input symbols the reactions counted in ``transitions``
     # cover (a reaction on a cube that leaves k pure inputs free covers 2^k symbols).
     symbol_transitions: int | None = None
+    budget: Budget | None = None  # the limits it ran under
+
+    def statistics(self) -> dict[str, object]:
+        """What was explored, for an inconclusive verdict's JSON (``statistics``)."""
+        return {"limit": self.limit, "states": self.count, "reactions": self.transitions,
+                "depth": self.depth, "seconds": round(self.seconds, 3),
+                "resident_memory": self.resident}
 
     @property
     def bytes_per_state(self) -> float:
@@ -99,8 +101,9 @@ class Search:
         raise AssertionError(f"no reaction from state {i} to {j}")  # pragma: no cover
 
 
-def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGoal | None = None,
-            edge_goal: EdgeGoal | None = None, on_expand: ExpandHook | None = None,
+def explore(space: StateSpace, limits: Limits | Budget | None = None, *,
+            state_goal: StateGoal | None = None, edge_goal: EdgeGoal | None = None,
+            on_expand: ExpandHook | None = None,
             stop_on_violation: bool = True, vector: bool | None = None,
             state_goal_array: StateGoalArray | None = None,
             edge_goal_array: EdgeGoalArray | None = None,
@@ -119,12 +122,16 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
     that expansion. ``count_symbols`` also counts the input symbols that the counted
     reactions cover (:attr:`Search.symbol_transitions`, :meth:`StateSpace.symbol_count`):
     what a tool that enumerates input symbols counts as its transitions.
+
+    ``limits`` (none by default) may be a :class:`~.limits.Budget` already running (an
+    analysis that shares one between its phases): the time spent before counts.
     """
+    budget = as_budget(limits or Limits())
     start = time.monotonic()
     index: dict[int, int] = {}
     states: list[int] = []
     parent = array("q")
-    s = Search(space, states, parent, index)
+    s = Search(space, states, parent, index, budget=budget)
     if count_symbols:
         s.symbol_transitions = 0
     vectorise = vector is not False and (edge_goal is None or edge_goal_array is not None) \
@@ -139,9 +146,7 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
         if state_goal is not None and state_goal(code):
             s.found = Found(index[code])
             return _done(s, start)
-    max_states = limits.max_states
-    deadline = None if limits.timeout is None else start + limits.timeout
-    s.next_report = start + limits.progress_every
+    max_states = budget.limits.max_states
     successors = space.successors
     fast = edge_goal is None and on_expand is None and not count_symbols
     weight = space.symbol_count
@@ -151,10 +156,10 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
     transitions = 0
     edges = space.edges
     collect = on_expand is not None
-    max_memory = limits.max_memory
+    tick = budget.tick
     if vectorise and switch_at == 0:
         from .vector import continue_search
-        return continue_search(s, limits, start, level_start=0, level_end=level_end,
+        return continue_search(s, budget, start, level_start=0, level_end=level_end,
                                depth=0, transitions=0, state_goal=state_goal,
                                state_goal_array=state_goal_array, edge_goal=edge_goal,
                                edge_goal_array=edge_goal_array,
@@ -163,7 +168,7 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
         if i == level_end:
             if vectorise and len(states) >= switch_at:
                 from .vector import continue_search
-                return continue_search(s, limits, start, level_start=i, level_end=i,
+                return continue_search(s, budget, start, level_start=i, level_end=i,
                                        depth=depth, transitions=transitions,
                                        state_goal=state_goal,
                                        state_goal_array=state_goal_array,
@@ -193,14 +198,11 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
                         s.transitions, s.depth = transitions, depth + 1
                         return _done(s, start)
             i += 1
-            if i & 1023 == 0 and _stop(s, limits, start, deadline, len(states), depth):
-                break
-            if i & 1023 == 0 and max_memory is not None and i < len(states) \
-                    and _memory(states, index, parent) > max_memory:
-                s.limit = "max-memory"
+            if i & 1023 == 0 and i < len(states) and tick(len(states), depth) is not None:
+                s.limit = budget.reached
                 break
             if max_states is not None and len(states) >= max_states and i < len(states):
-                s.limit = "max-states"
+                s.limit = budget.reached = "max-states"
                 break
             continue
         stuck: list[Stuck] | None = [] if collect else None
@@ -233,35 +235,20 @@ def explore(space: StateSpace, limits: Limits = Limits(), *, state_goal: StateGo
             s.transitions, s.depth = transitions, depth
             return _done(s, start)
         i += 1
-        if i & 1023 == 0 and _stop(s, limits, start, deadline, len(states), depth):
-            break
-        if i & 1023 == 0 and max_memory is not None and i < len(states) \
-                and _memory(states, index, parent) > max_memory:
-            s.limit = "max-memory"
+        if i & 1023 == 0 and i < len(states) and tick(len(states), depth) is not None:
+            s.limit = budget.reached
             break
         if max_states is not None and len(states) >= max_states and i < len(states):
-            s.limit = "max-states"
+            s.limit = budget.reached = "max-states"
             break
     s.transitions, s.depth = transitions, depth
     s.complete = s.limit is None
     return _done(s, start)
 
 
-def _stop(s: Search, limits: Limits, start: float, deadline: float | None, count: int,
-          depth: int) -> bool:
-    """Report progress when it is time to; True when the time limit is reached."""
-    now = time.monotonic()
-    if limits.progress is not None and now >= s.next_report:
-        limits.progress(count, depth, now - start)
-        s.next_report = now + limits.progress_every
-    if deadline is not None and now >= deadline:
-        s.limit = "timeout"
-        return True
-    return False
-
-
 def _done(s: Search, start: float) -> Search:
     s.seconds = time.monotonic() - start
+    s.resident = resident_memory()
     if s.engine == "per-state":
         assert isinstance(s.states, list) and isinstance(s.index, dict)
         assert isinstance(s.parent, array)
@@ -307,24 +294,14 @@ def expansion_of(space: StateSpace) -> str:
     return "vector (numpy)" if reason is None else f"per-state ({reason})"
 
 
-_LIMITS: ContextVar[Limits | None] = ContextVar("fsmcheck_limits", default=None)
-
-
-def current_limits() -> Limits:
-    """The limits analyses explore with (set by the command line with :func:`use_limits`)."""
-    return _LIMITS.get() or Limits()
-
-
-@contextmanager
-def use_limits(limits: Limits) -> Iterator[None]:
-    """Explore with ``limits`` inside the ``with`` block.
-
-    >>> with use_limits(Limits(max_states=10)):
-    ...     current_limits().max_states
-    10
-    """
-    token = _LIMITS.set(limits)
-    try:
-        yield
-    finally:
-        _LIMITS.reset(token)
+__all__ = [
+    "Budget",
+    "Found",
+    "Limits",
+    "Progress",
+    "Search",
+    "current_limits",
+    "expansion_of",
+    "explore",
+    "use_limits",
+]

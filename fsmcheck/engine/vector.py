@@ -28,19 +28,23 @@ import numpy as np
 from .component import VIOLATION
 
 if TYPE_CHECKING:
+    from .limits import Budget
     from .model import Edge, StateSpace
-    from .search import Limits, Search
+    from .search import Search
 
 I64 = Any  # numpy int64 arrays (numpy's own generic aliases add nothing to read here)
 
-CHUNK = 1 << 17  # frontier states expanded at once: bounds the temporaries (~50 MB)
+CHUNK = 1 << 17  # frontier states expanded at once, at most
+EDGES = 1 << 19  # reactions expanded at once, about: bounds the temporaries (~60 MB)
+TEMPORARIES = 14 * 8  # bytes per reaction that expanding a chunk holds at its peak
 BITMAP_BITS = 1 << 30  # largest packed space tracked by a bitmap (128 MiB)
 
 
 class _Table:
     """One member's successor table as flat arrays, grown as local codes are reached."""
 
-    def __init__(self, space: StateSpace, i: int):
+    def __init__(self, space: StateSpace, i: int, budget: Budget):
+        self.budget = budget
         self.comp = space.components[i]
         self.imask = space.internal_masks[i]
         self.mult = space.mult[i]
@@ -57,7 +61,9 @@ class _Table:
         missing = digits[~self.built[digits]]
         if missing.size == 0:
             return
-        for code in np.unique(missing).tolist():
+        for n, code in enumerate(np.unique(missing).tolist()):
+            if n & 255 == 255:
+                self.budget.require()  # a member's table is Python work, per local code
             entries = []
             for c, v, reactions in self.comp.cubes(code):
                 for r in reactions:
@@ -200,9 +206,9 @@ class _Index(Mapping[int, int]):
 class _Visited:
     """Packed codes already reached: a bitmap, or a sorted array when the space is big."""
 
-    def __init__(self, space_size: int, codes: I64, budget: int | None):
+    def __init__(self, space_size: int, codes: I64, budget: Budget):
         bitmap_bytes = (space_size + 7) // 8
-        self.bitmap = space_size <= BITMAP_BITS and (budget is None or bitmap_bytes <= budget)
+        self.bitmap = space_size <= BITMAP_BITS and budget.room(2 * bitmap_bytes)
         if self.bitmap:
             self.bits = np.zeros(bitmap_bytes, dtype=np.uint8)
             self.add(codes)
@@ -239,8 +245,8 @@ class _Visited:
 class _Expansion:
     """The reactions of a chunk of frontier states, in the per-state search's order."""
 
-    def __init__(self, space: StateSpace, signals: bool = False, symbols: bool = False,
-                 cubes: bool = False):
+    def __init__(self, space: StateSpace, budget: Budget, signals: bool = False,
+                 symbols: bool = False, cubes: bool = False):
         self.space = space
         self.signals = signals or cubes  # also give each reaction's present signals
         self.symbols = symbols  # also count the input symbols each reaction covers
@@ -248,7 +254,7 @@ class _Expansion:
         self.cubes = cubes  # also keep each reaction's care, value and emitted bits
         self.cube: tuple[I64, I64, I64] | None = None  # those, for the last chunk
         self.order = space.order
-        self.tables = [_Table(space, i) for i in range(len(space.components))]
+        self.tables = [_Table(space, i, budget) for i in range(len(space.components))]
         # Care and value bits need tracking only when some member reads a signal that an
         # earlier member decided (a shared input, or an output fed forward).
         bits = space.bits
@@ -320,7 +326,7 @@ def _symbol_counts(space: StateSpace, care: I64, value: I64) -> I64:
     return out
 
 
-def continue_search(s: Search, limits: Limits, start: float, *, level_start: int,
+def continue_search(s: Search, budget: Budget, start: float, *, level_start: int,
                     level_end: int, depth: int, transitions: int,
                     state_goal: Callable[[int], bool] | None,
                     state_goal_array: Callable[[Any], Any] | None = None,
@@ -334,22 +340,28 @@ def continue_search(s: Search, limits: Limits, start: float, *, level_start: int
     ``edge_goal_array(source codes, present signal bits)`` is ``edge_goal`` on every
     reaction of a chunk at once (never true of a reaction that leaves a range); with it,
     transitions are counted up to the reaction that stops the search, as the per-state
-    loop counts them when it looks at reactions."""
+    loop counts them when it looks at reactions.
+
+    The limits are tested after every chunk, and while a member's table is built; a
+    chunk holds about :data:`EDGES` reactions (fewer frontier states when each has many
+    reactions), so that one chunk's time and temporaries stay small, and its new states
+    are stored only when the memory limit leaves room for them and the next chunk."""
+    from .limits import LimitReached, resident_memory
     from .search import Found
 
     space = s.space
-    budget = limits.max_memory
     states = _Column(s.states, np.int64)
     parent = _Column(s.parent, np.int64 if len(s.states) >= 1 << 31 else np.int32)
-    visited = _Visited(space.size, states.view(), None if budget is None else budget // 2)
+    visited = _Visited(space.size, states.view(), budget)
     count_symbols = s.symbol_transitions is not None
-    expand = _Expansion(space, signals=edge_goal_array is not None, symbols=count_symbols)
+    expand = _Expansion(space, budget, signals=edge_goal_array is not None,
+                        symbols=count_symbols)
     per_edge = edge_goal_array is not None
     s.states, s.parent, s.index = states, parent, _Index(states)
     s.engine = f"vector (numpy, {visited.kind} visited set)"
-    max_states = limits.max_states
-    deadline = None if limits.timeout is None else start + limits.timeout
+    max_states = budget.limits.max_states
     i = level_start
+    chunk = CHUNK
 
     def memory() -> int:
         return (visited.nbytes + states.nbytes + parent.nbytes
@@ -357,17 +369,25 @@ def continue_search(s: Search, limits: Limits, start: float, *, level_start: int
 
     def finish(limit: str | None = None, complete: bool = False) -> Search:
         s.transitions, s.depth, s.limit, s.complete = transitions, depth, limit, complete
+        if limit is not None:
+            budget.reached = limit
         s.memory = memory()
         s.seconds = time.monotonic() - start
+        s.resident = resident_memory()
         return s
 
     while i < len(states):
         if i == level_end:
             depth += 1
             level_end = len(states)
-        stop = min(level_end, i + CHUNK)
+        stop = min(level_end, i + chunk)
         frontier = states.span(i, stop)
-        all_src, targets, bits = expand(frontier)
+        try:
+            all_src, targets, bits = expand(frontier)
+        except LimitReached as stopped:
+            return finish(stopped.limit)
+        # The next chunk: about EDGES reactions, at this chunk's reactions per state.
+        chunk = max(1, min(CHUNK, EDGES * len(frontier) // max(len(all_src), 1)))
         rows = np.arange(len(all_src), dtype=np.int64)
         bad = targets < 0
         erow: int | None = None  # the first reaction satisfying the edge goal
@@ -425,12 +445,13 @@ def continue_search(s: Search, limits: Limits, start: float, *, level_start: int
         looked = int(np.searchsorted(all_src, stop))  # reactions of the states expanded
         if per_edge and event in ("goal", "edge", "violation"):
             looked = at_row + 1
-        if budget is not None and event is None:
-            # Stop before storing a chunk that would pass the limit: what was explored
-            # so far (every state before ``i`` expanded) stays a consistent search.
+        if event is None and budget.limits.max_memory is not None:
+            # Stop before storing a chunk that would pass the limit, with the next
+            # chunk's temporaries: what was explored so far (every state before ``i``
+            # expanded) stays a consistent search.
             grow = len(new) * (states.itemsize + parent.itemsize
-                               + (0 if visited.bitmap else 8))
-            if memory() + grow > budget:
+                               + (0 if visited.bitmap else 16))
+            if not budget.room(grow + TEMPORARIES * EDGES):
                 return finish("max-memory")
         transitions += looked
         if count_symbols and expand.weights is not None:
@@ -463,10 +484,6 @@ def continue_search(s: Search, limits: Limits, start: float, *, level_start: int
         if event == "max-states":
             return finish("max-states")
         i = stop
-        now = time.monotonic()
-        if limits.progress is not None and now >= s.next_report:
-            limits.progress(len(states), depth, now - start)
-            s.next_report = now + limits.progress_every
-        if deadline is not None and now >= deadline and i < len(states):
-            return finish("timeout")
+        if i < len(states) and budget.tick(len(states), depth) is not None:
+            return finish(budget.reached)
     return finish(complete=True)
