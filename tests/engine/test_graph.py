@@ -122,3 +122,20 @@ def test_the_docstring_examples() -> None:
 
     result = doctest.testmod(G, optionflags=doctest.ELLIPSIS)
     assert result.failed == 0 and result.attempted > 0
+
+
+def test_more_than_62_signals_are_python_ints() -> None:
+    """Past 62 signals the bits do not fit an int64: the arrays hold Python ints and the
+    reactions are listed state by state, still exactly the edges."""
+    from fsmcheck.model import expr as E
+    from fsmcheck.model.machine import Machine
+
+    inputs = [f"i{k}" for k in range(64)]
+    m = Machine.build("Wide", inputs=inputs, outputs=["o"], initial=["s0"], transitions=[
+        ("s0", "s1", E.Signal("i63"), ["o"]), ("s0", "s0", E.Not(E.Signal("i63")), []),
+        ("s1", "s0", None, [])])
+    space = StateSpace(m)
+    search = explore(space)
+    g = G.reaction_graph(space, search)
+    assert g.wide and rows(g) == listed(space, search)
+    assert sorted(int(x) for x in g.inputs[:2]) == [0, 1 << space.bits["i63"]]

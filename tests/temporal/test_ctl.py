@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from fsmcheck.analyses.invariants import check_always
@@ -117,8 +117,11 @@ def test_fair_ctl() -> None:
 @settings(max_examples=60, deadline=None)
 @given(systems(), st.sampled_from(range(len(PAIRS))), st.data())
 def test_ltl_and_ctl_agree_on_systems(system: System, k: int, data: st.DataObject) -> None:
-    """The same on random compositions (interleaving, variables, range violations), whose
-    reaction arrays the vector expansion or the per-state one builds."""
+    """The same on random compositions (interleaving, variables), whose reaction arrays
+    the vector expansion or the per-state one builds. Systems that can leave a variable's
+    range are left out: CTL reports any reachable violation first, LTL only one that its
+    product meets."""
+    assume(explore(StateSpace(system)).found is None)
     names = sorted({*system.inputs, *system.outputs} - set(system.hidden))
     pool = [E.Signal(n) for n in names] + [E.InState(s, m.name) for m in system.members
                                              for s in m.machine.states]
@@ -126,3 +129,17 @@ def test_ltl_and_ctl_agree_on_systems(system: System, k: int, data: st.DataObjec
     ltl, ctl = PAIRS[k](p, q)
     r1, r2 = check_ltl(system, ltl), check_ctl(system, ctl)
     assert r1.status == r2.status, (T.to_string(ltl), r1.message, r2.message)
+
+
+def test_more_than_62_signals() -> None:
+    """Atoms on the Python-int arrays of a wide machine (one call per reaction)."""
+    inputs = [f"i{k}" for k in range(64)]
+    m = Machine.build("Wide", inputs=inputs, outputs=["o"], initial=["s0"], transitions=[
+        ("s0", "s1", E.Signal("i63"), ["o"]), ("s0", "s0", E.Not(E.Signal("i63")), []),
+        ("s1", "s0", None, [])])
+    assert check_ctl(m, T.parse("AG (o -> i63 && AX !o)", "ctl")).status == "holds"
+    # from s1 on i63 (read by the formula, so decided) s0 may emit o next:
+    assert check_ctl(m, T.parse("AG (i63 -> AX !o)", "ctl")).status == "fails"
+    r = check_ctl(m, T.parse("AG !o", "ctl"))
+    assert r.status == "fails" and r.counterexample is not None
+    assert r.counterexample.steps[-1].output == frozenset({"o"})
