@@ -33,9 +33,9 @@ Examples
 
 from __future__ import annotations
 
-from ..analyses.statespace import Subject, replayed, step_of
+from ..analyses.statespace import Subject, replayed, step_of, stopped, trace_to
 from ..engine.model import StateSpace
-from ..engine.search import Limits, current_limits
+from ..engine.search import Limits, current_limits, explore
 from ..lang.formula import Formula, Not, to_string
 from ..model import expr as E
 from ..model.trace import Blocked, Trace
@@ -85,6 +85,9 @@ def check_ltl(subject: Subject, formula: Formula, fairness: Fairness | None = No
                    "timeout": "the time limit (--timeout)"}.get(res.limit or "", "a limit")
             return CheckResult("unknown", f"no violation of {shown} found so far; stopped at "
                                           f"{why} after {sized}")
+        broken = _range_violation(subject, shown, limits)
+        if broken is not None:
+            return broken
         note = ""
         if p.deadlocks:
             note = (f"; {p.deadlocks} reachable state{'s have' if p.deadlocks > 1 else ' has'}"
@@ -108,3 +111,22 @@ def check_ltl(subject: Subject, formula: Formula, fairness: Fairness | None = No
     return CheckResult("fails", f"{shown} fails on a run that repeats from step {loop} "
                                 f"(a cycle of {cycle} reaction{'' if cycle == 1 else 's'}; "
                                 f"{runs})", counterexample=trace)
+
+
+def _range_violation(subject: Subject, shown: str, limits: Limits) -> CheckResult | None:
+    """A failure when some reachable reaction leaves a variable's range (as for CTL and
+    invariants: the model breaks before the property matters), "unknown" when a limit
+    stops the search for one, None when there is none. The product explores only the
+    runs the automaton follows, so a violation on a run that satisfies the formula is
+    found here, by the engine's reachability."""
+    search = explore(StateSpace(subject), limits)
+    f = search.found
+    if f is not None:
+        broken = replayed(subject, trace_to(search, f.index, f.edge))
+        assert broken.blocked is not None
+        return CheckResult("fails", f"step {len(broken.steps)}: {broken.blocked.reason}, "
+                                    f"before {shown} could be decided", counterexample=broken)
+    if not search.complete:
+        return CheckResult("unknown", f"{shown} holds on the runs explored, but the search "
+                                      f"for range violations stopped; {stopped(search)}")
+    return None
