@@ -13,7 +13,14 @@ from itertools import combinations
 from hypothesis import strategies as st
 
 from fsmcheck.model import expr as E
-from fsmcheck.model.machine import Machine, Symbol, Transition, resolve_else
+from fsmcheck.model.machine import (
+    Assignment,
+    Machine,
+    Symbol,
+    Transition,
+    Variable,
+    resolve_else,
+)
 
 INPUT_POOL = ("a", "b", "c", "d")
 OUTPUT_POOL = ("x", "y")
@@ -128,6 +135,63 @@ def deterministic_machines(draw: st.DrawFn, max_inputs: int = 3,
                                   is_else=True))
     return Machine("Det", inputs, OUTPUT_POOL, tuple(states), (draw(st.sampled_from(states)),),
                    _numbered(raw), draw(st.booleans()))
+
+
+def _small_ints(variable: str) -> st.SearchStrategy[E.Expr]:
+    """``n``, ``n + 1``, ``n - 2``, ``3``...: values near a 0..3 range, some outside."""
+    atoms = st.one_of(st.just(E.Var(variable)), st.integers(0, 3).map(E.IntLit))
+    return st.recursive(atoms, lambda sub: st.builds(E.Arith, st.sampled_from(["+", "-"]),
+                                                      sub, sub), max_leaves=3)
+
+
+def _small_guards(signals: Sequence[str], variable: str,
+                  flag: str) -> st.SearchStrategy[E.Expr]:
+    """Guards over ``signals``, the boolean ``flag`` and comparisons of ``variable``
+    with small expressions: true on some valuations and false on others."""
+    comparisons = st.builds(E.Compare, st.sampled_from(["==", "!=", "<", "<=", ">", ">="]),
+                            st.just(E.Var(variable)), _small_ints(variable))
+    atoms = st.one_of(st.sampled_from([E.Signal(s) for s in signals] + [E.Var(flag)]),
+                      comparisons)
+
+    def extend(sub: st.SearchStrategy[E.Expr]) -> st.SearchStrategy[E.Expr]:
+        return st.one_of(
+            sub.map(E.Not),
+            st.lists(sub, min_size=2, max_size=2).map(lambda xs: E.And(tuple(xs))),
+            st.lists(sub, min_size=2, max_size=2).map(lambda xs: E.Or(tuple(xs))),
+        )
+
+    return st.recursive(atoms, extend, max_leaves=4)
+
+
+@st.composite
+def machines_with_variables(draw: st.DrawFn, max_states: int = 3) -> Machine:
+    """Small machines with an integer variable ``n : 0..3`` and a boolean ``f``, read by
+    guards (with the inputs, pure or one enumerated ``k``) and assigned by transitions
+    (both in either order, some leaving the range); ``else`` transitions, sometimes
+    ``stutter``."""
+    inputs = [*INPUT_POOL[: draw(st.integers(0, 2))],
+              *(("k=p", "k=q") if draw(st.booleans()) else ())]
+    variables = (Variable("n", 0, 3, draw(st.integers(0, 3))),
+                 Variable("f", 0, 1, draw(st.booleans()), is_bool=True))
+    states = [f"s{k}" for k in range(draw(st.integers(1, max_states)))]
+    guard = _small_guards(inputs, "n", "f")
+    assignments = st.tuples(st.builds(Assignment, st.just("n"), _small_ints("n")),
+                            st.builds(Assignment, st.just("f"), guard)).flatmap(
+        lambda both: st.sampled_from([(), both[:1], both[1:], both, both[::-1]]))
+    raw: list[Transition] = []
+    for s in states:
+        for _ in range(draw(st.integers(0, 3))):
+            raw.append(Transition(s, draw(st.sampled_from(states)), draw(guard),
+                                  draw(st.frozensets(st.sampled_from(OUTPUT_POOL))),
+                                  False, draw(assignments)))
+        if draw(st.booleans()):
+            raw.insert(draw(st.integers(0, len(raw))), Transition(
+                s, draw(st.sampled_from(states)), E.TRUE,
+                draw(st.frozensets(st.sampled_from(OUTPUT_POOL))), True, draw(assignments)))
+    lines = [Transition(t.source, t.target, t.guard, t.outputs, t.is_else, t.assignments,
+                        FIRST_LINE + i) for i, t in enumerate(raw)]
+    return Machine("Vars", tuple(inputs), OUTPUT_POOL, tuple(states), (states[0],),
+                   resolve_else(lines), draw(st.booleans()), variables)
 
 
 def symbols(inputs: Sequence[str]) -> st.SearchStrategy[Symbol]:

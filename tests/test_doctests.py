@@ -14,6 +14,7 @@ MODULES = [
     "fsmcheck.model.machine",
     "fsmcheck.model.trace",
     "fsmcheck.analyses.simulate",
+    "fsmcheck.engine.component",
     "fsmcheck.analyses.determinacy",
     "fsmcheck.compile.z3guards",
     "fsmcheck.lang.parser",

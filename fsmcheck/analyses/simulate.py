@@ -1,6 +1,9 @@
 """Reactions, runs and traces: the seed's update and possibleUpdates, executed.
 
-This is the plain simulator every counterexample is replayed through.
+This is the plain simulator every counterexample is replayed through. What a reaction
+is (enabled transitions, ``else``, stuttering, assignments, range violations) is
+defined once, in :mod:`fsmcheck.engine.component`, which the engine explores with too:
+:func:`reactions` is its answer for one state and one input symbol.
 
 Examples
 --------
@@ -22,30 +25,13 @@ Examples
 from __future__ import annotations
 
 import random
-from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Iterator, Sequence
 
+from ..engine.component import Reaction, reactions
 from ..errors import Diagnostic, FsmUsageError, did_you_mean
-from ..model.expr import holds, value_of
-from ..model.machine import Machine, Symbol, Transition
+from ..model.machine import Machine, Symbol
 from ..model.signals import conflict, signal_of, symbol_text
 from ..model.trace import Blocked, Step, Trace, Valuation, format_symbol
-
-
-@dataclass(frozen=True, slots=True)
-class Reaction:
-    """One possible update: the next state and output, and what produced it.
-
-    ``transition`` is ``None`` for the stuttering reaction of a ``stutter`` machine.
-    ``violation`` is set when the transition's ``do`` part leaves a variable's range:
-    the reaction is then illegal and a run stops there.
-    """
-
-    target: str
-    output: Symbol
-    valuation: Valuation
-    transition: Transition | None
-    violation: str | None = None
 
 
 class NondeterministicRunError(Exception):
@@ -88,38 +74,6 @@ def check_symbol(machine: Machine, symbol: Symbol) -> None:
         raise FsmUsageError(Diagnostic(
             f"{symbol_text(clash[0])} and {symbol_text(clash[1])} give "
             f"'{signal_of(clash[0])}' two values in one reaction"))
-
-
-def reactions(
-    machine: Machine, state: str, symbol: Symbol, valuation: Valuation = ()
-) -> tuple[Reaction, ...]:
-    """Every possible update of ``state`` on ``symbol``, in the order of the transitions."""
-    if machine.stutter and not symbol:
-        return (Reaction(state, frozenset(), valuation, None),)
-    env: Mapping[str, int | bool] = dict(valuation)
-    out: list[Reaction] = []
-    for t in machine.transitions:
-        if t.source != state or not holds(t.guard, symbol, env):
-            continue
-        new_vals, violation = _assign(machine, t, symbol, env)
-        out.append(Reaction(t.target, t.outputs, new_vals, t, violation))
-    return tuple(out)
-
-
-def _assign(machine: Machine, t: Transition, symbol: Symbol,
-            env: Mapping[str, int | bool]) -> tuple[Valuation, str | None]:
-    if not machine.variables:
-        return (), None
-    new = dict(env)
-    violation = None
-    for a in t.assignments:  # simultaneous: every right-hand side reads the old values
-        value = value_of(a.expr, symbol, env)
-        var = machine.variable(a.name)
-        if not var.contains(value) and violation is None:
-            violation = (f"{a.name} := {value} leaves the range {var.low}..{var.high} "
-                         f"of '{a.name}' (line {t.line})")
-        new[a.name] = value
-    return tuple((v.name, new[v.name]) for v in machine.variables), violation
 
 
 def possible_updates(machine: Machine, state: str, symbol: Symbol) -> frozenset[tuple[str, Symbol]]:
@@ -285,3 +239,19 @@ def is_trace(machine: Machine, trace: Trace) -> str | None:
             return (f"step {i}: ({target}, {format_symbol(step.output)}) is not a possible "
                     f"update of ({step.state}, {format_symbol(step.input)})")
     return None
+
+
+__all__ = [
+    "NondeterministicRunError",
+    "Reaction",
+    "all_traces",
+    "behaviors",
+    "check_symbol",
+    "is_trace",
+    "iter_traces",
+    "possible_updates",
+    "random_trace",
+    "reactions",
+    "run",
+    "update",
+]

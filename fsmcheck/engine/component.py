@@ -1,20 +1,46 @@
 """One machine as an engine component: packed local states and a successor table.
 
+This module is fsmcheck's one reaction semantics: which transitions a state enables on
+an input symbol (guards over signals and variables, ``else`` as the complement of the
+other guards, the stuttering convention), what the enabled ones emit and assign, and
+when an assignment leaves a variable's range. The engine reads it a cube at a time
+(:meth:`Component.cubes`); the simulator asks it about one symbol (:func:`reactions`:
+the same transitions of the mode, each guard evaluated on the symbol, the same
+updates), so no analysis can disagree with another on what a reaction is.
+
 A local state is ``mode * V + valuation`` where the valuation is packed in mixed radix
 (each variable contributes ``high - low + 1`` values, a bool two). For each local state
 the table lists, per *input cube* (an assignment to the signals that the guards leaving
 the mode read, as a care mask and a value mask over the system's signal bits), the
 reactions: target code, output bits and the transition taken. Guards are evaluated once
 per (local state, cube), never per reaction of the search.
+
+Examples
+--------
+>>> from fsmcheck.lang.loader import load_text
+>>> m = load_text('''machine T {
+...   input go
+...   output on
+...   initial idle
+...   idle -> busy when go / on
+...   idle -> idle else
+...   busy -> idle
+... }''').machine("T")
+>>> [(r.target, sorted(r.output)) for r in reactions(m, "idle", frozenset({"go"}))]
+[('busy', ['on'])]
+>>> c = Component(m, {"go": 0, "on": 1})
+>>> [(care, value, [r.target for r in rs]) for care, value, rs in c.cubes(c.encode("idle"))]
+[(1, 0, [0]), (1, 1, [1])]
 """
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ..model import expr as E
-from ..model.machine import Machine, Transition, member_transitions
+from ..model.machine import Machine, Symbol, Transition, member_transitions
 from ..model.rewrite import specialise
 from ..model.signals import Exclusion, groups
 from ..model.trace import Valuation
@@ -24,12 +50,19 @@ VIOLATION = -1  # target code of a reaction whose assignments leave a variable's
 
 @dataclass(frozen=True, slots=True)
 class LocalReaction:
-    """One reaction of a component: ``target`` is a local code, or ``VIOLATION``."""
+    """One reaction of a component: ``target`` is a local code, or ``VIOLATION``.
+
+    ``transition`` is the machine's transition as written (a ``stutter`` machine's
+    own transitions too, though they are enabled only when some input is present), or
+    the self-loop that makes its stuttering explicit (``stutter`` set: line 0, no
+    outputs, no assignments).
+    """
 
     target: int
     outputs: int  # bits of the signals emitted
     transition: Transition
     violation: str | None = None
+    stutter: bool = False
 
 
 Cube = tuple[int, int, tuple[LocalReaction, ...]]  # care bits, value bits, reactions
@@ -51,12 +84,15 @@ class Component:
         self.modes = machine.states
         self._mode_index = {s: i for i, s in enumerate(self.modes)}
         self.variables = machine.variables
+        self._variable = {v.name: v for v in self.variables}
         self.radices = tuple(2 if v.is_bool else v.high - v.low + 1 for v in self.variables)
         self.valuations = 1
         for r in self.radices:
             self.valuations *= r
         self.size = len(self.modes) * self.valuations
         self.bits = dict(bits)
+        self._input_bits = {s: bits[s] for s in machine.inputs}
+        self.input_names = frozenset(machine.inputs)
         self.output_mask = 0
         for o in machine.outputs:
             self.output_mask |= 1 << bits[o]
@@ -69,7 +105,8 @@ class Component:
                 self._mates[n] = tuple(o for o in names if o != n)
         self._mate_bits = Exclusion(self.bits).mates  # the same, as bit masks
         self._by_source: dict[str, list[Transition]] | None = None
-        self._by_mode: dict[str, tuple[list[Transition], list[frozenset[str]]]] = {}
+        self._by_mode: dict[str, tuple[list[Transition], list[frozenset[str]],
+                                       list[Transition | None]]] = {}
 
     # -- encoding ------------------------------------------------------------------------
 
@@ -91,6 +128,22 @@ class Component:
         vals = tuple((v.name, v.initial) for v in self.variables)
         return [self.encode(s, vals) for s in self.machine.initial]
 
+    def env_of(self, mode: str, valuation: Valuation) -> dict[str, int | bool] | None:
+        """The values of ``valuation`` (pairs in any order) by name, or None when
+        ``mode`` with ``valuation`` is not a state of the machine: an unknown mode, a
+        variable missing or unknown, or a value outside its variable's range (or of the
+        wrong type)."""
+        if mode not in self._mode_index:
+            return None
+        env = dict(valuation)
+        if len(env) != len(self.variables):
+            return None
+        for v in self.variables:
+            x = env.get(v.name)
+            if x is None or isinstance(x, bool) != v.is_bool or not v.contains(x):
+                return None
+        return env
+
     # -- the successor table -------------------------------------------------------------
 
     def cubes(self, code: int) -> tuple[Cube, ...]:
@@ -100,15 +153,48 @@ class Component:
             found = self._table[code] = self._build(code)
         return found
 
+    def react(self, code: int, present: int) -> tuple[LocalReaction, ...]:
+        """The reactions of local state ``code`` to the one input symbol whose present
+        signals are the bits ``present``: what the row of :meth:`cubes` holds on the
+        cube that contains the symbol, decided for that symbol alone (no row built; see
+        :meth:`react_in`)."""
+        mode, valuation = self.decode(code)
+        names = frozenset(s for s, b in self._input_bits.items() if present >> b & 1)
+        return self.react_in(mode, dict(valuation), names)
+
+    def react_in(self, mode: str, env: dict[str, int | bool],
+                 present: frozenset[str]) -> tuple[LocalReaction, ...]:
+        """:meth:`react` for a state given as its mode and the values of its variables
+        (a state of the machine: see :meth:`env_of`), on the input symbol ``present``."""
+        return tuple(self._react(t, o, present, env)
+                     for t, o in self.enabled(mode, env, present))
+
+    def enabled(self, mode: str, env: Mapping[str, int | bool],
+                present: frozenset[str]) -> list[tuple[Transition, Transition | None]]:
+        """The transitions of ``mode`` that the input symbol ``present`` enables with
+        the variables at ``env``: the same transitions as the rows of :meth:`cubes`
+        (stuttering explicit, ``else`` resolved), each guard evaluated on the symbol;
+        each with the machine's transition it stands for (None: stuttering)."""
+        ts, _reads, origins = self._mode(mode)
+        return [(t, o) for t, o in zip(ts, origins, strict=True)
+                if E.holds(t.guard, present, env)]
+
     @property
     def table_size(self) -> int:
         """How many local states have their row built."""
         return len(self._table)
 
     def transitions(self, mode: str) -> tuple[list[Transition], list[frozenset[str]]]:
-        """The transitions of ``mode`` as :func:`~fsmcheck.compose.flatten.member_transitions`
+        """The transitions of ``mode`` as :func:`~fsmcheck.model.machine.member_transitions`
         gives them (stuttering explicit), and the signals each one's assignments read;
         the machine's transitions are grouped by source once, not scanned per mode."""
+        ts, reads, _origins = self._mode(mode)
+        return ts, reads
+
+    def _mode(self, mode: str) -> tuple[list[Transition], list[frozenset[str]],
+                                        list[Transition | None]]:
+        """:meth:`transitions`, and for each the machine's own transition it stands for
+        (None for the stuttering self-loop)."""
         found = self._by_mode.get(mode)
         if found is not None:
             return found
@@ -116,13 +202,20 @@ class Component:
             self._by_source = {}
             for t in self.machine.transitions:
                 self._by_source.setdefault(t.source, []).append(t)
-        if self.machine.stutter or mode not in self._by_source:
+        own = self._by_source.get(mode, [])
+        origins: list[Transition | None]
+        if self.machine.stutter:
+            # member_transitions: the self-loop on "no input present", then the mode's
+            # own transitions in order, each restricted to "some input present".
             ts = member_transitions(self.machine, mode)
+            origins = [None, *own]
         else:  # what member_transitions gives without stuttering: the mode's own, in order
-            ts = self._by_source[mode]
+            ts = own
+            origins = list(own)
+        assert len(ts) == len(origins)
         reads = [frozenset().union(*(E.signals_of(a.expr) for a in t.assignments))
                  for t in ts]
-        found = self._by_mode[mode] = (ts, reads)
+        found = self._by_mode[mode] = (ts, reads, origins)
         return found
 
     def _build(self, code: int) -> tuple[Cube, ...]:
@@ -131,15 +224,16 @@ class Component:
         and a machine with many inputs gets as many cubes as its guards distinguish."""
         mode, valuation = self.decode(code)
         env = dict(valuation)
-        ts, reads = self.transitions(mode)
+        ts, reads, origins = self._mode(mode)
         if not any(reads):
             # Without variables the guards need no rewriting to be read as literals.
-            fast = self._literal_rows(ts, [t.guard for t in ts], env) if not env else None
+            fast = (self._literal_rows(ts, origins, [t.guard for t in ts], env)
+                    if not env else None)
             if fast is not None:
                 return fast
         guards0 = [specialise(t.guard, {}, {}, env) for t in ts]
         if not any(reads) and env:
-            fast = self._literal_rows(ts, guards0, env)
+            fast = self._literal_rows(ts, origins, guards0, env)
             if fast is not None:
                 return fast
         rows: list[Cube] = []
@@ -155,9 +249,9 @@ class Component:
                 present = frozenset(s for s, v in fixed.items() if v)
                 care = sum(1 << self.bits[s] for s in fixed)
                 value = sum(1 << self.bits[s] for s in present)
-                rows.append((care, value, tuple(self._react(t, present, env)
-                                                for t, g in zip(ts, guards, strict=True)
-                                                if g == E.TRUE)))
+                rows.append((care, value, tuple(
+                    self._react(t, o, present, env)
+                    for t, o, g in zip(ts, origins, guards, strict=True) if g == E.TRUE)))
                 return
             s = min(pending, key=rank)
             go([specialise(g, {s: False}, {}, {}) for g in guards], {**fixed, s: False})
@@ -186,7 +280,8 @@ class Component:
             return None if p & n else (p, n)
         return None
 
-    def _literal_rows(self, ts: list[Transition], guards: list[E.Expr],
+    def _literal_rows(self, ts: list[Transition], origins: list[Transition | None],
+                      guards: list[E.Expr],
                       env: dict[str, int | bool]) -> tuple[Cube, ...] | None:
         """:meth:`_build`'s rows by bit operations, when every guard is a conjunction of
         literals and no assignment reads a signal (most machines): the same splits in
@@ -205,7 +300,7 @@ class Component:
         def reaction(k: int) -> LocalReaction:
             r = reacted.get(k)
             if r is None:
-                r = reacted[k] = self._react(ts[k], frozenset(), env)
+                r = reacted[k] = self._react(ts[k], origins[k], frozenset(), env)
             return r
 
         def go(pos: int, neg: int, pending: list[tuple[int, int, int]],
@@ -232,21 +327,138 @@ class Component:
         go(0, 0, lits, ())
         return tuple(rows)
 
-    def _react(self, t: Transition, present: frozenset[str],
+    def _react(self, t: Transition, origin: Transition | None, present: frozenset[str],
                env: dict[str, int | bool]) -> LocalReaction:
+        """Transition ``t`` taken with ``present`` signals and ``env`` values: the local
+        reaction (:meth:`update` encoded). ``origin`` is the machine's transition that
+        ``t`` stands for (None: stuttering)."""
+        shown = t if origin is None else origin
+        stutter = origin is None
         outs = 0
         for o in t.outputs:
             outs |= 1 << self.bits[o]
+        new, violation = self.update(t, present, env)
+        if violation is not None:
+            return LocalReaction(VIOLATION, outs, shown, violation, stutter)
+        return LocalReaction(self._mode_index[t.target] * self.valuations
+                             + self._valuation_code(new), outs, shown, None, stutter)
+
+    def update(self, t: Transition, present: frozenset[str],
+               env: Mapping[str, int | bool]) -> tuple[Mapping[str, int | bool], str | None]:
+        """The values of the variables after ``t`` (``env`` itself when it assigns
+        nothing), and why the reaction is illegal: its assignments are simultaneous
+        (every right-hand side reads the old values, and the signals ``present``), and
+        the first one that leaves its variable's range makes it a violation."""
+        if not t.assignments:
+            return env, None
         new = dict(env)
         violation = None
-        for a in t.assignments:  # simultaneous: right-hand sides read the old values
+        for a in t.assignments:
             value = E.value_of(a.expr, present, env)
-            var = self.machine.variable(a.name)
+            var = self._variable[a.name]
             if not var.contains(value) and violation is None:
                 violation = (f"{a.name} := {value} leaves the range {var.low}..{var.high} "
                              f"of '{a.name}' (line {t.line})")
             new[a.name] = value
-        if violation is not None:
-            return LocalReaction(VIOLATION, outs, t, violation)
-        vals = tuple((v.name, new[v.name]) for v in self.variables)
-        return LocalReaction(self.encode(t.target, vals), outs, t)
+        return new, violation
+
+    def _valuation_code(self, env: Mapping[str, int | bool]) -> int:
+        """The mixed-radix code of the values of ``env`` (:meth:`encode` without the
+        mode)."""
+        code = 0
+        for v, r in zip(self.variables, self.radices, strict=True):
+            code = code * r + (int(env[v.name]) if v.is_bool else int(env[v.name]) - v.low)
+        return code
+
+
+# -- one input symbol: the simulator's question ----------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Reaction:
+    """One possible update: the next state and output, and what produced it.
+
+    ``transition`` is ``None`` for the stuttering reaction of a ``stutter`` machine.
+    ``violation`` is set when the transition's ``do`` part leaves a variable's range:
+    the reaction is then illegal (it has no next state: ``target`` is the transition's
+    target and ``valuation`` the one it started from) and a run stops there.
+    """
+
+    target: str
+    output: Symbol
+    valuation: Valuation
+    transition: Transition | None
+    violation: str | None = None
+
+
+def signal_bits(machine: Machine) -> dict[str, int]:
+    """The bit of each signal of a machine alone: its inputs, then its outputs (the
+    numbering :class:`~fsmcheck.engine.model.StateSpace` gives a machine)."""
+    return {s: i for i, s in enumerate(dict.fromkeys([*machine.inputs, *machine.outputs]))}
+
+
+class _Alone:
+    """A machine alone as the simulator asks about it: its component, and the answers
+    it gave (emptied when it reaches :data:`MEMO_SIZE` entries, so that the memory
+    stays bounded)."""
+
+    __slots__ = ("answers", "comp")
+
+    def __init__(self, machine: Machine):
+        self.comp = Component(machine, signal_bits(machine))
+        self.answers: dict[tuple[str, Valuation, Symbol], tuple[Reaction, ...]] = {}
+
+
+MEMO_SIZE = 1 << 12
+_ALONE: OrderedDict[int, tuple[Machine, _Alone]] = OrderedDict()
+ALONE_CACHE = 32  # machines whose components and answers are kept
+
+
+def _alone(machine: Machine) -> _Alone:
+    key = id(machine)
+    hit = _ALONE.get(key)
+    if hit is not None and hit[0] is machine:  # the entry holds the machine: ids are live
+        _ALONE.move_to_end(key)
+        return hit[1]
+    entry = _Alone(machine)
+    _ALONE[key] = (machine, entry)
+    if len(_ALONE) > ALONE_CACHE:
+        _ALONE.popitem(last=False)
+    return entry
+
+
+def reactions(machine: Machine, state: str, symbol: Symbol,
+              valuation: Valuation = ()) -> tuple[Reaction, ...]:
+    """Every possible update of ``state`` with ``valuation`` on input ``symbol``, in the
+    order of the transitions: what the machine's component enables
+    (:meth:`Component.enabled`) and updates (:meth:`Component.update`), the reactions
+    its successor table holds on the cube that contains ``symbol``.
+
+    Signals of ``symbol`` that are not inputs of ``machine`` do not matter. A
+    configuration that is not a state of the machine (an unknown mode, a valuation that
+    does not give each variable a value in its range) has no reaction. A set with two
+    values of one enumerated signal is not an input symbol (no cube holds it): its
+    guards are read as written, as for any set of signal names.
+    """
+    entry = _alone(machine)
+    key = (state, valuation, symbol)
+    known = entry.answers.get(key)
+    if known is not None:
+        return known
+    comp = entry.comp
+    env = comp.env_of(state, valuation)
+    if env is None:
+        return ()
+    names = symbol & comp.input_names if len(symbol) else symbol
+    out: list[Reaction] = []
+    variables = machine.variables
+    for t, origin in comp.enabled(state, env, names):
+        new, violation = comp.update(t, names, env)
+        after = env if violation is not None else new  # an illegal reaction has no next state
+        out.append(Reaction(t.target, t.outputs, tuple((v.name, after[v.name]) for v in variables),
+                            origin, violation))
+    answer = tuple(out)
+    if len(entry.answers) >= MEMO_SIZE:
+        entry.answers.clear()
+    entry.answers[key] = answer
+    return answer
