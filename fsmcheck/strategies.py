@@ -39,6 +39,7 @@ from hypothesis import assume
 from hypothesis import strategies as st
 from hypothesis.stateful import RuleBasedStateMachine, rule
 
+from .analyses.configurations import Configuration, Configurations
 from .analyses.simulate import check_symbol, reactions
 from .model import expr as E
 from .model.machine import Assignment, Machine, Symbol, Transition, Variable
@@ -349,21 +350,14 @@ def _all_symbols(inputs: Sequence[str]) -> list[Symbol]:
     return sorted(valid_symbols(inputs), key=len)
 
 
-_Possible = set[tuple[str, Valuation]]
+_Possible = frozenset[Configuration]
 
 
-def _step(spec: Machine, possible: _Possible, x: Symbol,
+def _step(track: Configurations, possible: _Possible, x: Symbol,
           got: Symbol) -> tuple[_Possible, set[Symbol]]:
     """The specification states after ``x``/``got``, and the outputs it allowed."""
-    allowed: set[Symbol] = set()
-    nxt: _Possible = set()
-    for s, v in possible:
-        for r in reactions(spec, s, x, v):
-            if r.violation is None:
-                allowed.add(r.output)
-                if r.output == got:
-                    nxt.add((r.target, r.valuation))
-    return nxt, allowed
+    moves = track.moves(possible, x)
+    return moves.after(got), set(moves.outputs)
 
 
 def _replay(spec: Machine, factory: Callable[[], Implementation],
@@ -372,15 +366,15 @@ def _replay(spec: Machine, factory: Callable[[], Implementation],
     non-conforming output, or None (it conforms, or the specification cannot take an
     input, so the sequence says nothing)."""
     impl = factory()
-    possible: _Possible = {(s, tuple((v.name, v.initial) for v in spec.variables))
-                           for s in spec.initial}
+    track = Configurations(spec)
+    possible = track.start
     history: list[tuple[Symbol, Symbol]] = []
     for x in inputs:
-        if not any(reactions(spec, s, x, v) for s, v in possible):
+        if not track.moves(possible, x).reacts:
             return None
         got = frozenset(impl.react(x))
         history.append((x, got))
-        nxt, allowed = _step(spec, possible, x, got)
+        nxt, allowed = _step(track, possible, x, got)
         if not nxt:
             return _explain(spec, history, possible, allowed)
         possible = nxt
@@ -474,26 +468,26 @@ def conformance_machine(spec: Machine, factory: Callable[[], Implementation], *,
     if not callable(factory):
         raise TypeError(f"expected a callable for factory but got factory={factory!r} "
                         f"({type(factory).__name__})")
-    init_vals: Valuation = tuple((v.name, v.initial) for v in spec.variables)
+    track = Configurations(spec)
     enumerable = count_symbols(spec.inputs) <= 1 << _ENUMERATE_INPUTS
     every = _all_symbols(spec.inputs) if enumerable else []
 
     def react_rule(self: Any, inputs: Symbol, data: st.DataObject) -> None:
-        possible: set[tuple[str, Valuation]] = self.possible
+        possible: _Possible = self.possible
         x = inputs
-        if not any(reactions(spec, s, x, v) for s, v in possible):
+        if not track.moves(possible, x).reacts:
             if not enumerable:
                 assume(False)
             # Only when the specification cannot react to the drawn symbol: one of those
             # it can react to (drawn second, so that shrinking prefers the first).
-            choices = [y for y in every if any(reactions(spec, s, y, v) for s, v in possible)]
+            choices = [y for y in every if track.moves(possible, y).reacts]
             if not choices:
                 return  # the specification has no reaction left to compare with
             x = data.draw(st.sampled_from(choices), label="inputs the specification takes")
         check_symbol(spec, x)
         got = frozenset(self.impl.react(x))
         self.history.append((x, got))
-        nxt, allowed = _step(spec, possible, x, got)
+        nxt, allowed = _step(track, possible, x, got)
         if not nxt:
             raise ConformanceFailure(spec, factory, [a for a, _b in self.history],
                                      _explain(spec, self.history, possible, allowed))
@@ -502,7 +496,7 @@ def conformance_machine(spec: Machine, factory: Callable[[], Implementation], *,
     def init(self: Any) -> None:
         RuleBasedStateMachine.__init__(self)
         self.impl = factory()
-        self.possible = {(s, init_vals) for s in spec.initial}
+        self.possible = track.start
         self.history = []
 
     # One boolean per signal: each shrinks to absent on its own.
@@ -515,7 +509,7 @@ def conformance_machine(spec: Machine, factory: Callable[[], Implementation], *,
 
 
 def _explain(spec: Machine, history: Sequence[tuple[Symbol, Symbol]],
-             possible: set[tuple[str, Valuation]], allowed: set[Symbol]) -> str:
+             possible: _Possible, allowed: set[Symbol]) -> str:
     i = len(history) - 1
     x, got = history[-1]
     states = ", ".join(sorted({s for s, _v in possible}))

@@ -15,6 +15,7 @@ MODULES = [
     "fsmcheck.model.trace",
     "fsmcheck.analyses.simulate",
     "fsmcheck.engine.component",
+    "fsmcheck.analyses.configurations",
     "fsmcheck.analyses.determinacy",
     "fsmcheck.compile.z3guards",
     "fsmcheck.lang.parser",

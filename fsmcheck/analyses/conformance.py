@@ -4,11 +4,12 @@ A log is a sequence of reactions (input symbol, output symbol) recorded from a r
 implementation. It conforms to a specification when, starting from the initial states,
 some run of the specification reacts to each input with the recorded output. The set of
 states the specification can be in is tracked reaction by reaction (a subset simulation,
-on the fly): the log fails at the first reaction that no possible state can match.
+on the fly: :class:`.configurations.Configurations`): the log fails at the first reaction
+that no possible state can match.
 
 Logs stream: one reaction is read, checked and dropped at a time, and the memory used is
-bounded by the specification (its state sets and a bounded cache of their successors),
-not by the length of the log. Machines with variables are tracked as (state, valuation)
+bounded by the specification (its state sets and a bounded memo of their moves), not by
+the length of the log. Machines with variables are tracked as (state, valuation)
 pairs.
 
 Two formats (``read_log`` tells them apart by the first non-blank character):
@@ -40,17 +41,15 @@ from typing import IO
 
 from ..errors import Diagnostic, FsmUsageError, did_you_mean
 from ..model.machine import Machine, Symbol
-from ..model.trace import Valuation, format_symbol
+from ..model.trace import format_symbol
 from ..results import Status
-from .simulate import reactions
+from .configurations import Configuration, Configurations
 
-Config = tuple[str, Valuation]
 LogReaction = tuple[Symbol, Symbol]
 LogEntry = tuple[Symbol, Symbol, int]  # with the line of the log file it was read from
 
-# Successor sets are cached per (set of states, input, output); the cache is emptied when
-# it reaches this size, so that a long log with many distinct symbols stays in bounded
-# memory.
+# Distinct lines of a JSON-lines log are parsed once each; the cache is emptied when it
+# reaches this size, so that a long log with many distinct lines stays in bounded memory.
 CACHE_SIZE = 4096
 
 
@@ -78,7 +77,7 @@ class ConformanceResult:
         return self.status == "holds"
 
 
-def _describe(configs: Iterable[Config]) -> tuple[str, ...]:
+def _describe(configs: Iterable[Configuration]) -> tuple[str, ...]:
     out = []
     for state, vals in sorted(configs):
         if vals:
@@ -95,23 +94,13 @@ def check_conformance(spec: Machine, log: Iterable[LogReaction | LogEntry]
     the reactions come from a file (as :func:`read_log` yields them). It is consumed
     once, lazily.
     """
-    start: frozenset[Config] = frozenset(
-        (s, tuple((v.name, v.initial) for v in spec.variables)) for s in spec.initial)
-    current = start
-    cache: dict[tuple[frozenset[Config], Symbol, Symbol], frozenset[Config]] = {}
+    track = Configurations(spec)
+    current = track.start
     count = 0
     for item in log:
         x, y = item[0], item[1]
         line = item[2] if len(item) == 3 else None
-        key = (current, x, y)
-        nxt = cache.get(key)
-        if nxt is None:
-            nxt = frozenset(
-                (r.target, r.valuation) for s, vals in current
-                for r in reactions(spec, s, x, vals) if r.output == y and r.violation is None)
-            if len(cache) >= CACHE_SIZE:
-                cache.clear()
-            cache[key] = nxt
+        nxt = track.after(current, x, y)
         if not nxt:
             before = _describe(current)
             where = f" (line {line})" if line is not None else ""

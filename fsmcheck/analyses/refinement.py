@@ -65,7 +65,8 @@ from ..model.machine import Machine, Symbol
 from ..model.signals import Exclusion, groups, is_valid_symbol, signal_of, symbol_text
 from ..model.trace import Step, Trace, Valuation, format_symbol
 from ..results import CheckResult, Status
-from .simulate import is_trace, reactions
+from .configurations import Configuration, Configurations
+from .simulate import is_trace
 
 # A cube: bit i of ``pos`` set means signal i present, of ``neg`` absent; neither: free.
 Cube = tuple[int, int]
@@ -317,29 +318,16 @@ class ContainmentResult:
         return CheckResult(self.status, self.message, (), self.counterexample)
 
 
-Configuration = tuple[str, Valuation]  # a state of the simulator: mode and valuation
-
-
 def configurations_along(spec: Machine, behavior: Sequence[tuple[Symbol, Symbol]]
                          ) -> list[frozenset[Configuration]]:
     """The specification's possible (state, valuation) pairs before each reaction of
-    ``behavior`` and after the last, by the plain simulator (an independent check of the
-    engine). A reaction that leaves a variable's range is not one (it blocks).
+    ``behavior`` and after the last (:class:`.configurations.Configurations`). A
+    reaction that leaves a variable's range is not one (it blocks).
 
     ``behavior`` is on the specification's signals: inputs outside its inputs are
     ignored (the specification does not read them).
     """
-    start = tuple((v.name, v.initial) for v in spec.variables)
-    current = frozenset((s, start) for s in spec.initial)
-    out = [current]
-    keep = set(spec.inputs)
-    for x, y in behavior:
-        x = x & keep
-        current = frozenset((r.target, r.valuation) for s, vals in current
-                            for r in reactions(spec, s, x, vals)
-                            if r.output == y and r.violation is None)
-        out.append(current)
-    return out
+    return Configurations(spec).along(behavior)
 
 
 def spec_states_along(spec: Machine, behavior: Sequence[tuple[Symbol, Symbol]]) -> list[
