@@ -32,7 +32,6 @@ Examples
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -40,21 +39,11 @@ from typing import Any
 import numpy as np
 
 from . import vector
-from .limits import Budget
+from .limits import Budget, Limits, as_budget
 from .model import Edge, StateSpace
-from .search import Limits, Search, _vector_reason
+from .search import Search, _vector_reason
 
 Array = Any  # numpy arrays (numpy's generic aliases add nothing to read here)
-
-
-class LimitReached(Exception):
-    """A limit was reached after a complete search, while its results were worked on:
-    ``limit`` is ``"timeout"`` or ``"max-memory"``, ``where`` what was being done
-    (``"listing the reactions of 1,024 states"``)."""
-
-    def __init__(self, limit: str, where: str):
-        self.limit, self.where = limit, where
-        super().__init__(f"{limit} while {where}")
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -137,58 +126,44 @@ class ReactionGraph:
         return csr_matrix((weights, (rows, cols)), shape=(n, n))
 
 
-def reaction_graph(space: StateSpace, search: Search, limits: Limits | None = None,
-                   deadline: float | None = None) -> ReactionGraph:
+def reaction_graph(space: StateSpace, search: Search,
+                   limits: Limits | Budget | None = None) -> ReactionGraph:
     """The reactions of every state of the complete search ``search``, as arrays.
 
     ``search`` may come from another space over the same subject (the same packing):
     an exploration without observed inputs runs frontier by frontier, and ``space``'s
-    observed inputs split the reactions here. ``limits.max_memory`` bounds the arrays
-    and the search's own structures together; ``deadline`` (a ``time.monotonic()``
-    instant; by default ``limits.timeout`` from now) bounds the time.
+    observed inputs split the reactions here. ``limits`` (the search's own
+    :class:`~.limits.Budget`, so that one timeout and one memory limit cover both) is
+    checked after every chunk of states and before the arrays are joined.
 
     Raises
     ------
-    LimitReached
-        At the time or memory limit.
+    fsmcheck.engine.limits.LimitReached
+        At the time or memory limit (``states``: how many states had their reactions
+        listed).
     """
     if not search.complete:
         raise ValueError("the reaction graph needs a complete exploration")
     if search.space.mult != space.mult:
         raise ValueError("the search explored another state space")
-    limits = limits or Limits()
-    if deadline is None and limits.timeout is not None:
-        deadline = time.monotonic() + limits.timeout
-    budget = None if limits.max_memory is None else limits.max_memory - search.memory
-    guard = _Guard(limits, deadline, budget, search)
+    budget = as_budget(limits or Limits())
     wide = len(space.signals) > 62 or space.size >= 1 << 62
     # The frontier expansion lists reactions unsplit: observed inputs are split after.
     plain = space if not space.observe_mask else (
         search.space if not search.space.observe_mask else StateSpace(space.subject))
     if not wide and _vector_reason(plain) is None:
-        return _by_chunks(space, plain, search, guard)
-    return _by_state(space, search, guard, wide)
+        return _by_chunks(space, plain, search, budget)
+    return _by_state(space, search, budget, wide)
 
 
-class _Guard:
-    """The limits, checked after each chunk of states."""
-
-    def __init__(self, limits: Limits, deadline: float | None, budget: int | None,
-                 search: Search):
-        self.limits, self.deadline, self.budget = limits, deadline, budget
-        self.search = search
-        self.start = time.monotonic()
-        self.next_report = self.start + limits.progress_every
-
-    def __call__(self, done: int, held: int) -> None:
-        now = time.monotonic()
-        if self.limits.progress is not None and now >= self.next_report:
-            self.limits.progress(done, self.search.depth, now - self.start)
-            self.next_report = now + self.limits.progress_every
-        if self.deadline is not None and now >= self.deadline:
-            raise LimitReached("timeout", f"listing the reactions of {done:,} states")
-        if self.budget is not None and held > self.budget:
-            raise LimitReached("max-memory", f"listing the reactions of {done:,} states")
+def _require(budget: Budget, search: Search, done: int, more: int = 0) -> None:
+    """Stop at the time or memory limit (with room for ``more`` bytes), reporting
+    progress when it is due; ``done``: states whose reactions are listed."""
+    limit = budget.tick(done, search.depth)
+    if limit is None and more and not budget.room(more):
+        limit = "max-memory"
+    if limit is not None:
+        raise budget.stop(limit, done, search.depth)
 
 
 # A table over every packed code (a look-up instead of a binary search) when the space
@@ -224,14 +199,14 @@ def _state_numbers(states: Array, size: int) -> Callable[[Array], Array]:
 
 
 def _by_chunks(space: StateSpace, plain: StateSpace, search: Search,
-               guard: _Guard) -> ReactionGraph:
+               budget: Budget) -> ReactionGraph:
     """Every reaction, a chunk of states at a time, with the frontier expansion of
     ``plain`` (``space`` without observed inputs)."""
     view = getattr(search.states, "view", None)  # the vector search's column of codes
     states = np.asarray(view() if view is not None else list(search.states), dtype=np.int64)
     number = _state_numbers(states, space.size)
     index_type = np.int32 if len(states) < 1 << 31 else np.int64
-    expand = vector._Expansion(plain, Budget(guard.limits), cubes=True)
+    expand = vector._Expansion(plain, budget, cubes=True)
     parts: list[tuple[Array, Array, Array, Array]] = []
     held = states.nbytes * 2
     chunk = vector.CHUNK
@@ -246,7 +221,8 @@ def _by_chunks(space: StateSpace, plain: StateSpace, search: Search,
                 value & care & space.input_mask, emits)
         parts.append(part)
         held += sum(int(a.nbytes) for a in part)
-        guard(min(lo + chunk, len(states)), held)
+        _require(budget, search, min(lo + chunk, len(states)))
+    _require(budget, search, len(states), held)  # joining the chunks copies them
     source, target, inputs, outputs = (
         np.concatenate([p[k] for p in parts]) if parts else np.zeros(0, dtype=np.int64)
         for k in range(4))
@@ -280,7 +256,8 @@ def _split(space: StateSpace, src: Array, tgt: Array, care: Array, value: Array,
     return (src[row], tgt[row], care[row] | free[row], value[row] | extra_bits, emits[row])
 
 
-def _by_state(space: StateSpace, search: Search, guard: _Guard, wide: bool) -> ReactionGraph:
+def _by_state(space: StateSpace, search: Search, budget: Budget,
+              wide: bool) -> ReactionGraph:
     """Every reaction, state by state (interleaving, feedback, very wide spaces)."""
     index = search.index
     source: list[int] = []
@@ -297,7 +274,8 @@ def _by_state(space: StateSpace, search: Search, guard: _Guard, wide: bool) -> R
             outputs.append(e.outputs)
         first.append(len(source))
         if i & 1023 == 1023:
-            guard(i + 1, 40 * len(source))
+            _require(budget, search, i + 1)
+    _require(budget, search, len(first) - 1, 5 * 8 * len(source))  # the arrays
     bits_type = object if wide else np.int64
     return ReactionGraph(space, np.array(list(search.states), dtype=bits_type),
                          np.array(first, dtype=np.int64), np.array(source, dtype=np.int64),

@@ -57,13 +57,21 @@ Examples
 from __future__ import annotations
 
 import dataclasses
-import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from ..analyses.statespace import Subject, explored, replayed, step_of, stopped, trace_to
+from ..analyses.statespace import (
+    Subject,
+    explored,
+    replayed,
+    step_of,
+    stopped,
+    trace_to,
+    unknown,
+)
+from ..engine.limits import Budget, LimitReached, Limits, as_budget
 from ..engine.model import StateSpace
-from ..engine.search import Limits, Search, current_limits, explore
+from ..engine.search import Search, explore
 from ..lang.formula import (
     Always,
     Eventually,
@@ -110,7 +118,8 @@ class _Labelled:
 
 
 def satisfaction(subject: Subject, formula: Formula, fairness: Fairness | None = None,
-                 limits: Limits | None = None) -> list[tuple[Position, bool]] | CheckResult:
+                 limits: Limits | Budget | None = None
+                 ) -> list[tuple[Position, bool]] | CheckResult:
     """Every position of ``subject`` and whether ``formula`` holds there; a
     :class:`CheckResult` instead when the positions cannot all be labelled (a range
     violation, a limit)."""
@@ -130,21 +139,20 @@ def satisfaction(subject: Subject, formula: Formula, fairness: Fairness | None =
     return out
 
 
-def _labelled(subject: Subject, formula: Formula, fairness: Fairness, limits: Limits | None,
-              shown: str) -> _Labelled | CheckResult:
+def _labelled(subject: Subject, formula: Formula, fairness: Fairness,
+              limits: Limits | Budget | None, shown: str) -> _Labelled | CheckResult:
     """``formula`` labelled on the reaction graph of ``subject``, or the result that says
     why it is not (a range violation on the way, a limit)."""
-    from ..engine.graph import LimitReached, reaction_graph  # numpy
+    from ..engine.graph import reaction_graph  # numpy
     from .ctl_graph import Labelling  # scipy
 
-    limits = limits or current_limits()
-    deadline = None if limits.timeout is None else time.monotonic() + limits.timeout
+    budget = as_budget(limits)  # one budget: the exploration, the arrays, the fixpoints
     observed = frozenset().union(*(E.signals_of(a) for a in [*atoms(formula),
                                                               *fairness.guards]))
     space = StateSpace(subject, observed)
     # The exploration needs no observed inputs (they split reactions, not states), and
     # without them it runs a frontier at a time; the graph splits the reactions.
-    search = explore(StateSpace(subject) if space.observe_mask else space, limits)
+    search = explore(StateSpace(subject) if space.observe_mask else space, budget)
     f = search.found
     if f is not None:  # a range violation: the model breaks before the property matters
         broken = replayed(subject, trace_to(search, f.index, f.edge))
@@ -152,21 +160,22 @@ def _labelled(subject: Subject, formula: Formula, fairness: Fairness, limits: Li
         return CheckResult("fails", f"step {len(broken.steps)}: {broken.blocked.reason}, "
                                     f"before {shown} could be decided", counterexample=broken)
     if not search.complete:
-        return CheckResult("unknown", f"{shown} not decided; {stopped(search)}")
+        return unknown(search, f"{shown} not decided; {stopped(search)}")
+    doing = "listing the reactions"
     try:
-        graph = reaction_graph(space, search, limits, deadline)
-        budget = None if limits.max_memory is None else limits.max_memory - search.memory
-        labels = Labelling(graph, fairness.guards, deadline, budget)
+        graph = reaction_graph(space, search, budget)
+        doing = "labelling the formula"
+        labels = Labelling(graph, fairness.guards, budget, search.depth)
         labels.sat(formula)
     except LimitReached as stop:
-        at = dataclasses.replace(search, limit=stop.limit)
-        return CheckResult("unknown", f"{shown} not decided; {stopped(at)}, "
-                                      f"while {stop.where}")
+        at = dataclasses.replace(search, limit=stop.limit, seconds=budget.elapsed,
+                                 resident=budget.statistics(search.count).resident)
+        return unknown(at, f"{shown} not decided; {stopped(at)}, while {doing}")
     return _Labelled(search, graph, labels)
 
 
 def check_ctl(subject: Subject, formula: Formula, fairness: Fairness | None = None,
-              limits: Limits | None = None, text: str | None = None) -> CheckResult:
+              limits: Limits | Budget | None = None, text: str | None = None) -> CheckResult:
     """Whether ``formula`` holds at every initial position of ``subject``: at every
     reaction of an initial state that starts a fair run (see the module docstring)."""
     import numpy as np

@@ -15,19 +15,19 @@ the positions with one gather:
 - evidence paths: breadth-first searches forward from a state (shortest in reactions),
   the reactions between consecutive states read off the arrays.
 
-Limits are checked between operations and chunks of atoms: the time, and the memory the
-graph, the search and the labels hold together.
+Limits are checked between operations and chunks of atoms, on the exploration's budget:
+one timeout and one limit on the resident memory for the whole check.
 """
 
 from __future__ import annotations
 
-import time
 from typing import Any
 
 import numpy as np
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
-from ..engine.graph import LimitReached, ReactionGraph
+from ..engine.graph import ReactionGraph
+from ..engine.limits import Budget
 from ..engine.predicate import compile_guard, compile_guard_array
 from ..lang.formula import (
     Always,
@@ -55,15 +55,16 @@ class Labelling:
     """The satisfaction sets of CTL formulas on ``graph`` under fairness ``fairness``
     (the guards fair paths meet infinitely often), memoised per subformula.
 
-    ``deadline`` (a ``time.monotonic()`` instant) and ``budget`` (bytes for the graph
-    and the labels) bound the work: past either, an operation raises
-    :class:`~fsmcheck.engine.graph.LimitReached`.
+    ``budget`` (the exploration's, so that one timeout and one memory limit bound the
+    whole check) is checked between operations and chunks of atoms: past its time or
+    memory limit an operation raises :class:`~fsmcheck.engine.limits.LimitReached`.
     """
 
     def __init__(self, graph: ReactionGraph, fairness: tuple[E.Expr, ...],
-                 deadline: float | None = None, budget: int | None = None):
+                 budget: Budget | None = None, depth: int = 0):
         self.g = graph
-        self.deadline, self.budget = deadline, budget
+        self.budget = budget or Budget()
+        self.depth = depth  # the exploration's, for progress reports
         self.memo: dict[Formula, Sat] = {}
         self.valid = graph.target >= 0  # reactions that stay within the ranges
         self.target = np.where(self.valid, graph.target, 0)
@@ -77,13 +78,14 @@ class Labelling:
 
     # -- limits ------------------------------------------------------------------------
 
-    def check(self, doing: str) -> None:
-        if self.deadline is not None and time.monotonic() >= self.deadline:
-            raise LimitReached("timeout", doing)
-        if self.budget is not None:
-            held = self.g.nbytes + sum(int(x.nbytes) for x in self.memo.values())
-            if held > self.budget:
-                raise LimitReached("max-memory", doing)
+    def check(self, more: int = 0) -> None:
+        """Stop at the time or memory limit (with room for ``more`` bytes); progress
+        reports give the states explored."""
+        limit = self.budget.tick(self.g.count, self.depth)
+        if limit is None and more and not self.budget.room(more):
+            limit = "max-memory"
+        if limit is not None:
+            raise self.budget.stop(limit, self.g.count, self.depth)
 
     # -- atoms -------------------------------------------------------------------------
 
@@ -101,7 +103,7 @@ class Labelling:
         for lo in range(0, g.size, ATOM_CHUNK):
             hi = lo + ATOM_CHUNK
             out[lo:hi] = test_array(g.states[g.source[lo:hi]], present[lo:hi])
-            self.check(f"evaluating {E.to_text(e)}")
+            self.check()
         return out
 
     # -- operators ---------------------------------------------------------------------
@@ -172,7 +174,7 @@ class Labelling:
         if out is None:
             out = self._sat(f)
             self.memo[f] = out
-            self.check(f"labelling {to_string(f)}")
+            self.check(self.g.size)  # room for the next label
         return out
 
     def _sat(self, f: Formula) -> Sat:

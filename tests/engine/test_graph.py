@@ -9,7 +9,6 @@ chunks of any size, or state by state); the matrices hold exactly the kept react
 
 from __future__ import annotations
 
-import time
 from unittest import mock
 
 import pytest
@@ -18,8 +17,9 @@ from hypothesis import strategies as st
 
 from fsmcheck.engine import graph as G
 from fsmcheck.engine import vector
+from fsmcheck.engine.limits import Budget, LimitReached, Limits
 from fsmcheck.engine.model import StateSpace
-from fsmcheck.engine.search import Limits, Search, explore
+from fsmcheck.engine.search import Search, explore
 from fsmcheck.lang.loader import load_text
 from fsmcheck.model.system import System
 
@@ -44,14 +44,15 @@ def rows(g: G.ReactionGraph) -> list[list[tuple[int, int, int, int]]]:
     return out
 
 
-def built(space: StateSpace, search: Search, how: str, chunk: int) -> G.ReactionGraph:
+def built(space: StateSpace, search: Search, how: str, chunk: int,
+          limits: Budget | None = None) -> G.ReactionGraph:
     if how == "per state":
         with mock.patch.object(G, "_vector_reason", lambda s: "forced"):
-            return G.reaction_graph(space, search)
+            return G.reaction_graph(space, search, limits)
     dense = (G.DENSE, G.DENSE_MIN) if how == "chunks" else (0, 0)  # or binary search
     with mock.patch.object(vector, "CHUNK", chunk), mock.patch.object(G, "DENSE", dense[0]), \
             mock.patch.object(G, "DENSE_MIN", dense[1]):
-        return G.reaction_graph(space, search)
+        return G.reaction_graph(space, search, limits)
 
 
 @settings(max_examples=80, deadline=None, phases=PHASES)
@@ -103,16 +104,27 @@ def test_observed_enumerated_inputs_split_into_valid_symbols() -> None:
     assert int(g.first[1]) == 2 * 4  # shut: !go and go, each with 4 values of k
 
 
+class _Late:
+    """The time module for the limits, past every deadline."""
+
+    @staticmethod
+    def monotonic() -> float:
+        return float("inf")
+
+
 def test_limits_stop_the_construction() -> None:
     machine = load_text(ENUMERATED, "<valve>").machine("Valve")
     space = StateSpace(machine)
     search = explore(space)
-    with pytest.raises(G.LimitReached) as stopped:
-        G.reaction_graph(space, search, deadline=time.monotonic() - 1)
-    assert stopped.value.limit == "timeout"
-    with pytest.raises(G.LimitReached) as stopped:
-        G.reaction_graph(space, search, Limits(max_memory=search.memory + 1))
-    assert stopped.value.limit == "max-memory"
+    for how in ("chunks", "per state"):
+        budget = Budget(Limits(timeout=60))
+        with mock.patch("fsmcheck.engine.limits.time", _Late), \
+                pytest.raises(LimitReached) as stopped:
+            built(space, search, how, 1, budget)
+        assert stopped.value.limit == "timeout"
+        with pytest.raises(LimitReached) as stopped:
+            built(space, search, how, 1, Budget(Limits(max_memory=1)))
+        assert stopped.value.limit == "max-memory" and 1 <= stopped.value.states <= 2
     with pytest.raises(ValueError, match="complete"):
         G.reaction_graph(space, explore(space, Limits(max_states=1)))
 

@@ -6,12 +6,15 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import time
 from pathlib import Path
 from unittest import mock
 
-from fsmcheck.engine.model import StateSpace
-from fsmcheck.engine.search import Limits, explore
+import pytest
+
+from fsmcheck.engine.limits import Limits, resident_memory
 from fsmcheck.lang import formula as T
+from fsmcheck.results import CheckResult
 from fsmcheck.temporal.ctl import check_ctl
 
 from ..compose.helpers import lights, lights_text
@@ -20,41 +23,60 @@ SYSTEM = lights(3, 4).systems["Lights"]  # 1,728 states
 FORMULA = T.parse("AG (l1.red -> AF l1.green)", "ctl")
 
 
-class _Late:
-    """A stand-in for the time module whose clock is always past any deadline."""
+class _Clock:
+    """The time module for the limits, and the process's memory: real until ``late``,
+    then past every deadline and above every memory limit."""
 
-    @staticmethod
-    def monotonic() -> float:
-        return float("inf")
+    def __init__(self) -> None:
+        self.late = False
+
+    def monotonic(self) -> float:
+        return float("inf") if self.late else time.monotonic()
+
+    def resident(self) -> int:
+        return 1 << 50 if self.late else resident_memory()
+
+
+def _late_after(name: str, limits: Limits) -> CheckResult:
+    """``check_ctl`` on the lights with ``limits``, out of time and memory as soon as
+    ``name`` (the exploration, the listing of the reactions) has returned."""
+    import fsmcheck.engine.graph as graph
+    import fsmcheck.temporal.ctl as ctl
+
+    clock = _Clock()
+    module = ctl if name == "explore" else graph
+    real = getattr(module, name)
+
+    def then_late(*args: object, **kwargs: object) -> object:
+        out = real(*args, **kwargs)
+        clock.late = True
+        return out
+
+    with mock.patch.object(module, name, then_late), \
+            mock.patch("fsmcheck.engine.limits.time", clock), \
+            mock.patch("fsmcheck.engine.limits.resident_memory", clock.resident):
+        return check_ctl(SYSTEM, FORMULA, limits=limits)
 
 
 def test_the_state_limit() -> None:
     r = check_ctl(SYSTEM, FORMULA, limits=Limits(max_states=100))
     assert r.status == "unknown"
     assert "--max-states" in r.message and "states" in r.message
+    assert r.statistics is not None and r.statistics["limit"] == "max-states"
 
 
-def test_the_time_limit_while_the_reactions_are_listed() -> None:
-    with mock.patch("fsmcheck.engine.graph.time", _Late):
-        r = check_ctl(SYSTEM, FORMULA, limits=Limits(timeout=60))
-    assert r.status == "unknown"
-    assert "--timeout" in r.message and "listing the reactions of 1,728 states" in r.message
-
-
-def test_the_time_limit_during_the_fixpoints() -> None:
-    with mock.patch("fsmcheck.temporal.ctl_graph.time", _Late):
-        r = check_ctl(SYSTEM, FORMULA, limits=Limits(timeout=60))
-    assert r.status == "unknown"
-    assert "--timeout" in r.message and "while evaluating" in r.message
-    assert "1,728 states" in r.message  # the statistics of the exploration
-
-
-def test_the_memory_limit() -> None:
-    search = explore(StateSpace(SYSTEM))
-    r = check_ctl(SYSTEM, FORMULA, limits=Limits(max_memory=search.memory + 1_000))
-    assert r.status == "unknown"
-    assert "--max-memory" in r.message and "listing the reactions" in r.message
-    assert check_ctl(SYSTEM, FORMULA, limits=Limits(max_memory=10**9)).status == "fails"
+@pytest.mark.parametrize(("limits", "flag"), [(Limits(timeout=60), "--timeout"),
+                                              (Limits(max_memory=1 << 40), "--max-memory")])
+@pytest.mark.parametrize(("after", "doing"), [("explore", "listing the reactions"),
+                                              ("reaction_graph", "labelling the formula")])
+def test_time_and_memory_after_the_exploration(limits: Limits, flag: str, after: str,
+                                               doing: str) -> None:
+    r = _late_after(after, limits)
+    assert r.status == "unknown", r.message
+    assert flag in r.message and f"while {doing}" in r.message
+    assert "1,728 states" in r.message  # what the exploration did
+    assert r.statistics is not None and r.statistics["states"] == 1_728
+    assert r.statistics["limit"] == flag[2:]
 
 
 def test_the_command_line_exits_3_with_statistics(tmp_path: Path) -> None:
