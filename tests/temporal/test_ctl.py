@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fsmcheck.analyses.invariants import check_always
@@ -117,11 +117,9 @@ def test_fair_ctl() -> None:
 @settings(max_examples=60, deadline=None)
 @given(systems(), st.sampled_from(range(len(PAIRS))), st.data())
 def test_ltl_and_ctl_agree_on_systems(system: System, k: int, data: st.DataObject) -> None:
-    """The same on random compositions (interleaving, variables), whose reaction arrays
-    the vector expansion or the per-state one builds. Systems that can leave a variable's
-    range are left out: CTL reports any reachable violation first, LTL only one that its
-    product meets."""
-    assume(explore(StateSpace(system)).found is None)
+    """The same on random compositions (interleaving, variables, range violations, which
+    both report first), whose reaction arrays the vector expansion or the per-state one
+    builds."""
     names = sorted({*system.inputs, *system.outputs} - set(system.hidden))
     pool = [E.Signal(n) for n in names] + [E.InState(s, m.name) for m in system.members
                                              for s in m.machine.states]
