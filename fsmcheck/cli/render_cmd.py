@@ -14,11 +14,14 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from ..analyses.statespace import explored
+from ..engine.limits import limit_text
 from ..errors import Diagnostic, FsmUsageError
 from ..lang.loader import load_file
 from ..model.trace import Trace
 from ..render.diagram import machine_dot, reachable_dot, render_dot
 from . import exit_codes
+from .limits import add_limit_options, limits_of
 
 FORMATS = ("dot", "svg", "png", "pdf")
 BINARY = ("png", "pdf")
@@ -44,9 +47,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.add_argument("--reachable", action="store_true",
                    help="draw the reachable states (mode and variable values) instead of "
                         "the modes: useful for systems and machines with variables")
-    p.add_argument("--max-states", type=int, default=500, metavar="N",
-                   help="with --reachable: draw at most N states (default 500; exit 3 "
-                        "when cut)")
+    add_limit_options(p, states="with --reachable: draw at most N states (default 500; "
+                                "exit 3 when cut)", default_states=500)
     p.set_defaults(execute=execute)
 
 
@@ -58,14 +60,14 @@ def execute(args: argparse.Namespace) -> int:
         if args.highlight_trace:
             raise FsmUsageError(Diagnostic("--highlight-trace draws on the modes; it cannot "
                                            "be combined with --reachable"))
-        if args.max_states < 1:
-            raise FsmUsageError(Diagnostic(f"--max-states must be at least 1, got "
-                                           f"{args.max_states}"))
-        view = reachable_dot(machine, args.max_states)
+        limits = limits_of(args)
+        view = reachable_dot(machine, args.max_states, limits)
         write_output(args.output, view.dot if fmt == "dot" else render_dot(view.dot, fmt), fmt)
         if view.truncated:
-            print(f"fsmcheck: cut at {view.states} reachable states (--max-states); raise "
-                  "it to draw them all", file=sys.stderr)
+            assert view.search is not None
+            print(f"fsmcheck: cut at {view.states} reachable states by "
+                  f"{limit_text(view.limit, limits)}: explored {explored(view.search)} in "
+                  f"{view.search.seconds:.2f} s; raise it to draw them all", file=sys.stderr)
             return exit_codes.INCONCLUSIVE
         return exit_codes.OK
     trace = read_trace(args.highlight_trace, machine.name) if args.highlight_trace else None

@@ -39,9 +39,13 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from ..engine.limits import Limits, current_limits, limit_text
+from ..engine.model import StateSpace
+from ..engine.search import Search, explore
 from ..errors import Diagnostic, FsmUsageError
 from ..model.expr import to_text
 from ..model.machine import Machine, Transition
+from ..model.signals import count_symbols
 from ..model.trace import Trace
 
 #: Output formats a Graphviz program is needed for (``dot`` is written directly).
@@ -239,106 +243,97 @@ def state_lines(state: str) -> tuple[str, ...]:
 
 @dataclass(frozen=True, slots=True)
 class ReachableDiagram:
-    """The reachable state graph as DOT, its number of states, and whether it was cut."""
+    """The reachable state graph as DOT, its number of states, and whether it was cut.
+
+    ``limit`` says what cut it (``max-states``, ``timeout``, ``max-memory``; None when
+    it is complete) and ``search`` is the engine's exploration it draws (its statistics).
+    """
 
     dot: str
     states: int
     truncated: bool
+    limit: str | None = None
+    search: Search | None = None
 
 
-#: Input symbols are enumerated for the reachable view: at most 2**MAX_ENUMERATED_INPUTS.
-MAX_ENUMERATED_INPUTS = 10
-
-
-def reachable_dot(machine: Machine, max_states: int = 500) -> ReachableDiagram:
+def reachable_dot(machine: Machine, max_states: int = 500,
+                  limits: Limits | None = None) -> ReachableDiagram:
     """The states reachable from the initial ones, with variables' values, as DOT.
 
     Where :func:`machine_dot` draws the modes and the transitions as written, this draws
     what a run can meet: one node per reachable (mode, valuation), one edge per
     transition that some input symbol takes there (labelled ``guard / outputs``; just
-    ``/ outputs`` for a machine without inputs, such as a closed system). A system
-    driven by a counter (Exercise 5) becomes the cycle it runs through.
+    ``/ outputs`` when every input symbol takes it, as for a machine without inputs such
+    as a closed system). A system driven by a counter (Exercise 5) becomes the cycle it
+    runs through.
 
-    Raises
-    ------
-    FsmUsageError
-        When the machine has too many inputs to enumerate its input symbols.
+    The engine explores the states breadth first (:func:`~fsmcheck.engine.search.explore`,
+    node ``r{i}`` is its state number ``i``) under ``limits`` (the current ones by
+    default) with ``max_states`` as the state limit: the first ``max_states`` states
+    are drawn, with every reaction among them.
     """
-    from ..analyses.simulate import reactions
-    from ..model.signals import count_symbols
-    from ..model.signals import symbols as input_symbols
-
-    if count_symbols(machine.inputs) > 1 << MAX_ENUMERATED_INPUTS:
-        raise FsmUsageError(Diagnostic(
-            f"{machine.name} has {count_symbols(machine.inputs)} input symbols: too many "
-            f"to enumerate for the reachable view (at most {1 << MAX_ENUMERATED_INPUTS})",
-            None, "draw the modes and transitions without --reachable"))
-    symbols = sorted(input_symbols(machine.inputs), key=len)
-    start = tuple((v.name, v.initial) for v in machine.variables)
-    Key = tuple[str, tuple[tuple[str, int | bool], ...]]
-    order: dict[Key, str] = {}
-    queue: list[Key] = []
-    for s0 in machine.initial:
-        if (s0, start) not in order:
-            order[(s0, start)] = f"r{len(order)}"
-            queue.append((s0, start))
+    base = limits if limits is not None else current_limits()
+    space = StateSpace(machine)
+    search = explore(space, replace(base, max_states=max_states), stop_on_violation=False)
+    # Every initial state is drawn, even beyond max_states.
+    codes = list(search.states[:max(max_states, len(dict.fromkeys(space.initial())))])
+    number = {c: k for k, c in enumerate(codes)}
     index = {t: i for i, t in enumerate(machine.transitions)}
-    # (source, target) -> transition index (-1: stuttering) -> symbols that take it
-    taken: dict[tuple[Key, Key], dict[int, set[frozenset[str]]]] = {}
-    truncated = False
-    head = 0
-    while head < len(queue):
-        key = queue[head]
-        head += 1
-        mode, vals = key
-        for x in symbols:
-            for r in reactions(machine, mode, x, vals):
-                if r.violation:
-                    continue
-                nxt = (r.target, r.valuation)
-                if nxt not in order:
-                    if len(order) >= max_states:
-                        truncated = True
-                        continue
-                    order[nxt] = f"r{len(order)}"
-                    queue.append(nxt)
-                t = index[r.transition] if r.transition is not None else -1
-                taken.setdefault((key, nxt), {}).setdefault(t, set()).add(x)
-
+    # (source, target) -> transition index (-1: stuttering) -> input symbols taking it
+    taken: dict[tuple[int, int], dict[int, int]] = {}
+    cut = False  # some reaction leads beyond the states drawn
+    for k, code in enumerate(codes):
+        for e in space.edges(code):
+            if e.target is None:
+                continue  # an illegal reaction: the run blocks there
+            j = number.get(e.target)
+            if j is None:
+                cut = True
+                continue
+            r = e.choice[0]
+            assert r is not None
+            t = -1 if r.stutter else index[r.transition]
+            by_transition = taken.setdefault((k, j), {})
+            by_transition[t] = by_transition.get(t, 0) + space.symbol_count(e.care, e.value)
     nodes = []
-    for (mode, vals), nid in order.items():
+    for k, code in enumerate(codes):
+        mode, vals = space.show(code)
         lines = list(state_lines(mode))
         if vals:
             lines.append(", ".join(f"{n.rsplit('.', 1)[-1]}={str(v).lower()}"
                                    for n, v in vals))
-        nodes.append(DotNode(nid, tuple(lines)))
+        nodes.append(DotNode(f"r{k}", tuple(lines)))
     edges = []
-    for k, s0 in enumerate(machine.initial):
+    for k, code in enumerate(dict.fromkeys(space.initial())):
         point = f"_init{k}"
         nodes.append(DotNode(point, ("",), (("shape", "point"), ("width", "0.1"))))
-        edges.append(DotEdge(point, order[(s0, start)]))
-    every = len(symbols)
+        edges.append(DotEdge(point, f"r{number[code]}"))
+    every = count_symbols(machine.inputs)
     for (src, dst), by_transition in taken.items():
         lines = []
-        for t, xs in by_transition.items():
+        for t, covered in by_transition.items():
             if t < 0:
                 lines.append("absent / (stutter)")
                 continue
             tr = machine.transitions[t]
             outs = ", ".join(sorted(tr.outputs))
-            if not machine.inputs or len(xs) == every:
+            if not machine.inputs or covered == every:
                 lines.append(f"/ {outs}" if outs else "/ absent")
             else:
                 lines.append(tr.label)
-        edges.append(DotEdge(order[src], order[dst], tuple(dict.fromkeys(lines))))
+        edges.append(DotEdge(f"r{src}", f"r{dst}", tuple(dict.fromkeys(lines))))
+    # Explored to the end, or to max_states with nothing beyond: complete.
+    limit = search.limit if search.limit not in (None, "max-states") else \
+        "max-states" if cut else None
+    how = "" if limit is None else f" (cut at {max_states})" if limit == "max-states" \
+        else f" (stopped at {limit_text(limit, base)})"
     title = [f"{machine.name}: reachable states",
-             f"{len(order)} state{'' if len(order) == 1 else 's'}"
-             + (f" (cut at {max_states})" if truncated else "")]
+             f"{len(codes)} state{'' if len(codes) == 1 else 's'}{how}"]
     dot = graph_dot(machine.name, nodes, edges, title=title,
                     graph_attrs=[("nodesep", "0.3"), ("ranksep", "0.45")],
                     node_attrs=[("shape", "box"), ("style", "rounded"),
                                 ("margin", "0.1,0.05")])
-    return ReachableDiagram(dot, len(order), truncated)
+    return ReachableDiagram(dot, len(codes), limit is not None, limit, search)
 
 
 def _fresh_id(base: str, taken: set[str]) -> str:

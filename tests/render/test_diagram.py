@@ -8,16 +8,18 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
 
 from fsmcheck.analyses.simulate import run
 from fsmcheck.cli.inputs import parse_inputs
 from fsmcheck.errors import FsmUsageError
 from fsmcheck.lang.loader import load_file, load_text
-from fsmcheck.model.machine import Machine
+from fsmcheck.model.machine import Machine, Transition
 from fsmcheck.model.trace import Step, Trace
 from fsmcheck.render import diagram, notebook
 from fsmcheck.render.diagram import machine_dot, render_dot
 
+from ..random_machines import machines_with_variables
 from .conftest import (
     EXAMPLE_1_10,
     RENDERER,
@@ -366,6 +368,93 @@ def test_render_reachable_command(tmp_path: Path) -> None:
     assert "2 states" in done.stdout and "/ x, y" in done.stdout
     cut = fsmcheck("render", str(spec), "S", "--reachable", "--max-states", "1")
     assert cut.returncode == 3 and "--max-states" in cut.stderr
+
+
+COUNTER = """machine Counter {
+    input up
+    output top
+    var n : 0..1000000 = 0
+    initial s
+    s -> s when up && n < 1000000 do n := n + 1
+    s -> s when up && n == 1000000 / top do n := 0
+    s -> s when !up
+}"""
+
+
+@pytest.mark.parametrize(("limit", "option"), [
+    (["--max-states", "20"], "the state limit (--max-states)"),
+    (["--max-states", "100000000", "--timeout", "0.3"], "the time limit (--timeout)"),
+    (["--max-states", "100000000", "--max-memory", "1M"], "the memory limit (--max-memory)"),
+])
+def test_render_reachable_honours_the_limits(tmp_path: Path, limit: list[str],
+                                             option: str) -> None:
+    spec = tmp_path / "c.fsm"
+    spec.write_text(COUNTER)
+    out = tmp_path / "c.dot"
+    p = fsmcheck("render", str(spec), "Counter", "--reachable", *limit, "-o", str(out))
+    assert p.returncode == 3, p.stderr
+    stats = re.search(rf"cut at (\d+) reachable states by {re.escape(option)}: explored "
+                      r"([\d,]+) states, ([\d,]+) reactions, depth (\d+) in [\d.]+ s", p.stderr)
+    assert stats is not None, p.stderr
+    drawn = int(stats.group(1))
+    assert out.read_text().count("[label=\"s\\ln=") == drawn  # the states found, drawn
+    assert f"{drawn} states (cut at" in out.read_text() or "stopped at" in out.read_text()
+
+
+def _reachable_reference(m: Machine) -> tuple[set[str], dict[tuple[str, str], set[str]]]:
+    """The reachable (mode, valuation) pairs of a machine as node labels, and the lines
+    of the edge between two of them: breadth first over every input symbol with the
+    simulator; a transition's line is ``/ outputs`` when every input symbol takes it
+    there, its label otherwise, and stuttering is ``absent / (stutter)``."""
+    from fsmcheck.analyses.simulate import reactions
+    from fsmcheck.model.signals import symbols
+
+    def name(state: str, vals: tuple[tuple[str, int | bool], ...]) -> str:
+        text = ", ".join(f"{k}={str(v).lower()}" for k, v in vals)
+        return f"{state}\\l{text}\\l" if vals else f"{state}\\l"
+
+    start = tuple((v.name, v.initial) for v in m.variables)
+    seen = {(s, start) for s in m.initial}
+    todo = list(seen)
+    every = list(symbols(m.inputs))
+    taking: dict[tuple[str, str, Transition | None], set[frozenset[str]]] = {}
+    while todo:
+        state, vals = todo.pop()
+        for x in every:
+            for r in reactions(m, state, x, vals):
+                if r.violation:
+                    continue
+                key = (name(state, vals), name(r.target, r.valuation), r.transition)
+                taking.setdefault(key, set()).add(x)
+                if (r.target, r.valuation) not in seen:
+                    seen.add((r.target, r.valuation))
+                    todo.append((r.target, r.valuation))
+    lines: dict[tuple[str, str], set[str]] = {}
+    for (a, b, t), xs in taking.items():
+        if t is None:
+            line = "absent / (stutter)"
+        elif len(xs) == len(every):
+            line = "/ " + (", ".join(sorted(t.outputs)) or "absent")
+        else:
+            line = t.label
+        lines.setdefault((a, b), set()).add(line)
+    return {name(s, v) for s, v in seen}, lines
+
+
+@settings(max_examples=60, deadline=None)
+@given(machines_with_variables())
+def test_the_reachable_view_draws_every_reachable_state_and_transition(m: Machine) -> None:
+    view = diagram.reachable_dot(m)
+    labels = dict(re.findall(r'^\s*(r\d+) \[label="((?:[^"\\]|\\.)*)"', view.dot, re.M))
+    want_nodes, want_lines = _reachable_reference(m)
+    assert not view.truncated and view.states == len(want_nodes)
+    assert sorted(labels.values()) == sorted(want_nodes)
+    drawn: dict[tuple[str, str], set[str]] = {}
+    for a, b, text in re.findall(r'^\s*(r\d+) -> (r\d+) \[label=("(?:[^"\\]|\\.)*"|\S+)\]',
+                                 view.dot, re.M):
+        text = text[1:-1].replace('\\"', '"') if text.startswith('"') else text
+        drawn[(labels[a], labels[b])] = {line for line in text.split("\\l") if line}
+    assert drawn == want_lines
 
 
 def test_read_trace_accepts_run_and_check_json(tmp_path: Path) -> None:
