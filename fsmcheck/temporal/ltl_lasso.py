@@ -1,11 +1,30 @@
-"""Evidence of a violation: shortest paths in the product, lassos through an accepting
-component, traces replayed through the simulator, and the reference semantics of LTL on
-a lasso (:func:`holds_on_lasso`) that confirms every lasso before it is reported."""
+"""Evidence of a violation, from the product's arrays (:mod:`.ltl_product`): shortest
+bad prefixes, lassos through an accepting component, range violations, each written as
+a trace and replayed through the simulator; and the reference semantics of LTL on a
+lasso (:func:`holds_on_lasso`), which confirms every lasso before it is reported.
+
+How short the evidence is. Product states are numbered breadth first, so the parent
+links give a shortest path from an initial state to any state.
+
+- A bad prefix (a safety property violated) ends at the first state found whose
+  automaton node is a sink and from which the system can go on forever: a shortest bad
+  prefix of the whole model.
+- A lasso's stem is a shortest path to the *entry* of the accepting component found:
+  the state on an accepting cycle nearest an initial state, among the product explored
+  when the component was found (:mod:`.ltl_emptiness` looks each time the product
+  explored has grown fourfold, at the end of a level, and at the end). Its cycle starts
+  there and is made of shortest paths inside that component: to an edge that meets the
+  first acceptance bit still missing (set or fairness guard), and so on, then back to the
+  entry. So the stem is as short as any, but the cycle is the greedy one: shortest per
+  segment, not always the shortest cycle through every bit, and a lasso with a longer
+  stem may have a shorter cycle (finding the shortest lasso of a product needs a search
+  per accepting state, which fsmcheck does not do).
+"""
 
 from __future__ import annotations
 
-from collections import deque
-from collections.abc import Callable
+import itertools
+from typing import Any
 
 from ..analyses.statespace import Subject, env_of, replayed, state_map, step_of
 from ..engine.model import Edge, StateSpace
@@ -28,122 +47,146 @@ from ..lang.formula import (
     to_string,
 )
 from ..model import expr as E
-from ..model.trace import Trace
+from ..model.trace import Blocked, Trace
 from .fairness import Fairness
+from .ltl_emptiness import Accepting
 from .ltl_product import Product
 
-Path = list[tuple[int, Edge]]  # (product state, reaction taken from it)
+Path = list[tuple[int, Edge]]  # (product state number, reaction taken from it)
+Letter = tuple[frozenset[str], dict[str, int | bool], dict[str | None, str]]
 
 
-def shortest_path(p: Product, sources: list[int], goal: Callable[[int], bool] | None,
-         within: set[int] | None, want_acc: int = 0,
-         min_one: bool = False) -> tuple[Path, int] | None:
-    """A shortest path from ``sources`` to a state satisfying ``goal`` (or, with
-    ``want_acc``, over an edge carrying that acceptance bit), staying inside ``within``;
-    returns the path and the state reached. ``min_one`` asks for at least one edge."""
-    parent: dict[int, tuple[int, Edge] | None] = {}
-    queue: deque[int] = deque()
-    for s in sources:
-        if s not in parent:
-            parent[s] = None
-            if not min_one and not want_acc and goal is not None and goal(s):
-                return [], s
-            queue.append(s)
-    while queue:
-        s = queue.popleft()
-        for acc, d, e in p.successors(s):
-            if within is not None and d not in within:
-                continue
-            hit = bool(acc & want_acc) if want_acc else (goal is not None and goal(d))
-            if hit:
-                path: Path = [(s, e)]
-                x = s
-                while True:
-                    px = parent[x]
-                    if px is None:
-                        break
-                    path.append(px)
-                    x = px[0]
-                return path[::-1], d
-            if d not in parent:
-                parent[d] = (s, e)
-                queue.append(d)
-    return None
-
-
-def continues(p: Product, code: int) -> bool:
-    """Whether some infinite run of the system starts in ``code`` (a cycle is reachable)."""
-    colour: dict[int, int] = {code: 1}  # 1 on the stack, 2 finished
-    stack = [(code, iter([e.target for _m, e in p.letters_of(code) if e.target is not None]))]
-    while stack:
-        c, it = stack[-1]
-        t = next(it, None)
-        if t is None:
-            colour[c] = 2
-            stack.pop()
-            continue
-        k = colour.get(t)
-        if k == 1:
-            return True
-        if k is None:
-            colour[t] = 1
-            stack.append((t, iter([e.target for _m, e in p.letters_of(t)
-                                   if e.target is not None])))
-    return False
-
-
-def find_lasso(p: Product, scc: list[int]) -> tuple[Path, int]:
-    """A stem to the accepting SCC and a cycle in it through every acceptance bit:
-    the whole path and the index where the cycle begins.
-
-    The stem is a shortest path from the initial states into ``scc``; the cycle is built
-    from shortest paths inside ``scc``, one acceptance bit at a time, then back to the
-    entry. So the lasso is short, but it is the shortest of the whole product only when
-    ``scc`` holds one (a shortest lasso overall would need a search per accepting state).
-    """
-    inside = set(scc)
-    found = shortest_path(p, p.initial(), inside.__contains__, None)
-    assert found is not None
-    stem, entry = found
-    cycle: Path = []
-    here = entry
-    missing = p.all
-    while missing:
-        bit = missing & -missing
-        seg = shortest_path(p, [here], None, inside, want_acc=bit)
-        assert seg is not None, "an accepting SCC lacks an acceptance bit"
-        path, here = seg
-        for s, e in path:
-            for acc, _d, e2 in p.successors(s):
-                if e2 is e:
-                    missing &= ~acc
-                    break
-        missing &= ~bit
-        cycle += path
-    if here != entry or not cycle:
-        back = shortest_path(p, [here], entry.__eq__, inside, min_one=not cycle)
-        assert back is not None
-        cycle += back[0]
-    return stem + cycle, len(stem)
+def path_to(p: Product, i: int) -> Path:
+    """The shortest path of the search to state ``i`` (its parent links), each step
+    by the first reaction that leads there."""
+    states = p.graph.path(i)
+    return [(a, p.reactions(a, b)[0][1]) for a, b in itertools.pairwise(states)]
 
 
 def to_trace(p: Product, subject: Subject, path: Path, end: int,
-           loop_start: int | None) -> Trace:
+             loop_start: int | None) -> Trace:
+    """``path`` (ending in state ``end``) as a trace, replayed through the simulator."""
     space = p.space
-    steps = tuple(step_of(space, key // p.nq, e) for key, e in path)
-    final, vals = space.show(end // p.nq)
+    steps = tuple(step_of(space, p.code(i), e) for i, e in path)
+    final, vals = space.show(p.code(end))
     return replayed(subject, Trace(steps, final, vals, loop_start))
 
 
-def _letter_env(space: StateSpace, code: int,
-                e: Edge) -> tuple[frozenset[str], dict[str, int | bool], dict[str | None, str]]:
+def violation_trace(p: Product, subject: Subject, i: int, e: Edge) -> Trace:
+    """A shortest path to state ``i``, then the reaction ``e`` that leaves a range."""
+    space = p.space
+    steps = tuple(step_of(space, p.code(a), r) for a, r in path_to(p, i))
+    last = step_of(space, p.code(i), e)
+    reason = e.violation or "a variable leaves its range"
+    return replayed(subject, Trace(steps, last.state, last.vars, None,
+                                   Blocked(len(steps), last.state, last.input, reason)))
+
+
+def find_lasso(p: Product, component: Accepting) -> tuple[Path, int]:
+    """A stem to the component's entry and a cycle in it through every acceptance bit:
+    the whole path and the index where the cycle begins (see the module docstring for
+    how short it is)."""
+    import numpy as np
+
+    g = p.graph
+    inside = np.zeros(g.count, dtype=bool)
+    inside[np.asarray(component.members, dtype=np.int64)] = True
+    arrays = (g.indptr(), g.view("targets"), g.view("acc"), inside)  # the search is over
+    entry = component.entry
+    stem = path_to(p, entry)
+    cycle: Path = []
+    here, missing = entry, p.all
+    while missing:
+        bit = missing & -missing
+        segment = _segment(arrays, here, bit, None)
+        assert segment is not None, "an accepting component lacks an acceptance bit"
+        for k, (u, v) in enumerate(segment):
+            want = bit if k == len(segment) - 1 else 0
+            acc, e = max(p.reactions(u, v), key=lambda r: (bool(r[0] & want),
+                                                           (r[0] & missing).bit_count()))
+            cycle.append((u, e))
+            missing &= ~acc
+        here = segment[-1][1]
+    if here != entry or not cycle:
+        back = _segment(arrays, here, 0, entry)
+        assert back is not None, "an accepting component is not strongly connected"
+        cycle += [(u, p.reactions(u, v)[0][1]) for u, v in back]
+    return stem + cycle, len(stem)
+
+
+def _segment(arrays: tuple[Any, Any, Any, Any], source: int, want: int,
+             target: int | None) -> list[tuple[int, int]] | None:
+    """A shortest path inside the component from ``source`` (at least one edge) whose
+    last edge carries acceptance bit ``want`` (or, with ``target``, ends there), as the
+    (from, to) pairs of its edges: breadth first, a level of states at a time."""
+    import numpy as np
+
+    indptr, targets, acc, inside = arrays
+    parent: dict[int, int] = {}
+    seen = np.zeros(len(inside), dtype=bool)
+    seen[source] = True
+    frontier = np.array([source], dtype=np.int64)
+    while len(frontier):
+        starts = indptr[frontier]
+        counts = indptr[frontier + 1] - starts
+        rows = np.repeat(np.arange(len(frontier), dtype=np.int64), counts)
+        edges = np.arange(len(rows), dtype=np.int64) \
+            - np.repeat(np.cumsum(counts) - counts, counts) + starts[rows]
+        to = targets[edges].astype(np.int64)
+        within = inside[to]
+        hit = within & ((acc[edges] & want) != 0 if target is None else to == target)
+        if hit.any():
+            k = int(np.argmax(hit))
+            chain = [int(frontier[rows[k]])]
+            while chain[-1] != source:
+                chain.append(parent[chain[-1]])
+            chain.reverse()
+            return [*itertools.pairwise(chain), (chain[-1], int(to[k]))]
+        new = within & ~seen[to]
+        fresh, sources = to[new], frontier[rows[new]]
+        _u, first = np.unique(fresh, return_index=True)
+        first.sort()
+        frontier = fresh[first]
+        seen[frontier] = True
+        parent.update(zip(frontier.tolist(), sources[first].tolist(), strict=True))
+    return None
+
+
+def go_on_forever(p: Product) -> Any:
+    """For every state of a complete product, whether an infinite path starts there
+    (a numpy mask): the states that do not are peeled off, those without a successor
+    first, then those whose successors are all peeled, level by level."""
+    import numpy as np
+
+    g = p.graph
+    indptr = g.indptr()
+    degree = np.diff(indptr)
+    targets = g.view("targets").astype(np.int64)
+    src = np.repeat(np.arange(g.count, dtype=np.int64), degree)
+    order = np.argsort(targets, kind="stable")
+    preds = src[order]  # predecessors, grouped by target
+    bounds = np.searchsorted(targets[order], np.arange(g.count + 1, dtype=np.int64))
+    del targets, src, order
+    dead = degree == 0
+    frontier = np.flatnonzero(dead)
+    while len(frontier):
+        starts, stops = bounds[frontier], bounds[frontier + 1]
+        counts = stops - starts
+        k = np.arange(counts.sum(), dtype=np.int64) \
+            - np.repeat(np.cumsum(counts) - counts, counts) + np.repeat(starts, counts)
+        who, lost = np.unique(preds[k], return_counts=True)
+        degree[who] -= lost
+        frontier = who[(degree[who] == 0) & ~dead[who]]
+        dead[frontier] = True
+    return ~dead
+
+
+def _letter_env(space: StateSpace, code: int, e: Edge) -> Letter:
     bits = (e.value & e.care & space.input_mask) | (e.outputs & space.visible_mask)
     return space.symbol(bits), env_of(space, code), state_map(space, code)
 
 
-def holds_on_lasso(f: Formula, letters: list[tuple[frozenset[str], dict[str, int | bool],
-                                                   dict[str | None, str]]],
-                   loop_start: int) -> bool:
+def holds_on_lasso(f: Formula, letters: list[Letter], loop_start: int) -> bool:
     """The reference semantics: whether the infinite word ``letters[:loop_start]``
     followed by ``letters[loop_start:]`` forever satisfies ``f`` (atoms by
     :func:`fsmcheck.model.expr.holds`). Tests and the checker use it to confirm
@@ -191,14 +234,15 @@ def holds_on_lasso(f: Formula, letters: list[tuple[frozenset[str], dict[str, int
     return ev(f)[0]
 
 
+
 def confirm_lasso(formula: Formula, p: Product, path: Path, loop: int,
-                   fairness: Fairness) -> None:
+                  fairness: Fairness) -> None:
     """The lasso closes, violates ``formula`` by the reference semantics, and is fair."""
     space = p.space
     last_edge = path[-1][1]
-    if last_edge.target != path[loop][0] // p.nq:
+    if last_edge.target != p.code(path[loop][0]):
         raise AssertionError("internal error: the lasso does not close")
-    letters = [_letter_env(space, key // p.nq, e) for key, e in path]
+    letters = [_letter_env(space, p.code(i), e) for i, e in path]
     if holds_on_lasso(formula, letters, loop):
         raise AssertionError(f"internal error: the lasso found satisfies {to_string(formula)}")
     for g in fairness.guards:

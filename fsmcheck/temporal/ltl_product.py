@@ -1,38 +1,177 @@
-"""The product of a state space with a Büchi automaton (:mod:`.ltl_tableau`), explored
-on demand: a product state is a system state paired with an automaton node, and its
-successors are the reactions that satisfy the node's literals, each followed by every
-successor node.
+"""The product of a state space with a Büchi automaton (:mod:`.ltl_tableau`), built
+breadth first.
+
+A product state is a system state ``code`` at a position where the automaton is in
+node ``q``, packed as the *key* ``code * nodes + q``. Its successors are the reactions
+from ``code`` that satisfy ``q``'s literals, each followed by every successor node of
+``q``. An edge's acceptance mask has bit ``k < sets`` when ``q`` is in acceptance set
+``k`` and bit ``sets + j`` when the reaction satisfies fairness guard ``j``.
+
+Product states are numbered in the order they are found, breadth first, with parent
+links, so the path to any of them is a shortest one. Unless asked not to, the search
+also keeps the graph of the states expanded so far in compressed sparse row form
+(:class:`ProductGraph`): state ``i``'s edges are ``targets[ends[i-1]:ends[i]]``, one
+per successor state (parallel edges merged, their acceptance masks or-ed), by target
+number. The emptiness check (:mod:`.ltl_emptiness`) and the evidence
+(:mod:`.ltl_lasso`) read those arrays.
+
+Two expansions, one numbering, as in the reachability search
+(:mod:`fsmcheck.engine.search`): state by state in Python, or a chunk of frontier at a
+time with numpy. There :mod:`fsmcheck.engine.vector` gives every reaction of a chunk of
+system states with its present signals, the atoms are evaluated on those arrays
+(:func:`~fsmcheck.engine.predicate.compile_guard_array`), and the nodes' literals,
+acceptance and successor lists are tables indexed by node. The search switches at a
+level boundary once it has :data:`~fsmcheck.engine.search.SWITCH_AT` states, on the
+spaces the vector expansion supports; reactions split on the inputs a property reads
+(:attr:`StateSpace.observe_mask`) are split here, on the arrays, in the order
+:meth:`StateSpace.edges` splits them.
 """
 
 from __future__ import annotations
 
+from array import array
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
+from ..engine.limits import Budget, LimitReached
 from ..engine.model import Edge, StateSpace
 from ..engine.predicate import compile_guard
+from ..engine.search import SWITCH_AT, _vector_reason
 from .fairness import Fairness
 from .ltl_tableau import Buchi
 
+if TYPE_CHECKING:
+    from ..analyses.statespace import Subject
 
-class Product:
-    """The product of a state space with a Büchi automaton, explored on demand.
+Arr = Any  # numpy arrays (imported only by the vector expansion)
 
-    A product state ``code * nodes + q`` is at a position where the system is in
-    ``code`` and the automaton in node ``q``; its successors are the reactions from
-    ``code`` that satisfy ``q``'s literals, each followed by every successor node.
+CHUNK = 1 << 16  # frontier product states expanded at once by numpy
+TEMPORARIES = 600  # bytes of numpy temporaries per product state of a chunk, at most
+DENSE_INDEX = 1 << 27  # largest packed product space numbered by a dense table (int32)
+MAX_NUMBER = (1 << 31) - 1  # state numbers and edge targets are int32 (scipy's indices)
+
+
+class ProductLimit(Exception):
+    """The product outgrew what its int32 arrays can number (2^31 states or edges)."""
+
+
+class ProductGraph:
+    """The product explored so far: keys and parents by state number, and (with
+    ``edges``) the edges of the states expanded so far as CSR arrays.
+
+    The arrays are :mod:`array` arrays, read as numpy arrays without a copy
+    (:meth:`view`) by the vector expansion and the large-graph algorithms.
     """
 
-    def __init__(self, space: StateSpace, buchi: Buchi, fairness: Fairness):
+    def __init__(self, nq: int, acc_bits: int, edges: bool):
+        self.nq = nq
+        self.edges = edges
+        self.keys = array("q")  # product key of each state
+        self.parent = array("i")  # state number of its parent (-1 for an initial state)
+        self.ends = array("q")  # per expanded state: the end of its edges in targets
+        self.targets = array("i")
+        code = next(c for bits, c in ((8, "B"), (16, "H"), (32, "I"), (64, "Q"))
+                    if acc_bits <= bits)
+        self.acc = array(code)  # acceptance mask of each edge
+        self.expanded = 0  # states 0 .. expanded-1 have their edges
+        self.depth = 0  # of the last level expanded or being expanded
+
+    @property
+    def count(self) -> int:
+        return len(self.keys)
+
+    def path(self, i: int) -> list[int]:
+        """State numbers from an initial state to ``i``: a shortest path."""
+        out = [i]
+        while self.parent[out[-1]] >= 0:
+            out.append(self.parent[out[-1]])
+        return out[::-1]
+
+    def edges_of(self, i: int) -> range:
+        """Positions of state ``i``'s edges in ``targets`` and ``acc``."""
+        if i >= self.expanded:
+            return range(0)
+        return range(self.ends[i - 1] if i else 0, self.ends[i])
+
+    def dtype(self, name: str) -> Any:
+        """The numpy type of one of the arrays."""
+        import numpy as np
+
+        return {"q": np.int64, "i": np.int32, "B": np.uint8, "H": np.uint16,
+                "I": np.uint32, "Q": np.uint64}[getattr(self, name).typecode]
+
+    def view(self, name: str) -> Arr:
+        """One of the arrays as a numpy array without a copy. The array cannot grow
+        while the view lives: callers drop it before the search goes on."""
+        import numpy as np
+
+        a = getattr(self, name)
+        return np.frombuffer(a, dtype=self.dtype(name)) if len(a) \
+            else np.zeros(0, dtype=self.dtype(name))
+
+    def extend(self, name: str, values: Arr) -> None:
+        """Append a numpy array to one of the arrays (converted to its type)."""
+        import numpy as np
+
+        data: Any = np.ascontiguousarray(values, dtype=self.dtype(name))
+        getattr(self, name).frombytes(memoryview(data).cast("B"))
+
+    def indptr(self) -> Arr:
+        """CSR row pointers over every state (those not expanded have no edges)."""
+        import numpy as np
+
+        out = np.empty(self.count + 1, dtype=np.int64)
+        out[0] = 0
+        out[1:self.expanded + 1] = self.view("ends")
+        out[self.expanded + 1:] = out[self.expanded]
+        return out
+
+    @property
+    def nbytes(self) -> int:
+        return sum(a.itemsize * len(a) for a in (self.keys, self.parent, self.ends,
+                                                  self.targets, self.acc))
+
+
+Letters = list[tuple[int, Edge]]  # each reaction from a code with the mask of its atoms
+
+
+class Product:
+    """The product of ``space`` with ``buchi``, explored breadth first by :meth:`explore`.
+
+    ``edges=False`` keeps no graph (parents only): enough for a safety check, which
+    looks for a path to a goal node. ``vector`` forces the numpy expansion on (from the
+    first level, where the space allows it) or off; by default it is used once the
+    product has :data:`SWITCH_AT` states.
+    """
+
+    def __init__(self, subject: Subject, space: StateSpace, buchi: Buchi, fairness: Fairness,
+                 *, edges: bool = True, vector: bool | None = None):
         self.space, self.buchi = space, buchi
         self.nq = buchi.size
         self.tests = [compile_guard(a, space) for a in buchi.atoms]
         index = {a: i for i, a in enumerate(buchi.atoms)}
+        self.shift = buchi.sets
         self.fair_bits = [1 << index[g] for g in fairness.guards]
-        self.all = (1 << (buchi.sets + len(self.fair_bits))) - 1
-        self.letters: dict[int, list[tuple[int, Edge]]] = {}
-        self.succ: dict[int, list[tuple[int, int, Edge]]] = {}
-        self.violation: tuple[int, Edge] | None = None
-        self.deadlocks = 0
+        self.acc_bits = buchi.sets + len(self.fair_bits)
+        self.all = (1 << self.acc_bits) - 1
+        self.graph = ProductGraph(self.nq, self.acc_bits, edges)
+        self.index: dict[int, int] = {}
+        self.letters: dict[int, Letters] = {}
+        self.deadlocks: set[int] = set()  # reachable codes without any reaction
+        self.dead_goal = False  # some state with a goal node has no reaction
+        self.violation: tuple[int, Edge] | None = None  # the first: state number, reaction
+        self.stop_on_violation = True
+        self.engine = "per-state"
+        self.vector = vector
+        reason = _vector_reason(space)
+        if reason is not None and space.observe_mask:
+            reason = _vector_reason(StateSpace(subject))  # the split is done here
+        self.vector_reason = reason
+        self._arrays: _Arrays | None = None
 
-    def letters_of(self, code: int) -> list[tuple[int, Edge]]:
+    # -- reactions, per state ------------------------------------------------------------
+
+    def letters_of(self, code: int) -> Letters:
         """Each reaction from ``code`` with the mask of the atoms it satisfies."""
         out = self.letters.get(code)
         if out is not None:
@@ -49,37 +188,473 @@ class Product:
                     mask |= 1 << k
             out.append((mask, e))
         if not out:
-            self.deadlocks += 1
-        self.letters[code] = out
+            self.deadlocks.add(code)
+        if self._arrays is None:  # the vector expansion needs this only for evidence
+            self.letters[code] = out
         return out
 
-    def initial(self) -> list[int]:
-        return [c * self.nq + q for c in self.space.initial() for q in self.buchi.initial]
+    def acceptance(self, q: int, mask: int) -> int:
+        """The acceptance mask of a reaction with atoms ``mask`` from node ``q``."""
+        acc = self.buchi.accepting[q]
+        for k, bit in enumerate(self.fair_bits):
+            if mask & bit:
+                acc |= 1 << (self.shift + k)
+        return acc
 
-    def successors(self, key: int) -> list[tuple[int, int, Edge]]:
-        """(acceptance mask, successor, reaction) from product state ``key``."""
-        out = self.succ.get(key)
-        if out is not None:
-            return out
-        code, q = divmod(key, self.nq)
-        b = self.buchi
+    def allows(self, q: int, mask: int) -> bool:
+        pos = self.buchi.positive[q]
+        return mask & pos == pos and not mask & self.buchi.negative[q]
+
+    def reactions(self, u: int, v: int) -> list[tuple[int, Edge]]:
+        """(acceptance mask, reaction) of every reaction that leads from product state
+        ``u`` to product state ``v``, in the order of :meth:`StateSpace.edges`."""
+        g = self.graph
+        cu, qu = divmod(g.keys[u], self.nq)
+        cv, qv = divmod(g.keys[v], self.nq)
+        if qv not in self.buchi.successors[qu]:
+            return []
+        return [(self.acceptance(qu, mask), e) for mask, e in self.letters_of(cu)
+                if e.target == cv and self.allows(qu, mask)]
+
+    def violating(self, u: int) -> Edge:
+        """The first reaction from product state ``u`` that its node allows and that
+        leaves a variable's range."""
+        code, q = divmod(self.graph.keys[u], self.nq)
+        return next(e for mask, e in self.letters_of(code)
+                    if e.target is None and self.allows(q, mask))
+
+    def code(self, i: int) -> int:
+        return self.graph.keys[i] // self.nq
+
+    # -- the search ----------------------------------------------------------------------
+
+    def explore(self, budget: Budget, *, goals: frozenset[int] = frozenset(),
+                on_goal: Callable[[int], bool] | None = None,
+                on_level: Callable[[], bool] | None = None,
+                stop_on_violation: bool = True) -> str:
+        """Explore breadth first within ``budget``; returns why it stopped:
+        ``"complete"``, ``"violation"`` (:attr:`violation` says where; without
+        ``stop_on_violation`` the first one is recorded and the reactions that leave a
+        range are left out), ``"goal"``
+        (``on_goal``, called in numbering order on each new state whose node is in
+        ``goals``, returned True), ``"level"`` (``on_level``, called each time a level
+        has been expanded, returned True) or the limit reached (``"max-states"``,
+        ``"timeout"``, ``"max-memory"``)."""
+        self.stop_on_violation = stop_on_violation
+        try:
+            return self._explore(budget, goals, on_goal, on_level)
+        except LimitReached as stop:  # building a member's table, or asked by a hook
+            return stop.limit
+
+    def _explore(self, budget: Budget, goals: frozenset[int],
+                 on_goal: Callable[[int], bool] | None,
+                 on_level: Callable[[], bool] | None) -> str:
+        g, nq = self.graph, self.nq
+        for c in self.space.initial():
+            for q in self.buchi.initial:
+                key = c * nq + q
+                if key not in self.index:
+                    self._add(key, -1)
+        if on_goal is not None and self._goals(0, goals, on_goal):
+            return "goal"
+        vectorise = self.vector is not False and self.vector_reason is None
+        max_states = budget.limits.max_states or MAX_NUMBER
+        level_end = g.count
+        if vectorise and self.vector:
+            return self._explore_vector(budget, 0, level_end, goals, on_goal, on_level)
+        i = 0
+        while i < g.count:
+            if i == level_end:
+                if on_level is not None and on_level():
+                    return "level"
+                g.depth += 1
+                level_end = g.count
+                if vectorise and g.count >= SWITCH_AT:
+                    return self._explore_vector(budget, i, level_end, goals, on_goal,
+                                                on_level)
+            found = g.count
+            if not self._expand(i, goals):
+                return "violation"
+            if on_goal is not None and g.count > found and self._goals(found, goals, on_goal):
+                return "goal"
+            i += 1
+            if i < g.count:  # the state limit exactly, as the engine's per-state search
+                if g.count >= max_states:
+                    budget.stop("max-states", g.count, g.depth)
+                    return "max-states"
+                if i & 255 == 0 and budget.tick(g.count, g.depth) is not None:
+                    return str(budget.reached)
+        return "complete"
+
+    def _add(self, key: int, parent: int) -> int:
+        g = self.graph
+        n = g.count
+        if n >= MAX_NUMBER:
+            raise ProductLimit(f"more than {MAX_NUMBER:,} product states")
+        self.index[key] = n
+        g.keys.append(key)
+        g.parent.append(parent)
+        return n
+
+    def _expand(self, i: int, goals: frozenset[int]) -> bool:
+        """Number the successors of state ``i`` and store its edges; False (with
+        :attr:`violation` set) at a reaction its node allows that leaves a range."""
+        g, b, nq = self.graph, self.buchi, self.nq
+        code, q = divmod(g.keys[i], nq)
         pos, neg, nexts = b.positive[q], b.negative[q], b.successors[q]
-        base = b.accepting[q]
-        shift = b.sets
-        out = []
-        for mask, e in self.letters_of(code):
+        letters = self.letters_of(code)
+        if not letters and q in goals:
+            self.dead_goal = True
+        out: dict[int, int] = {}
+        index = self.index
+        for mask, e in letters:
             if mask & pos != pos or mask & neg:
                 continue
             if e.target is None:
                 if self.violation is None:
-                    self.violation = (key, e)
+                    self.violation = (i, e)
+                if self.stop_on_violation:
+                    return False
                 continue
-            acc = base
-            for k, bit in enumerate(self.fair_bits):
-                if mask & bit:
-                    acc |= 1 << (shift + k)
-            t = e.target * self.nq
+            acc = self.acceptance(q, mask)
+            t = e.target * nq
             for q2 in nexts:
-                out.append((acc, t + q2, e))
-        self.succ[key] = out
+                n = index.get(t + q2)
+                if n is None:
+                    n = self._add(t + q2, i)
+                out[n] = out.get(n, 0) | acc
+        if g.edges:
+            for n in sorted(out):
+                g.targets.append(n)
+                g.acc.append(out[n])
+            g.ends.append(len(g.targets))
+            if len(g.targets) > MAX_NUMBER:
+                raise ProductLimit(f"more than {MAX_NUMBER:,} product edges")
+        g.expanded += 1
+        return True
+
+    def _goals(self, first: int, goals: frozenset[int], on_goal: Callable[[int], bool]) -> bool:
+        keys, nq = self.graph.keys, self.nq
+        return any(keys[n] % nq in goals and on_goal(n) for n in range(first, len(keys)))
+
+    # -- the same search, a chunk of frontier at a time ----------------------------------
+
+    def _explore_vector(self, budget: Budget, i: int, level_end: int, goals: frozenset[int],
+                        on_goal: Callable[[int], bool] | None,
+                        on_level: Callable[[], bool] | None) -> str:
+        arrays = self._arrays = _Arrays(self, goals, budget)
+        self.letters.clear()  # from here on reactions are cached for evidence only
+        g = self.graph
+        self.engine = f"vector (numpy, {arrays.index.kind} index)"
+        while i < g.count:
+            if i == level_end:
+                if on_level is not None and on_level():
+                    return "level"
+                g.depth += 1
+                level_end = g.count
+            stop = min(level_end, i + CHUNK)
+            if not budget.room(TEMPORARIES * (stop - i)):
+                budget.stop("max-memory", g.count, g.depth)
+                return "max-memory"
+            found = g.count
+            event = arrays.expand(i, stop, budget.limits.max_states)
+            if on_goal is not None and g.count > found and arrays.goals_among(found, on_goal):
+                return "goal"
+            if event is not None:
+                if event == "max-states":
+                    budget.stop(event, g.count, g.depth)
+                return event
+            i = stop
+            if i < g.count and budget.tick(g.count, g.depth) is not None:
+                return str(budget.reached)
+        return "complete"
+
+
+class _Arrays:
+    """The numpy side of a product search: the automaton as tables, the index of keys,
+    and the expansion of a chunk of product states."""
+
+    def __init__(self, product: Product, goals: frozenset[int], budget: Budget):
+        import numpy as np
+
+        from ..engine.graph import _split
+        from ..engine.predicate import compile_guard_array
+        from ..engine.vector import _Expansion
+
+        self.np = np
+        self.product = product
+        space, b = product.space, product.buchi
+        self.nq = product.nq
+        self.space = space
+        self.expansion = _Expansion(space, budget, cubes=True)
+        self.split = _split
+        self.atoms = [compile_guard_array(a, space) for a in b.atoms]
+        self.pos = np.array(b.positive, dtype=np.int64)
+        self.neg = np.array(b.negative, dtype=np.int64)
+        self.node_acc = np.array(b.accepting, dtype=np.int64)
+        self.nsucc = np.array([len(s) for s in b.successors], dtype=np.int64)
+        self.succ_start = np.cumsum(self.nsucc) - self.nsucc
+        self.succ = np.array([q for s in b.successors for q in s], dtype=np.int64)
+        self.goals = np.array(sorted(goals), dtype=np.int64)
+        self.fair = [(bit.bit_length() - 1, product.shift + k)
+                     for k, bit in enumerate(product.fair_bits)]
+        g = product.graph
+        size = space.size * self.nq
+        keys = g.view("keys")
+        self.index: _DenseIndex | _SortedIndex = _DenseIndex(size, keys) \
+            if size <= DENSE_INDEX else _SortedIndex(keys)
+        del keys
+        product.index = {}
+
+    def _rows(self, codes: Arr) -> tuple[Arr, Arr, Arr]:
+        """Every reaction of ``codes`` (source position, target code or -1, present
+        signal bits), split on the observed inputs a reaction leaves free as
+        :meth:`StateSpace.edges` splits them (:func:`fsmcheck.engine.graph._split`)."""
+        space = self.space
+        src, tgt, _bits = self.expansion(codes)
+        assert self.expansion.cube is not None  # cubes=True
+        care, value, emits = self.expansion.cube
+        if space.observe_mask:
+            src, tgt, care, value, emits = self.split(space, src, tgt, care, value, emits)
+        return src, tgt, (value & care & space.input_mask) | (emits & space.visible_mask)
+
+    def _letters(self, codes: Arr, nodes: Arr) -> tuple[Arr, Arr, Arr]:
+        """Every reaction of ``codes`` (position in ``codes``, target code or -1, mask
+        of the atoms it satisfies), in the per-state order. Each distinct code is
+        expanded once (a code comes with as many nodes as the automaton is in there)."""
+        np, product = self.np, self.product
+        distinct, which = np.unique(codes, return_inverse=True)
+        src, tgt, bits = self._rows(distinct)
+        per_code = np.bincount(src, minlength=len(distinct))
+        if not per_code.all():
+            product.deadlocks.update(distinct[per_code == 0].tolist())
+            if len(self.goals):
+                dead = per_code[which] == 0
+                product.dead_goal |= bool(np.isin(nodes[dead], self.goals).any())
+        mask = np.zeros(len(src), dtype=np.int64)
+        row_codes = distinct[src]
+        for k, f in enumerate(self.atoms):
+            mask |= f(row_codes, bits).astype(np.int64) << k
+        first = np.cumsum(per_code) - per_code
+        cnt = per_code[which]
+        rep = np.repeat(np.arange(len(codes), dtype=np.int64), cnt)
+        rows = np.arange(len(rep), dtype=np.int64) - np.repeat(np.cumsum(cnt) - cnt, cnt) \
+            + first[which][rep]
+        return rep, tgt[rows], mask[rows]
+
+    def expand(self, i: int, stop: int, max_states: int | None) -> str | None:
+        """Expand states ``i .. stop-1``: number their new successors, store their
+        edges. Returns ``"violation"`` or ``"max-states"`` when it stops there."""
+        np, nq, product = self.np, self.nq, self.product
+        g = product.graph
+        keys = g.view("keys")
+        frontier = keys[i:stop].copy()
+        del keys
+        codes, qs = np.divmod(frontier, nq)
+        src, tgt, mask = self._letters(codes, qs)
+        q = qs[src]
+        pos = self.pos[q]
+        ok = ((mask & pos) == pos) & ((mask & self.neg[q]) == 0)
+        bad = ok & (tgt < 0)
+        violation: int | None = None
+        if bad.any():
+            violation = i + int(src[int(np.argmax(bad))])
+            if product.violation is None:
+                product.violation = (violation, product.violating(violation))
+            if product.stop_on_violation:  # expand the states before it, then stop there
+                keep = src < violation - i
+                src, tgt, mask, q, ok = src[keep], tgt[keep], mask[keep], q[keep], ok[keep]
+                stop = violation
+            else:
+                ok &= tgt >= 0
+                violation = None
+        src, tgt, mask, q = src[ok], tgt[ok], mask[ok], q[ok]
+        acc = self.node_acc[q]
+        for atom, bit in self.fair:
+            acc |= ((mask >> atom) & 1) << bit
+        cnt = self.nsucc[q]
+        rep = np.repeat(np.arange(len(src), dtype=np.int64), cnt)
+        j = np.arange(len(rep), dtype=np.int64) - np.repeat(np.cumsum(cnt) - cnt, cnt) \
+            + self.succ_start[q][rep]
+        src, acc = src[rep], acc[rep]
+        tkeys = tgt[rep] * nq + self.succ[j]
+        numbers = self.index.lookup(tkeys)
+        last = self._number(numbers, tkeys, src + i, max_states)
+        event = None
+        if last is not None:  # the state whose successors reach max_states is the last
+            event, stop, violation = "max-states", last + 1, None
+        if g.edges:
+            self._store_edges(i, stop, src, numbers, acc)
+        g.expanded = stop
+        if violation is not None:
+            return "violation"
+        return event
+
+    def _number(self, numbers: Arr, tkeys: Arr, parents: Arr,
+                max_states: int | None) -> int | None:
+        """Give the new keys numbers in the order they are first met (in place in
+        ``numbers``). With ``max_states``, as the per-state search: the new states up
+        to the state whose successors reach the limit; returns that state's number."""
+        np, g = self.np, self.product.graph
+        fresh = numbers < 0
+        if not fresh.any():
+            return None
+        cand, cand_parents = tkeys[fresh], parents[fresh]
+        first, group = self.index.first_occurrences(cand)
+        new_keys, new_parents = cand[first], cand_parents[first]  # parents nondecreasing
+        n = g.count
+        take, last = len(new_keys), None
+        if max_states is not None and n + take >= max_states:
+            last = int(new_parents[max(0, max_states - n - 1)])
+            take = int(np.searchsorted(new_parents, last, side="right"))
+        if n + take > MAX_NUMBER:
+            raise ProductLimit(f"more than {MAX_NUMBER:,} product states")
+        numbers[fresh] = np.where(group < take, n + group, -1)
+        g.extend("keys", new_keys[:take])
+        g.extend("parent", new_parents[:take])
+        self.index.add(new_keys[:take], np.arange(n, n + take, dtype=np.int64))
+        return last
+
+    def _store_edges(self, i: int, stop: int, src: Arr, numbers: Arr, acc: Arr) -> None:
+        """Append the edges of states ``i .. stop-1``: one per (source, target), masks
+        or-ed, by target number."""
+        np, g = self.np, self.product.graph
+        keep = (numbers >= 0) & (src < stop - i)
+        pair = (src[keep] << 31) | numbers[keep]
+        order = np.argsort(pair, kind="stable")
+        pair = pair[order]
+        heads = np.flatnonzero(np.r_[True, pair[1:] != pair[:-1]]) if len(pair) \
+            else np.zeros(0, dtype=np.int64)
+        merged = np.bitwise_or.reduceat(acc[keep][order], heads) if len(heads) \
+            else np.zeros(0, dtype=np.int64)
+        pair = pair[heads]
+        per_state = np.bincount(pair >> 31, minlength=stop - i)
+        base = g.ends[-1] if len(g.ends) else 0
+        if base + len(pair) > MAX_NUMBER:
+            raise ProductLimit(f"more than {MAX_NUMBER:,} product edges")
+        g.extend("targets", pair & MAX_NUMBER)
+        g.extend("acc", merged)
+        g.extend("ends", base + np.cumsum(per_state))
+
+    def goals_among(self, first: int, on_goal: Callable[[int], bool]) -> bool:
+        """Call ``on_goal`` on the states from ``first`` on whose node is a goal."""
+        np = self.np
+        if not len(self.goals):
+            return False
+        keys = self.product.graph.view("keys")
+        hits = np.flatnonzero(np.isin(keys[first:] % self.nq, self.goals)) + first
+        del keys
+        return any(on_goal(int(n)) for n in hits)
+
+
+class _DenseIndex:
+    """Key -> state number in a table over the whole packed product space (its pages
+    are touched, so held, only where states are found)."""
+
+    kind = "dense"
+
+    def __init__(self, size: int, keys: Arr):
+        import numpy as np
+
+        self.np = np
+        self.table = np.zeros(size, dtype=np.int32)  # number + 1; 0 for not found
+        self.table[keys] = np.arange(1, len(keys) + 1, dtype=np.int32)
+        self.found = len(keys)
+
+    def lookup(self, keys: Arr) -> Arr:
+        return self.table[keys].astype(self.np.int64) - 1
+
+    def first_occurrences(self, keys: Arr) -> tuple[Arr, Arr]:
+        """For keys not found yet (repeats allowed): a mask of the first occurrence of
+        each, and for every entry the rank of its key among those first occurrences.
+        Linear: each key's entry holds minus its first position for a moment."""
+        np, table = self.np, self.table
+        at = np.arange(1, len(keys) + 1, dtype=np.int32)
+        table[keys] = -len(keys) - 1
+        np.maximum.at(table, keys, -at)
+        first_at = -table[keys] - 1
+        table[keys] = 0
+        first = first_at == at - 1
+        return first, (np.cumsum(first) - 1)[first_at]
+
+    def add(self, keys: Arr, numbers: Arr) -> None:
+        self.table[keys] = numbers + 1
+        self.found += len(keys)
+
+    @property
+    def nbytes(self) -> int:
+        # the pages touched: at most one per state found, at most the table
+        return int(min(self.table.nbytes, 4096 * self.found))
+
+
+class _SortedIndex:
+    """Key -> state number by binary search in the sorted keys."""
+
+    kind = "sorted"
+
+    def __init__(self, keys: Arr):
+        import numpy as np
+
+        self.np = np
+        order = np.argsort(keys, kind="stable")
+        self.keys = keys[order].copy()
+        self.numbers = order.astype(np.int32)
+
+    def first_occurrences(self, keys: Arr) -> tuple[Arr, Arr]:
+        """As :meth:`_DenseIndex.first_occurrences`, by sorting."""
+        np = self.np
+        _u, first_at, which = np.unique(keys, return_index=True, return_inverse=True)
+        order = np.argsort(first_at, kind="stable")
+        rank = np.empty(len(order), dtype=np.int64)
+        rank[order] = np.arange(len(order), dtype=np.int64)
+        first = np.zeros(len(keys), dtype=bool)
+        first[first_at] = True
+        return first, rank[which]
+
+    def lookup(self, keys: Arr) -> Arr:
+        np = self.np
+        out = np.full(len(keys), -1, dtype=np.int64)
+        if len(self.keys):
+            pos = np.minimum(np.searchsorted(self.keys, keys), len(self.keys) - 1)
+            hit = self.keys[pos] == keys
+            out[hit] = self.numbers[pos[hit]]
         return out
+
+    def add(self, keys: Arr, numbers: Arr) -> None:
+        np = self.np
+        order = np.argsort(keys)
+        at = np.searchsorted(self.keys, keys[order])
+        self.keys = np.insert(self.keys, at, keys[order])
+        self.numbers = np.insert(self.numbers, at, numbers[order].astype(np.int32))
+
+    @property
+    def nbytes(self) -> int:
+        return int(self.keys.nbytes + self.numbers.nbytes)
+
+
+def continues(product: Product, code: int, budget: int) -> bool | None:
+    """Whether some infinite run of the system starts in ``code``: True when a depth
+    first search from it closes a cycle, False when it ends everywhere, None when it
+    meets ``budget`` states first."""
+    space = product.space
+    colour: dict[int, int] = {code: 1}  # 1 on the stack, 2 finished
+    stack: list[tuple[int, Sequence[int | None], int]] = [(code, space.successors(code), 0)]
+    while stack:
+        c, succ, k = stack[-1]
+        if k == len(succ):
+            colour[c] = 2
+            stack.pop()
+            continue
+        stack[-1] = (c, succ, k + 1)
+        t = succ[k]
+        if t is None:
+            continue
+        seen = colour.get(t)
+        if seen == 1:
+            return True
+        if seen is None:
+            if len(colour) >= budget:
+                return None
+            colour[t] = 1
+            stack.append((t, space.successors(t), 0))
+    return False

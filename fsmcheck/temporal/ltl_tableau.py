@@ -3,7 +3,9 @@ Büchi automaton with literals on its nodes.
 
 The formula is simplified in negation normal form (:mod:`.ltl_normal`) and expanded
 node by node: a node holds the formulas that must hold now (``old``) and at the next
-position (``next``); disjunctions, untils and releases split a node in two.
+position (``next``); disjunctions, untils and releases split a node in two. The
+automaton can be exponential in the formula, so its construction reports progress and
+stops at the limits (:class:`TableauLimit`) as a search does.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass
 
+from ..engine.limits import Budget
 from ..lang.formula import (
     FALSE,
     And,
@@ -52,14 +55,31 @@ class Buchi:
         return len(self.positive)
 
 
+class TableauLimit(Exception):
+    """The construction reached a limit: ``limit`` (``"max-states"``, ``"timeout"`` or
+    ``"max-memory"``) after ``nodes`` nodes, with ``pending`` partial nodes to expand."""
+
+    def __init__(self, limit: str, nodes: int, pending: int):
+        self.limit, self.nodes, self.pending = limit, nodes, pending
+        super().__init__(f"{limit} after {self.size}")
+
+    @property
+    def size(self) -> str:
+        return f"{self.nodes:,} nodes ({self.pending:,} partial nodes still to expand)"
+
+
 _INIT = -1
 
 
-def to_buchi(f: Formula, extra_atoms: tuple[E.Expr, ...] = ()) -> Buchi:
+def to_buchi(f: Formula, extra_atoms: tuple[E.Expr, ...] = (),
+             budget: Budget | None = None) -> Buchi:
     """The tableau automaton of ``f`` (an LTL formula; simplified first): it accepts
     exactly the runs that satisfy ``f``.
 
     ``extra_atoms`` are numbered after the formula's own (fairness guards read them).
+    With ``budget``, progress is reported (as states: the nodes built) and
+    :class:`TableauLimit` is raised at ``max_states`` nodes, the time limit or the
+    memory limit.
 
     >>> from fsmcheck.lang.formula import parse
     >>> b = to_buchi(parse("F p"))
@@ -77,6 +97,8 @@ def to_buchi(f: Formula, extra_atoms: tuple[E.Expr, ...] = ()) -> Buchi:
     stack: list[tuple[frozenset[int], tuple[Formula, ...], frozenset[Formula],
                       tuple[Formula, ...]]] = [(frozenset({_INIT}), (g,), frozenset(), ())]
     while stack:
+        if budget is not None and budget.check(len(olds)) is not None:
+            raise TableauLimit(str(budget.reached), len(olds), len(stack))
         inc, new, old, nxt = stack.pop()
         if not new:
             key = (old, frozenset(nxt))
