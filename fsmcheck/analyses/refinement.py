@@ -54,11 +54,13 @@ False
 
 from __future__ import annotations
 
-from collections import deque
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..engine.component import VIOLATION, LocalReaction
+from ..engine.core import Hit, Walk, search
+from ..engine.limits import Budget, Limits, as_budget, format_size
 from ..engine.model import StateSpace
 from ..errors import Diagnostic, FsmUsageError
 from ..model.machine import Machine, Symbol
@@ -268,22 +270,38 @@ class CubeTable:
         result = self._pieces[state] = tuple(out)
         return result
 
-    def reachable(self) -> list[int]:
-        """The state codes reachable from the initial ones, breadth first."""
-        seen = dict.fromkeys(self.initial)
-        queue = deque(self.initial)
-        while queue:
-            s = queue.popleft()
-            for pc in self.pieces(s):
-                for mv in pc.moves:
-                    if mv.target not in seen:
-                        seen[mv.target] = None
-                        queue.append(mv.target)
-        return list(seen)
+    def reachable(self, limits: Limits | Budget | None = None) -> list[int]:
+        """The state codes reachable from the initial ones, breadth first.
+
+        Raises
+        ------
+        LimitReached
+            When a limit (by default the current ones) stops the search first.
+        """
+        walk = search(_Moves(self), limits)
+        if not walk.complete:
+            raise (walk.budget or Budget()).stop(walk.limit or "max-states", walk.count,
+                                                 walk.depth)
+        return walk.states
 
     def symbol(self, pos: int) -> Symbol:
         """The input symbol with exactly the signals of ``pos`` present."""
         return frozenset(s for i, s in enumerate(self.signals) if pos >> i & 1)
+
+
+class _Moves:
+    """A machine's states and moves, for the search core: the reachable part."""
+
+    def __init__(self, table: CubeTable):
+        self.table = table
+
+    def initial(self) -> tuple[int, ...]:
+        return self.table.initial
+
+    def successors(self, state: int) -> Iterator[tuple[Move, int]]:
+        for pc in self.table.pieces(state):
+            for mv in pc.moves:
+                yield mv, mv.target
 
 
 # -- containment -----------------------------------------------------------------------------
@@ -309,13 +327,15 @@ class ContainmentResult:
     behavior: tuple[tuple[Symbol, Symbol], ...] = ()
     failing_step: int | None = None
     states_before: tuple[str, ...] = field(default=())
+    statistics: Mapping[str, Any] | None = None  # what was explored, when a limit stopped it
 
     @property
     def holds(self) -> bool:
         return self.status == "holds"
 
     def to_check_result(self) -> CheckResult:
-        return CheckResult(self.status, self.message, (), self.counterexample)
+        return CheckResult(self.status, self.message, (), self.counterexample,
+                           self.statistics)
 
 
 def configurations_along(spec: Machine, behavior: Sequence[tuple[Symbol, Symbol]]
@@ -341,63 +361,38 @@ def _names(states: Iterable[str]) -> str:
     return "{" + ", ".join(states) + "}"
 
 
-def check_containment(impl: Machine, spec: Machine, max_pairs: int | None = None
-                      ) -> ContainmentResult:
-    """Whether every behavior of ``impl`` is a behavior of ``spec`` (after type refinement).
+Pair = tuple[int, frozenset[int]]  # an implementation state, a set of specification states
+Label = tuple[int, Move]  # an input cube (its present signals) and the implementation's move
 
-    Parameters
-    ----------
-    impl, spec
-        Machines, with variables or not (systems flattened to machines work alike),
-        explored through the engine (:class:`CubeTable`): the implementation's states
-        and the specification's subsets are sets of packed engine states.
-    max_pairs
-        Stop after exploring this many (state, subset) pairs: the verdict is ``unknown``.
+
+class Containment:
+    """The containment product, a provider of the search core (:mod:`fsmcheck.engine.
+    core`): pairs (implementation state, set of specification states that can have
+    produced the same behavior). A step is an implementation move on a cube of the
+    joint partition of the pair's states, into the pair of its target and the
+    specification states that can match it; a pair whose set is empty is the goal (a
+    behavior the specification lacks). :meth:`covered` keeps, per implementation state,
+    the minimal sets reached (antichains): a pair whose set contains one of them is
+    skipped, since a larger set of specification states matches whatever a smaller one
+    can (and breadth-first order keeps the shortest counterexample).
     """
-    mismatches = find_type_mismatches(impl, spec)
-    if mismatches:
-        return ContainmentResult(
-            "fails", f"{impl.name} does not refine {spec.name} by type: "
-            + "; ".join(mismatches), impl.name, spec.name, 0, tuple(mismatches))
-    impl = in_environment_of(impl, spec)
-    universe = spec.inputs
-    it = CubeTable(impl, universe, compared_outputs(impl, spec))
-    st = CubeTable(spec, universe)
-    subset_id: dict[frozenset[int], int] = {}
-    subsets: list[frozenset[int]] = []
 
-    def intern(s: frozenset[int]) -> int:
-        k = subset_id.get(s)
-        if k is None:
-            k = subset_id[s] = len(subsets)
-            subsets.append(s)
-        return k
+    def __init__(self, it: CubeTable, st: CubeTable, budget: Budget):
+        self.it, self.st, self.budget = it, st, budget
+        self.minimal: dict[int, list[frozenset[int]]] = {}
 
-    # node -> (parent node or -1, input cube pos, impl move); BFS order gives shortest.
-    node_id: dict[tuple[int, int], int] = {}
-    nodes: list[tuple[int, int]] = []
-    parent: list[tuple[int, int, Move | None]] = []
-    start = intern(frozenset(st.initial))
-    # Per implementation state, the minimal specification sets reached so far.
-    minimal: dict[int, list[frozenset[int]]] = {p0: [frozenset(st.initial)]
-                                                for p0 in it.initial}
-    queue: deque[int] = deque()
-    for p0 in it.initial:
-        key = (p0, start)
-        if key not in node_id:
-            node_id[key] = len(nodes)
-            nodes.append(key)
-            parent.append((-1, 0, None))
-            queue.append(node_id[key])
+    def initial(self) -> list[Pair]:
+        start = frozenset(self.st.initial)
+        return [(p0, start) for p0 in self.it.initial]
 
-    while queue:
-        n = queue.popleft()
-        p, sid = nodes[n]
-        spec_set = subsets[sid]
+    def successors(self, pair: Pair) -> Iterator[tuple[Label, Pair]]:
+        p, spec_set = pair
+        st = self.st
         # Joint partition: the implementation's cubes refined by each spec state's cubes.
         joint: list[tuple[int, int, tuple[Move, ...], tuple[Piece, ...]]] = [
-            (pc.pos, pc.neg, pc.moves, ()) for pc in it.pieces(p) if pc.moves]
+            (pc.pos, pc.neg, pc.moves, ()) for pc in self.it.pieces(p) if pc.moves]
         for s in sorted(spec_set):
+            self.budget.require()  # the partition multiplies: check within it
             nxt = []
             for pos, neg, moves, acc in joint:
                 for pc in st.pieces(s):
@@ -413,60 +408,86 @@ def check_containment(impl: Machine, spec: Machine, max_pairs: int | None = None
                 for m in pc.moves:
                     by_out.setdefault(m.output, set()).add(m.target)
             for m in moves:
-                targets = by_out.get(m.output)
-                if not targets:
-                    return _failure(impl, spec, it, st, nodes, subsets, parent, n, pos, m,
-                                    len(nodes))
-                fs = frozenset(targets)
-                # Subsumption (antichains): a larger set of specification states can
-                # match whatever a smaller one can, so a pair whose set contains the set
-                # of a pair already reached (no later in breadth-first order) adds no
-                # behavior to check, and the shortest counterexample is kept. (Equal
-                # sets are the pairs already reached.)
-                chain = minimal.setdefault(m.target, [])
-                if any(t <= fs for t in chain):
-                    continue
-                chain[:] = [t for t in chain if not fs <= t]
-                chain.append(fs)
-                key = (m.target, intern(fs))
-                if max_pairs is not None and len(nodes) >= max_pairs:
-                    return ContainmentResult(
-                        "unknown", f"stopped after {len(nodes)} (state, subset) pairs "
-                        f"(--max-states {max_pairs}) before an answer", impl.name, spec.name,
-                        len(nodes))
-                node_id[key] = len(nodes)
-                nodes.append(key)
-                parent.append((n, pos, m))
-                queue.append(node_id[key])
+                yield (pos, m), (m.target, frozenset(by_out.get(m.output, ())))
+
+    def covered(self, pair: Pair) -> bool:
+        """Whether a pair already reached has the same implementation state and a subset
+        of this pair's set (else the pair joins the antichain)."""
+        target, fs = pair
+        chain = self.minimal.setdefault(target, [])
+        if any(t <= fs for t in chain):
+            return True
+        chain[:] = [t for t in chain if not fs <= t]
+        chain.append(fs)
+        return False
+
+
+def check_containment(impl: Machine, spec: Machine, limits: Limits | Budget | None = None
+                      ) -> ContainmentResult:
+    """Whether every behavior of ``impl`` is a behavior of ``spec`` (after type refinement).
+
+    Parameters
+    ----------
+    impl, spec
+        Machines, with variables or not (systems flattened to machines work alike),
+        explored through the engine (:class:`CubeTable`): the implementation's states
+        and the specification's subsets are sets of packed engine states.
+    limits
+        When to stop (by default the current limits; ``max_states`` counts the (state,
+        subset) pairs): the verdict is then ``unknown``, with what was explored.
+    """
+    mismatches = find_type_mismatches(impl, spec)
+    if mismatches:
+        return ContainmentResult(
+            "fails", f"{impl.name} does not refine {spec.name} by type: "
+            + "; ".join(mismatches), impl.name, spec.name, 0, tuple(mismatches))
+    impl = in_environment_of(impl, spec)
+    universe = spec.inputs
+    it = CubeTable(impl, universe, compared_outputs(impl, spec))
+    st = CubeTable(spec, universe)
+    budget = as_budget(limits)
+    product = Containment(it, st, budget)
+    walk = search(product, budget, goal=lambda pair: not pair[1], prune=product.covered)
+    if walk.found is not None:
+        return _failure(impl, spec, it, st, walk, walk.found)
+    if not walk.complete:
+        return ContainmentResult(
+            "unknown", f"{impl.name} refines {spec.name} on every behavior explored so "
+            f"far; {stopped_walk(walk, '(state, subset) pairs')}", impl.name, spec.name,
+            walk.count, statistics=walk.statistics())
     return ContainmentResult(
         "holds", f"every behavior of {impl.name} is a behavior of {spec.name} "
-        f"({len(nodes)} (state, subset) pairs explored)", impl.name, spec.name, len(nodes))
+        f"({walk.count} (state, subset) pairs explored)", impl.name, spec.name, walk.count)
+
+
+def stopped_walk(walk: Walk[Any, Any], what: str) -> str:
+    """``stopped at the time limit (--timeout) after 1,024 pairs, depth 9, in 1.00 s``."""
+    stats = walk.statistics()
+    out = f"stopped at {walk.describe_limit()} after {walk.count:,} {what}, depth {walk.depth}"
+    if walk.limit == "timeout":
+        out += f", in {walk.seconds:.2f} s"
+    elif walk.limit == "max-memory":
+        out += f", {format_size(int(stats['resident_memory']))} resident"  # type: ignore[call-overload]
+    return out
 
 
 def _failure(impl: Machine, spec: Machine, it: CubeTable, st: CubeTable,
-             nodes: list[tuple[int, int]],
-             subsets: list[frozenset[int]], parent: list[tuple[int, int, Move | None]],
-             n: int, pos: int, move: Move, explored: int) -> ContainmentResult:
-    # Walk the parent pointers back to an initial pair, then add the failing reaction.
-    chain: list[tuple[int, int, Move]] = [(n, pos, move)]
-    k = n
-    while parent[k][0] >= 0:
-        par, ppos, pmove = parent[k]
-        assert pmove is not None
-        chain.append((par, ppos, pmove))
-        k = par
-    chain.reverse()
+             walk: Walk[Pair, Label], hit: Hit[Pair, Label]) -> ContainmentResult:
+    # The pairs from an initial one to the last before the failure, then the failing move.
+    nodes = walk.path(hit.source)
+    labels = walk.labels_to(hit)
     steps: list[Step] = []
     behavior: list[tuple[Symbol, Symbol]] = []
     impl_inputs = set(impl.inputs)
-    for node, cube_pos, m in chain:
+    for node, (cube_pos, m) in zip(nodes, labels, strict=True):
         x = it.symbol(cube_pos)
-        state, vals = it.show(nodes[node][0])
+        state, vals = it.show(walk.states[node][0])
         steps.append(Step(state, x & impl_inputs, m.full_output, vals, m.line))
         behavior.append((x, m.output))
+    move = labels[-1][1]
     final, final_vals = it.show(move.target)
     trace = Trace(tuple(steps), final, final_vals)
-    before_codes = sorted(subsets[nodes[n][1]])
+    before_codes = sorted(walk.states[hit.source][1])
     before = tuple(st.name(c) for c in before_codes)
     # Replay: the implementation can do it, the specification cannot.
     reason = is_trace(impl, trace) or invalid_symbol([x for x, _y in behavior])
@@ -487,7 +508,7 @@ def _failure(impl: Machine, spec: Machine, it: CubeTable, st: CubeTable,
         f"{line}; after {i} reaction{'s' if i != 1 else ''} {spec.name} can be in "
         f"{_names(before)}, and no state of that set can react so: {spec.name}'s set of "
         "matching states becomes empty")
-    return ContainmentResult("fails", message, impl.name, spec.name, explored, (), trace,
+    return ContainmentResult("fails", message, impl.name, spec.name, walk.count, (), trace,
                              tuple(behavior), i, before)
 
 
@@ -500,12 +521,14 @@ def invalid_symbol(inputs: Sequence[Symbol]) -> str | None:
     return None
 
 
-def check_refines(impl: Machine, spec: Machine, max_pairs: int | None = None) -> CheckResult:
+def check_refines(impl: Machine, spec: Machine, limits: Limits | Budget | None = None
+                  ) -> CheckResult:
     """``check refines SPEC`` in the block of ``impl``: type refinement, then containment."""
-    return check_containment(impl, spec, max_pairs).to_check_result()
+    return check_containment(impl, spec, limits).to_check_result()
 
 
 __all__ = [
+    "Containment",
     "ContainmentResult",
     "CubeTable",
     "Move",

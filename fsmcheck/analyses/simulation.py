@@ -28,8 +28,12 @@ True
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
+from typing import Any
 
+from ..engine.core import search
+from ..engine.limits import Budget, Limits, as_budget
 from ..model.machine import Machine, Symbol
 from ..model.trace import Step, Trace, format_symbol
 from ..results import CheckResult, Status
@@ -40,6 +44,7 @@ from .refinement import (
     find_type_mismatches,
     in_environment_of,
     invalid_symbol,
+    stopped_walk,
 )
 from .simulate import is_trace, reactions
 
@@ -60,13 +65,15 @@ class SimulationResult:
     counterexample: Trace | None = None
     spec_states: tuple[str, ...] = ()
     type_errors: tuple[str, ...] = ()
+    statistics: Mapping[str, Any] | None = None  # what was explored, when a limit stopped it
 
     @property
     def holds(self) -> bool:
         return self.status == "holds"
 
     def to_check_result(self) -> CheckResult:
-        return CheckResult(self.status, self.message, (), self.counterexample)
+        return CheckResult(self.status, self.message, (), self.counterexample,
+                           self.statistics)
 
 
 @dataclass(slots=True)
@@ -80,8 +87,44 @@ class _Obligation:
     alive: int
 
 
+Pair = tuple[int, int]  # (implementation state, specification state)
+
+
+class PairSearch:
+    """The pairs reachable by matching moves, a provider of the search core
+    (:mod:`fsmcheck.engine.core`). Expanding a pair records, for each implementation move
+    on each cube of the joint partition, the specification's matching moves (an
+    obligation: the pair stays in R only while one of them leads into R); its steps are
+    the matched pairs, labelled by the cube and the implementation's move."""
+
+    def __init__(self, it: CubeTable, st: CubeTable, starts: list[Pair]):
+        self.it, self.st, self.starts = it, st, starts
+        # Per expanded pair (in expansion order): (cube, move, matched pairs).
+        self.expanded: list[tuple[Pair, list[tuple[int, Move, list[Pair]]]]] = []
+
+    def initial(self) -> list[Pair]:
+        return self.starts
+
+    def successors(self, pair: Pair) -> Iterator[tuple[tuple[int, Move], Pair]]:
+        p, s = pair
+        it, st = self.it, self.st
+        joint = [(ipc.pos | spc.pos, ipc, spc) for ipc in it.pieces(p) if ipc.moves
+                 for spc in st.pieces(s) if not (ipc.pos | spc.pos) & (ipc.neg | spc.neg)]
+        # Fewest present signals first, so that the evidence reads simply.
+        joint.sort(key=lambda j: (j[0].bit_count(), j[0]))
+        owed: list[tuple[int, Move, list[Pair]]] = []
+        self.expanded.append((pair, owed))
+        for pos, ipc, spc in joint:
+            for m in ipc.moves:
+                matches = list(dict.fromkeys((m.target, sm.target) for sm in spc.moves
+                                             if sm.output == m.output))
+                owed.append((pos, m, matches))
+                for q in matches:
+                    yield (pos, m), q
+
+
 def check_simulation(impl: Machine, spec: Machine, all_pairs: bool = False,
-                     max_pairs: int | None = None) -> SimulationResult:
+                     limits: Limits | Budget | None = None) -> SimulationResult:
     """Whether ``spec`` simulates ``impl`` (``impl`` is simulated by ``spec``).
 
     Parameters
@@ -89,8 +132,9 @@ def check_simulation(impl: Machine, spec: Machine, all_pairs: bool = False,
     all_pairs
         Compute the relation over every pair of states (for ``--show-relation``), not
         only over the pairs reachable from the initial ones by matching moves.
-    max_pairs
-        Stop after this many pairs: the verdict is ``unknown``.
+    limits
+        When to stop (by default the current limits; ``max_states`` counts pairs): the
+        verdict is then ``unknown``, with what was explored.
 
     Both machines are explored through the engine (:class:`.refinement.CubeTable`):
     machines with variables (and flattened systems) are related on their (state,
@@ -103,62 +147,24 @@ def check_simulation(impl: Machine, spec: Machine, all_pairs: bool = False,
     impl = in_environment_of(impl, spec)
     it = CubeTable(impl, spec.inputs, compared_outputs(impl, spec))
     st = CubeTable(spec, spec.inputs)
-    pair_id: dict[tuple[int, int], int] = {}
-    pairs: list[tuple[int, int]] = []
-    queue: deque[int] = deque()
-
-    def add(key: tuple[int, int]) -> int:
-        k = pair_id.get(key)
-        if k is None:
-            k = pair_id[key] = len(pairs)
-            pairs.append(key)
-            queue.append(k)
-        return k
-
     starts = ([(p, s) for p in range(it.size) for s in range(st.size)]
               if all_pairs else [(p, s) for p in it.initial for s in st.initial])
-    for key in starts:
-        add(key)
-    obligations: list[_Obligation] = []
-    while queue:
-        k = queue.popleft()
-        if max_pairs is not None and len(pairs) > max_pairs:
-            return SimulationResult("unknown", f"stopped after {max_pairs} pairs before an "
-                                    "answer")
-        p, s = pairs[k]
-        joint = [(ipc.pos | spc.pos, ipc, spc) for ipc in it.pieces(p) if ipc.moves
-                 for spc in st.pieces(s) if not (ipc.pos | spc.pos) & (ipc.neg | spc.neg)]
-        # Fewest present signals first, so that the evidence reads simply.
-        joint.sort(key=lambda j: (j[0].bit_count(), j[0]))
-        for pos, ipc, spc in joint:
-            for m in ipc.moves:
-                matches = [add((m.target, sm.target))
-                           for sm in spc.moves if sm.output == m.output]
-                obligations.append(_Obligation(k, pos, m, list(dict.fromkeys(matches)), 0))
-    # Who relies on each pair being in R.
-    users: list[list[int]] = [[] for _ in pairs]
-    for o_id, o in enumerate(obligations):
-        o.alive = len(o.matches)
-        for q in o.matches:
-            users[q].append(o_id)
-    removed_at = [-1] * len(pairs)
-    reason: list[int] = [-1] * len(pairs)
-    clock = 0
-    work: deque[int] = deque()
-    for o_id, o in enumerate(obligations):
-        if o.alive == 0 and removed_at[o.pair] < 0:
-            removed_at[o.pair], reason[o.pair] = clock, o_id
-            clock += 1
-            work.append(o.pair)
-    while work:
-        q = work.popleft()
-        for o_id in users[q]:
-            o = obligations[o_id]
-            o.alive -= 1
-            if o.alive == 0 and removed_at[o.pair] < 0:
-                removed_at[o.pair], reason[o.pair] = clock, o_id
-                clock += 1
-                work.append(o.pair)
+    budget = as_budget(limits)
+    provider = PairSearch(it, st, starts)
+    walk = search(provider, budget)
+    if not walk.complete:
+        return SimulationResult("unknown", f"{spec.name} simulates {impl.name} on the pairs "
+                                f"explored so far; {stopped_walk(walk, 'pairs')}",
+                                statistics=walk.statistics())
+    pairs, pair_id = walk.states, walk.index
+    obligations = [_Obligation(pair_id[key], pos, m, [pair_id[q] for q in matches], 0)
+                   for key, owed in provider.expanded for pos, m, matches in owed]
+    removed_at, reason = _greatest_fixpoint(len(pairs), obligations, budget)
+    if removed_at is None:
+        return SimulationResult("unknown", f"{spec.name} simulates {impl.name}: not "
+                                f"decided; stopped at {budget.describe()} while refining "
+                                f"{len(pairs):,} pairs", statistics=budget.statistics(
+                                    len(pairs)).to_json())
     relation = frozenset((it.name(p), st.name(s)) for k, (p, s) in enumerate(pairs)
                          if removed_at[k] < 0)
     for p0 in it.initial:
@@ -169,6 +175,39 @@ def check_simulation(impl: Machine, spec: Machine, all_pairs: bool = False,
     return SimulationResult(
         "holds", f"{spec.name} simulates {impl.name} ({len(relation)} related pairs of "
         f"{len(pairs)} explored)", relation)
+
+
+def _greatest_fixpoint(n: int, obligations: list[_Obligation], budget: Budget
+                       ) -> tuple[list[int] | None, list[int]]:
+    """Remove the pairs with an obligation no match in R meets, until none is left:
+    per pair, the time it left R (-1: it stays) and the obligation that removed it.
+    (None, []) when a limit stops the refinement."""
+    users: list[list[int]] = [[] for _ in range(n)]  # who relies on each pair being in R
+    for o_id, o in enumerate(obligations):
+        o.alive = len(o.matches)
+        for q in o.matches:
+            users[q].append(o_id)
+    removed_at = [-1] * n
+    reason: list[int] = [-1] * n
+    clock = 0
+    work: deque[int] = deque()
+    for o_id, o in enumerate(obligations):
+        if o.alive == 0 and removed_at[o.pair] < 0:
+            removed_at[o.pair], reason[o.pair] = clock, o_id
+            clock += 1
+            work.append(o.pair)
+    while work:
+        if clock & 1023 == 0 and budget.tick(n) is not None:
+            return None, []
+        q = work.popleft()
+        for o_id in users[q]:
+            o = obligations[o_id]
+            o.alive -= 1
+            if o.alive == 0 and removed_at[o.pair] < 0:
+                removed_at[o.pair], reason[o.pair] = clock, o_id
+                clock += 1
+                work.append(o.pair)
+    return removed_at, reason
 
 
 def _failure(impl: Machine, spec: Machine, it: CubeTable, st: CubeTable,
@@ -225,9 +264,10 @@ def _failure(impl: Machine, spec: Machine, it: CubeTable, st: CubeTable,
     return SimulationResult("fails", message, relation, (p, s), trace, tuple(spec_path))
 
 
-def check_simulates(spec: Machine, impl: Machine) -> CheckResult:
+def check_simulates(spec: Machine, impl: Machine, limits: Limits | Budget | None = None
+                    ) -> CheckResult:
     """``check simulates OTHER`` in the block of ``spec``: ``spec`` simulates ``impl``."""
-    return check_simulation(impl, spec).to_check_result()
+    return check_simulation(impl, spec, limits=limits).to_check_result()
 
 
-__all__ = ["SimulationResult", "check_simulates", "check_simulation"]
+__all__ = ["PairSearch", "SimulationResult", "check_simulates", "check_simulation"]

@@ -16,8 +16,10 @@ import sys
 from ..engine.limits import (
     AVAILABLE_VARIABLE,
     GUARD_SHARE,
+    LimitReached,
     Limits,
     default_memory_guard,
+    format_size,
     parse_size,
 )
 from ..errors import Diagnostic, FsmError
@@ -81,3 +83,12 @@ def print_progress(states: int, depth: int, seconds: float) -> None:
     rate = states / seconds if seconds > 0 else 0.0
     print(f"fsmcheck: exploring: {states:,} states, depth {depth}, {rate:,.0f} states/s",
           file=sys.stderr, flush=True)
+
+
+def stopped_text(stop: LimitReached) -> str:
+    """``stopped at the time limit (--timeout) after 1,024 states, depth 9, in 1.00 s,
+    212.0 MB resident``: a limit that ended a command's work, with its statistics."""
+    stats = stop.statistics()
+    return (f"stopped at {stop.budget.describe(stop.limit)} after {stats.states:,} states, "
+            f"depth {stats.depth}, in {stats.seconds:.2f} s, {format_size(stats.resident)} "
+            "resident")

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
-from ..analyses.bisimulation import minimise
+from ..analyses.minimise import minimise
+from ..engine.limits import LimitReached
 from ..lang.loader import load_file
 from ..model.fsm_text import to_fsm_text
 from . import exit_codes
+from .limits import add_limit_options, limits_of, stopped_text
 from .render_cmd import check_writable, write_output
 
 
@@ -20,12 +23,20 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.add_argument("file", metavar="FILE")
     p.add_argument("machine", metavar="MACHINE")
     p.add_argument("-o", "--output", metavar="OUT", help="write the .fsm text to OUT")
+    add_limit_options(p, states="stop after N reachable states (nothing written, exit 3)")
     p.set_defaults(execute=execute)
 
 
 def execute(args: argparse.Namespace) -> int:
+    limits = limits_of(args)
     machine = load_file(args.file).machine(args.machine)
-    result = minimise(machine)
+    check_writable(args.output or None)
+    try:
+        result = minimise(machine, limits)
+    except LimitReached as stop:
+        print(f"fsmcheck: {machine.name} not minimised: {stopped_text(stop)}",
+              file=sys.stderr)
+        return exit_codes.INCONCLUSIVE
     n, k = len(machine.states), len(result.machine.states)
     comments = [f"{machine.name} minimised by fsmcheck: {n} state{'s' if n != 1 else ''} -> "
                 f"{k} state{'s' if k != 1 else ''} (bisimilar states merged)"]
@@ -33,6 +44,5 @@ def execute(args: argparse.Namespace) -> int:
     if result.unreachable:
         comments.append(f"  unreachable, dropped: {', '.join(result.unreachable)}")
     text = to_fsm_text(result.machine, comments)
-    check_writable(args.output or None)
     write_output(args.output or None, text, "fsm")
     return exit_codes.OK

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Mapping
 from typing import Any
 
 from ..analyses.bisimulation import check_bisimulation
@@ -16,6 +17,7 @@ from ..model.machine import Machine
 from ..model.trace import Trace
 from ..results import Status
 from . import exit_codes
+from .limits import add_limit_options, limits_of
 from .run_cmd import format_trace
 
 _RELATIONS = {"trace": "trace containment", "simulation": "simulation",
@@ -35,15 +37,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.add_argument("--format", choices=["text", "json"], default="text")
     p.add_argument("--show-relation", action="store_true",
                    help="with --relation simulation: print the greatest simulation relation")
-    p.add_argument("--max-states", type=int, default=None, metavar="N",
-                   help="stop after N explored pairs (verdict unknown, exit 3)")
+    add_limit_options(p, states="stop after N explored pairs, or N states of each machine "
+                                "for bisimulation (verdict unknown, exit 3)")
     p.set_defaults(execute=execute)
 
 
 def execute(args: argparse.Namespace) -> int:
-    if args.max_states is not None and args.max_states < 1:
-        raise FsmUsageError(Diagnostic(f"--max-states must be at least 1, got "
-                                       f"{args.max_states}"))
+    limits = limits_of(args)
     if args.show_relation and args.relation != "simulation":
         raise FsmUsageError(Diagnostic("--show-relation needs --relation simulation"))
     spec_file = load_file(args.file)
@@ -53,18 +53,20 @@ def execute(args: argparse.Namespace) -> int:
     relation: list[tuple[str, str]] | None = None
     trace: Trace | None = None
     trace_machine = impl
+    statistics: Mapping[str, Any] | None
     if args.relation == "trace":
-        r = check_containment(impl, spec, args.max_states)
-        status, message, trace = r.status, r.message, r.counterexample
+        r = check_containment(impl, spec, limits)
+        status, message, trace, statistics = r.status, r.message, r.counterexample, \
+            r.statistics
         if r.type_errors:
             entry["type_errors"] = list(r.type_errors)
         if r.failing_step is not None:
             entry["failing_step"] = r.failing_step
             entry["spec_states_before"] = list(r.states_before)
     elif args.relation == "simulation":
-        s = check_simulation(impl, spec, all_pairs=args.show_relation,
-                             max_pairs=args.max_states)
-        status, message, trace = s.status, s.message, s.counterexample
+        s = check_simulation(impl, spec, all_pairs=args.show_relation, limits=limits)
+        status, message, trace, statistics = s.status, s.message, s.counterexample, \
+            s.statistics
         if s.pair is not None:
             entry["pair"] = list(s.pair)
             entry["spec_states"] = list(s.spec_states)
@@ -73,8 +75,9 @@ def execute(args: argparse.Namespace) -> int:
                                                           spec.states.index(pq[1])))
             entry["simulation_relation"] = [list(pq) for pq in relation]
     else:
-        b = check_bisimulation(impl, spec)
-        status, message, trace = b.status, b.message, b.counterexample
+        b = check_bisimulation(impl, spec, limits)
+        status, message, trace, statistics = b.status, b.message, b.counterexample, \
+            b.statistics
         if b.trace_of is not None:
             entry["trace_of"] = b.trace_of
             trace_machine = impl if b.trace_of == impl.name else spec
@@ -82,6 +85,8 @@ def execute(args: argparse.Namespace) -> int:
     entry["message"] = message
     if trace is not None:
         entry["counterexample"] = trace.to_json()
+    if statistics is not None:
+        entry["statistics"] = dict(statistics)
     if args.format == "json":
         json.dump(entry, sys.stdout, indent=2)
         print()

@@ -37,7 +37,8 @@ from ..compose.test_composition_properties import (
 
 # Hypothesis's explain phase trips over these strategies' variable-length draws.
 PHASES = tuple(p for p in Phase if p != Phase.explain)
-settings_ = st.sampled_from([1, 2, 7, vector.CHUNK])  # chunks that split levels, or not
+# Chunks that split levels, or not (at most this many states, about as many reactions).
+settings_ = st.sampled_from([1, 2, 7, vector.CHUNK])
 visited_sets = st.sampled_from([vector.BITMAP_BITS, 0])  # a bitmap, or sorted arrays
 
 
@@ -55,6 +56,7 @@ def same(a: Search, b: Search) -> None:
 def both(space: StateSpace, chunk: int, bitmap: int, **kw: object) -> tuple[Search, Search]:
     plain = explore(space, vector=False, **kw)  # type: ignore[arg-type]
     with mock.patch.object(vector, "CHUNK", chunk), \
+            mock.patch.object(vector, "EDGES", chunk), \
             mock.patch.object(vector, "BITMAP_BITS", bitmap), \
             mock.patch.object(vector._Column, "BLOCK", 4):  # states span storage blocks
         fast = explore(space, vector=True, **kw)  # type: ignore[arg-type]

@@ -15,8 +15,9 @@ from pathlib import Path
 import pytest
 
 import fsmcheck.importers.dot as dot_module
-from fsmcheck.analyses.bisimulation import check_bisimulation, minimise
+from fsmcheck.analyses.bisimulation import check_bisimulation
 from fsmcheck.analyses.determinacy import check_deterministic, check_receptive
+from fsmcheck.analyses.minimise import minimise
 from fsmcheck.analyses.refinement import check_containment
 from fsmcheck.analyses.simulate import is_trace, possible_updates, run
 from fsmcheck.errors import FsmSyntaxError, FsmUsageError, Source

@@ -5,7 +5,9 @@ from __future__ import annotations
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fsmcheck.analyses.bisimulation import check_bisimulation, coarsest_bisimulation, minimise
+from fsmcheck.analyses.bisimulation import check_bisimulation
+from fsmcheck.analyses.minimise import minimise
+from fsmcheck.analyses.partition import coarsest_bisimulation
 from fsmcheck.analyses.simulate import is_trace
 from fsmcheck.lang.loader import load_file, load_text
 from fsmcheck.model.fsm_text import to_fsm_text, without_lines
@@ -142,7 +144,7 @@ def test_minimise_keeps_the_seed_traffic_light() -> None:
 @given(machines(name="A"), machines(name="B"))
 def test_signature_refinement_agrees_with_paige_tarjan(a: Machine, b: Machine) -> None:
     """The fallback for guard-rich machines gives the same partition as the labels."""
-    from fsmcheck.analyses import bisimulation as bisim
+    from fsmcheck.analyses import partition as bisim
     from fsmcheck.analyses.refinement import CubeTable
 
     ta, tb = CubeTable(a, a.inputs), CubeTable(b, a.inputs)

@@ -15,8 +15,9 @@ from dataclasses import replace
 import pytest
 from hypothesis import given, settings
 
-from fsmcheck.analyses import bisimulation
-from fsmcheck.analyses.bisimulation import check_bisimulation, minimise
+from fsmcheck.analyses import partition
+from fsmcheck.analyses.bisimulation import check_bisimulation
+from fsmcheck.analyses.minimise import minimise
 from fsmcheck.analyses.refinement import check_containment
 from fsmcheck.analyses.simulate import is_trace, reactions
 from fsmcheck.analyses.simulation import check_simulation
@@ -65,11 +66,11 @@ def test_simulation_both_ways() -> None:
     assert check_simulation(b, a).holds
 
 
-@pytest.mark.parametrize("regions", [bisimulation.MAX_REGIONS, 0])
+@pytest.mark.parametrize("regions", [partition.MAX_REGIONS, 0])
 def test_bisimilar_by_regions_and_by_signatures(regions: int,
                                                 monkeypatch: pytest.MonkeyPatch) -> None:
     # regions=0: the canonical-signature refinement (the fallback for many regions).
-    monkeypatch.setattr(bisimulation, "MAX_REGIONS", regions)
+    monkeypatch.setattr(partition, "MAX_REGIONS", regions)
     r = check_bisimulation(_a(), _b())
     assert r.holds, r.message
     assert r.classes == (("A.s", "B.s"),)
@@ -185,12 +186,12 @@ def test_the_oracle_alphabets_differ() -> None:
     assert check_containment(dead, a).holds
 
 
-@pytest.mark.parametrize("regions", [bisimulation.MAX_REGIONS, 0])
+@pytest.mark.parametrize("regions", [partition.MAX_REGIONS, 0])
 def test_a_guard_that_reads_a_mate_for_nothing_is_the_same_guard(
         regions: int, monkeypatch: pytest.MonkeyPatch) -> None:
     # x=b && !x=a is x=b on every valid symbol: the signature diagrams must test x as
     # one many-valued signal, or reading x=a first would make them differ.
-    monkeypatch.setattr(bisimulation, "MAX_REGIONS", regions)
+    monkeypatch.setattr(partition, "MAX_REGIONS", regions)
     plain = Machine.build("P", inputs=["x=a", "x=b"], outputs=["y"], initial=["s"],
                           transitions=[("s", "s", XB, ["y"]), ("s", "s", negate(XB), [])])
     odd = conj(XB, negate(XA))

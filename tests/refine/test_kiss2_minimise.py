@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from fsmcheck.analyses.bisimulation import check_bisimulation, minimise
+from fsmcheck.analyses.bisimulation import check_bisimulation
+from fsmcheck.analyses.minimise import minimise
 from fsmcheck.analyses.refinement import check_containment
 from fsmcheck.analyses.simulate import reactions
 from fsmcheck.model.machine import Machine

@@ -14,7 +14,8 @@ from dataclasses import replace
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fsmcheck.analyses.bisimulation import check_bisimulation, minimise
+from fsmcheck.analyses.bisimulation import check_bisimulation
+from fsmcheck.analyses.minimise import minimise
 from fsmcheck.analyses.refinement import check_containment
 from fsmcheck.analyses.simulate import behaviors, is_trace
 from fsmcheck.analyses.simulation import check_simulation

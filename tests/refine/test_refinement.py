@@ -9,6 +9,7 @@ from fsmcheck.analyses.refinement import (
     find_type_mismatches,
 )
 from fsmcheck.analyses.simulate import is_trace, reactions
+from fsmcheck.engine.limits import Limits
 from fsmcheck.lang.loader import load_file, load_text
 from fsmcheck.model.machine import Machine, Symbol
 
@@ -180,7 +181,7 @@ machine Impl {
 def test_a_limit_gives_unknown() -> None:
     tl = _machine("traffic_light.fsm", "TrafficLight")
     lo = _machine("light_order.fsm", "LightOrder")
-    assert check_containment(tl, lo, max_pairs=1).status == "unknown"
+    assert check_containment(tl, lo, Limits(max_states=1)).status == "unknown"
 
 
 def test_variables_are_explored_not_refused() -> None:
