@@ -2,7 +2,8 @@
 
 Without MACHINE the subject is the file's only system, else its only machine (or the
 subject of the counterexamples given). Exit code 1 when a check asked for with
-``--check`` or ``--all-failures`` fails (the page is written all the same).
+``--check`` or ``--all-failures`` fails, else 3 when ``--max-states``, ``--timeout`` or
+``--max-memory`` ended the exploration (the page is written all the same).
 """
 
 from __future__ import annotations
@@ -10,17 +11,20 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from ..analyses.statespace import subject_of
 from ..checks import CheckOutcome, NotImplementedCheck, run_check, run_checks
+from ..engine.limits import use_limits
 from ..errors import Diagnostic, FsmUsageError
-from ..explorer import DEFAULT_MAX_STATES, TraceInput, explorer_html
+from ..explorer import DEFAULT_MAX_STATES, TraceInput, build_data, page_of
 from ..lang.loader import Spec, load_file
 from ..lang.lower import CheckSpec
 from ..model import expr as E
 from . import exit_codes
+from .limits import add_limit_options, limits_of
 from .render_cmd import check_writable, write_output
 
 
@@ -45,9 +49,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.add_argument("--all-failures", action="store_true",
                    help="run every check of FILE and embed the counterexamples of those "
                         "that fail")
-    p.add_argument("--max-states", type=int, default=DEFAULT_MAX_STATES, metavar="N",
-                   help=f"explore at most N reachable states (default {DEFAULT_MAX_STATES:,}); "
-                        "the page says when the bound is reached")
+    add_limit_options(p, states=f"explore at most N reachable states (default "
+                                f"{DEFAULT_MAX_STATES:,}); the page says when the bound is "
+                                "reached (exit 3)", default_states=DEFAULT_MAX_STATES)
     p.set_defaults(execute=execute)
 
 
@@ -55,6 +59,12 @@ def execute(args: argparse.Namespace) -> int:
     if args.output is not None and Path(args.output).suffix.lower() not in (".html", ".htm"):
         raise FsmUsageError(Diagnostic(f"-o {args.output}: the explorer is an .html file"))
     check_writable(args.output)
+    # --max-states bounds the page; the checks asked for share its time and memory limits.
+    with use_limits(replace(limits_of(args), max_states=None)):
+        return _execute(args)
+
+
+def _execute(args: argparse.Namespace) -> int:
     spec = load_file(args.file)
     traces: list[tuple[TraceInput, str]] = []  # each with the subject it is about
     for path in args.trace:
@@ -89,12 +99,19 @@ def execute(args: argparse.Namespace) -> int:
                   "left out", file=sys.stderr)
             continue
         kept.append(t)
-    page = explorer_html(subject, max_states=args.max_states, traces=kept, source=args.file)
-    write_output(args.output, page, "html")
+    data = build_data(subject, max_states=args.max_states, traces=kept)
+    write_output(args.output, page_of(subject, data, args.file), "html")
     if args.output is not None:
         print(f"wrote {args.output} ({subject.name}, {len(kept)} trace"
               f"{'' if len(kept) == 1 else 's'})", file=sys.stderr)
-    return exit_codes.FAILS if failed else exit_codes.OK
+    bound = data["bound"]
+    if not bound["complete"]:
+        print(f"fsmcheck: stopped at {data['stopped']}: {bound['explored']:,} states "
+              f"explored, {bound['found']:,} found; the page shows the states beyond "
+              "without their reactions", file=sys.stderr)
+    if failed:
+        return exit_codes.FAILS
+    return exit_codes.OK if bound["complete"] else exit_codes.INCONCLUSIVE
 
 
 def _default_subject(spec: Spec) -> str:

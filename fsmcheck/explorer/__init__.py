@@ -7,6 +7,7 @@ False
 """
 
 from .data import DEFAULT_MAX_STATES, TraceInput, build_data, expr_json
-from .page import explorer_html
+from .page import explorer_html, page_of
 
-__all__ = ["DEFAULT_MAX_STATES", "TraceInput", "build_data", "explorer_html", "expr_json"]
+__all__ = ["DEFAULT_MAX_STATES", "TraceInput", "build_data", "explorer_html", "expr_json",
+           "page_of"]

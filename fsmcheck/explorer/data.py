@@ -1,11 +1,11 @@
 """What the explorer page steps through, computed by the engine and embedded as JSON.
 
 The page never decides a reaction itself: Python explores the reachable states (up to a
-bound) with :class:`fsmcheck.engine.model.StateSpace` and writes, for every state, its
-reactions grouped by input cube. The page only looks up which of those reactions match
-the input signals the user turned on. Traces to replay (counterexamples, exported
-traces) are matched against the same graph here, so a trace the page shows is a path in
-it.
+bound) of the :class:`fsmcheck.engine.model.StateSpace` with the search core and writes,
+for every state, its reactions grouped by input cube. The page only looks up which of
+those reactions match the input signals the user turned on. Traces to replay
+(counterexamples, exported traces) are matched against the same graph here, so a trace
+the page shows is a path in it.
 
 Shapes (all indices are positions in the lists next to them):
 
@@ -18,15 +18,19 @@ Shapes (all indices are positions in the lists next to them):
   reaction leaves a variable's range (``violation`` then says how); a mark is
   ``[diagram edge, line of its label]`` for the transition the member took, or -1;
 - ``traces[k] = {"name", "note", "start", "steps": [[edge index, input mask]...],
-  "loop_start", "watch"}``.
+  "loop_start", "watch"}``;
+- ``bound = {"max_states", "explored", "complete", "found"}`` and ``stopped``, the limit
+  that ended the exploration as a user reads it (null when it is complete).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
+from ..engine.core import search
+from ..engine.limits import Budget, Limits, current_limits
 from ..engine.model import Edge, StateSpace
 from ..errors import Diagnostic, FsmUsageError
 from ..model import expr as E
@@ -58,7 +62,6 @@ class TraceInput:
 @dataclass(slots=True)
 class _Graph:
     space: StateSpace
-    max_states: int
     index: dict[int, int] = field(default_factory=dict)
     codes: list[int] = field(default_factory=list)
     rows: list[dict[str, Any]] = field(default_factory=list)
@@ -134,8 +137,11 @@ def _mark(groups: Mapping[tuple[str, str], tuple[int, list[Transition]]],
 
 
 def build_data(subject: Subject, *, max_states: int = DEFAULT_MAX_STATES,
-               traces: Sequence[TraceInput] = ()) -> dict[str, Any]:
-    """The page's data: the reachable graph (to ``max_states``), names, and ``traces``.
+               traces: Sequence[TraceInput] = (),
+               limits: Limits | None = None) -> dict[str, Any]:
+    """The page's data: the reachable graph (the first ``max_states`` states expanded,
+    breadth first), names, and ``traces``. The exploration also stops at the time and
+    memory limits of ``limits`` (the current ones by default).
 
     Raises
     ------
@@ -151,7 +157,7 @@ def build_data(subject: Subject, *, max_states: int = DEFAULT_MAX_STATES,
                 f"{subject.name} has {len(names)} {kind} signals; the explorer shows at "
                 f"most {MAX_SIGNALS} (each value of an enumerated signal counts as one)",
                 None, "use fsmcheck run, or explore a smaller machine"))
-    g = _Graph(space, max_states)
+    g = _Graph(space)
     members = members_of(subject)
     groups = [_group_index(m) for _n, m in members]
     mode_index = [{s: k for k, s in enumerate(m.states)} for _n, m in members]
@@ -184,11 +190,12 @@ def build_data(subject: Subject, *, max_states: int = DEFAULT_MAX_STATES,
             g.expanded.append(None)
         return i
 
-    def expand(i: int) -> list[Edge]:
+    def expand(i: int, edges: list[Edge] | None = None) -> list[Edge]:
         done = g.expanded[i]
         if done is not None:
             return done
-        edges = list(space.edges(g.codes[i]))
+        if edges is None:
+            edges = list(space.edges(g.codes[i]))
         rows = []
         for e in edges:
             target = -1 if e.target is None else add(e.target)
@@ -203,13 +210,15 @@ def build_data(subject: Subject, *, max_states: int = DEFAULT_MAX_STATES,
         g.expanded[i] = edges
         return edges
 
+    budget = Budget(replace(limits if limits is not None else current_limits(),
+                            max_states=None))
+    expansion = _Expansion(space, max_states, budget)
+    walk = search(expansion, budget)
     initial = [add(c) for c in dict.fromkeys(space.initial())]
-    head = 0
-    while head < len(g.codes) and head < max_states:
-        expand(head)
-        head += 1
-    complete = head == len(g.codes)
-    explored = head
+    for code in walk.states:
+        add(code)
+    for i in range(walk.expanded):
+        expand(i, expansion.edges.pop(g.codes[i]))
 
     embedded = [_match_trace(g, t, add, expand) for t in traces]
     variables = []
@@ -227,10 +236,34 @@ def build_data(subject: Subject, *, max_states: int = DEFAULT_MAX_STATES,
                      "edges": [list(p) for p in edge_groups(m)]} for n, m in members],
         "initial": initial,
         "states": g.rows,
-        "bound": {"max_states": max_states, "explored": explored, "complete": complete,
-                  "found": len(g.codes)},
+        "bound": {"max_states": max_states, "explored": walk.expanded,
+                  "complete": walk.complete, "found": len(walk.states)},
+        # What ended the exploration before the end: the bound (--max-states), the time
+        # or the memory limit, as the page says it.
+        "stopped": None if walk.complete else budget.describe(walk.limit),
         "traces": embedded,
     }
+
+
+class _Expansion:
+    """The page's graph as the search core (:func:`~fsmcheck.engine.core.search`)
+    explores it: the reactions of each state, kept for the page, and their targets
+    (a reaction that leaves a variable's range leads nowhere). At most ``bound`` states
+    are expanded, the first ones breadth first; the next ends the walk at the state
+    limit (their successors found are shown without their reactions)."""
+
+    def __init__(self, space: StateSpace, bound: int, budget: Budget):
+        self.space, self.bound, self.budget = space, bound, budget
+        self.edges: dict[int, list[Edge]] = {}  # packed state -> its reactions
+
+    def initial(self) -> list[int]:
+        return self.space.initial()
+
+    def successors(self, code: int) -> list[tuple[Edge, int]]:
+        if len(self.edges) >= self.bound:
+            raise self.budget.stop("max-states", len(self.edges))
+        edges = self.edges[code] = list(self.space.edges(code))
+        return [(e, e.target) for e in edges if e.target is not None]
 
 
 def _match_trace(g: _Graph, t: TraceInput, add: Any, expand: Any) -> dict[str, Any]:

@@ -124,8 +124,9 @@
     take(si, ks[0], x);
   }
   function beyondBound() {
-    return "this state is beyond the bound of " + D.bound.max_states +
-      " explored states (--max-states): its reactions were not computed";
+    return "this state is beyond the bound of " + (byLimit() ? D.bound.explored + " explored " +
+      "states (" + D.stopped : D.bound.max_states + " explored states (--max-states") +
+      "): its reactions were not computed";
   }
   function go(pos) {
     cursor = Math.max(0, Math.min(hist.length, pos));
@@ -392,11 +393,15 @@
   $("title").textContent = D.subject + (D.system ? " (system)" : "") +
     (D.source ? " — " + D.source : "");
   var b = D.bound;
+  // Stopped by the time or memory limit rather than by the bound on states explored.
+  function byLimit() { return !!D.stopped && D.stopped.indexOf("--max-states") < 0; }
   if (b.complete) {
     $("bound").textContent = b.found + " reachable states, all explored.";
   } else {
-    $("bound").textContent = "Bound reached: " + b.explored + " states explored (--max-states " +
-      b.max_states + "), " + b.found + " found; states beyond the bound are shown but their " +
+    $("bound").textContent = (byLimit() ?
+      "Stopped at " + D.stopped + ": " + b.explored + " states explored, " :
+      "Bound reached: " + b.explored + " states explored (--max-states " + b.max_states +
+      "), ") + b.found + " found; states beyond the bound are shown but their " +
       "reactions were not computed.";
     $("bound").className = "note bound-cut";
   }

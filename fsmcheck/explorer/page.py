@@ -19,6 +19,7 @@ from collections.abc import Sequence
 from importlib import resources
 from typing import Any
 
+from ..engine.limits import Limits
 from .data import DEFAULT_MAX_STATES, Subject, TraceInput, build_data, members_of
 from .svg import diagram_svg
 
@@ -39,7 +40,8 @@ def embed_json(data: Any) -> str:
 
 
 def explorer_html(subject: Subject, *, max_states: int = DEFAULT_MAX_STATES,
-                  traces: Sequence[TraceInput] = (), source: str = "") -> str:
+                  traces: Sequence[TraceInput] = (), source: str = "",
+                  limits: Limits | None = None) -> str:
     """The explorer page for ``subject`` (a machine or a system).
 
     Parameters
@@ -52,6 +54,8 @@ def explorer_html(subject: Subject, *, max_states: int = DEFAULT_MAX_STATES,
         Traces to replay (counterexamples, exported traces).
     source
         The file it came from, shown in the header.
+    limits
+        The time and memory limits of the exploration (the current ones by default).
 
     Examples
     --------
@@ -60,8 +64,14 @@ def explorer_html(subject: Subject, *, max_states: int = DEFAULT_MAX_STATES,
     >>> page.startswith("<!DOCTYPE html>"), "data-action=\\"react\\"" in page
     (True, True)
     """
-    data = build_data(subject, max_states=max_states, traces=traces)
-    data["source"] = source
+    return page_of(subject, build_data(subject, max_states=max_states, traces=traces,
+                                       limits=limits), source)
+
+
+def page_of(subject: Subject, data: dict[str, Any], source: str = "") -> str:
+    """The page showing ``data`` (:func:`~fsmcheck.explorer.data.build_data` of
+    ``subject``), from the file ``source``."""
+    data = {**data, "source": source}
     diagrams = []
     for k, (name, machine) in enumerate(members_of(subject)):
         svg, why = diagram_svg(machine)

@@ -26,10 +26,11 @@ EXAMPLE_1_10 = ["timeR", "timeR isCar", "absent", "timeG", "timeY", "absent"]
 TRAFFIC_INPUTS = ["timeR", "timeG", "timeY", "isCar"]
 
 
-def explore(tmp_path: Path, *args: str, cwd: Path | None = None) -> Path:
+def explore(tmp_path: Path, *args: str, cwd: Path | None = None,
+            codes: tuple[int, ...] = (0, 1)) -> Path:
     out = tmp_path / "explorer.html"
     p = fsmcheck("explore", *args, "-o", str(out), cwd=cwd or tmp_path)
-    assert p.returncode in (0, 1), p.stderr
+    assert p.returncode in codes, p.stderr
     return out
 
 
@@ -239,7 +240,8 @@ def vcd_values(text: str) -> dict[str, list[str]]:
 
 
 def test_the_page_says_when_the_bound_was_reached(page: Page, tmp_path: Path) -> None:
-    page.open(explore(tmp_path, str(SPECS / "intersection.fsm"), "--max-states", "3"))
+    page.open(explore(tmp_path, str(SPECS / "intersection.fsm"), "--max-states", "3",
+                      codes=(3,)))
     assert "Bound reached: 3 states explored" in page.text("#bound")
     for _ in range(3):
         page.click('[data-action="react"]')

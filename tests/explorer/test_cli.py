@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -89,3 +90,45 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], messa
     assert p.returncode == 2, p.stdout + p.stderr
     assert message in p.stderr
     assert not (tmp_path / "x.html").exists()
+
+
+COUNTER = """machine Counter {
+    input up
+    output top
+    var n : 0..1000000 = 0
+    initial s
+    s -> s when up && n < 1000000 do n := n + 1
+    s -> s when up && n == 1000000 / top do n := 0
+    s -> s when !up
+}"""
+
+
+@pytest.mark.parametrize(("limit", "option"), [
+    (["--max-states", "50"], "the state limit (--max-states)"),
+    (["--max-states", "100000000", "--timeout", "0.3"], "the time limit (--timeout)"),
+    (["--max-states", "100000000", "--max-memory", "1M"], "the memory limit (--max-memory)"),
+])
+def test_the_limits_end_the_exploration_with_exit_3(tmp_path: Path, limit: list[str],
+                                                    option: str) -> None:
+    spec = tmp_path / "c.fsm"
+    spec.write_text(COUNTER)
+    out = tmp_path / "c.html"
+    p = fsmcheck("explore", str(spec), *limit, "-o", str(out))
+    assert p.returncode == 3, p.stderr
+    stats = re.search(rf"stopped at {re.escape(option)}: ([\d,]+) states explored, "
+                      r"([\d,]+) found", p.stderr)
+    assert stats is not None, p.stderr
+    bound = data_of(out)["bound"]
+    assert bound["complete"] is False  # type: ignore[index]
+    assert (f"{bound['explored']:,}", f"{bound['found']:,}") == stats.groups()  # type: ignore[index]
+    assert data_of(out)["stopped"] == option
+    if limit[1] == "50":  # the bound: exactly 50 states expanded (a chain: 51 found)
+        assert (bound["explored"], bound["found"]) == (50, 51)  # type: ignore[index]
+
+
+def test_a_failing_check_is_exit_1_even_when_the_page_is_cut(tmp_path: Path) -> None:
+    f = broken(tmp_path)
+    p = fsmcheck("explore", str(f), "--all-failures", "--max-states", "2",
+                 "-o", str(tmp_path / "b.html"))
+    assert p.returncode == 1, p.stderr
+    assert "stopped at the state limit (--max-states): 2 states explored" in p.stderr

@@ -8,8 +8,11 @@ import html
 import itertools
 import json
 import re
+from typing import Any
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fsmcheck.analyses.simulate import reactions
 from fsmcheck.compose.flatten import flatten
@@ -23,6 +26,7 @@ from fsmcheck.model.trace import state_json
 
 from ..compose.helpers import lights
 from ..conftest import SPECS
+from ..random_machines import machines_with_variables
 
 
 def symbols(names: tuple[str, ...]) -> list[frozenset[str]]:
@@ -157,3 +161,58 @@ def test_more_signals_than_a_page_mask_holds_are_refused() -> None:
     fits = Machine.build("Fits", inputs=letters[:31], outputs=[], initial=["s"],
                          transitions=[("s", "s", Signal(n), []) for n in letters[:31]])
     assert len(build_data(fits)["inputs"]) == 31
+
+
+def _reachable(m: Machine) -> set[tuple[str, tuple[int | bool, ...]]]:
+    """The reachable (mode, values) of ``m``, breadth first over every input symbol with
+    the simulator."""
+    start = tuple((v.name, v.initial) for v in m.variables)
+    seen = {(s, start) for s in m.initial}
+    todo = list(seen)
+    while todo:
+        state, vals = todo.pop()
+        for x in symbols(m.inputs):
+            if sum(1 for s in x if s.startswith("k=")) > 1:
+                continue  # two values of the enumerated input: not an input symbol
+            for r in reactions(m, state, x, vals):
+                if r.violation is None and (r.target, r.valuation) not in seen:
+                    seen.add((r.target, r.valuation))
+                    todo.append((r.target, r.valuation))
+    return {(s, tuple(v for _n, v in vals)) for s, vals in seen}
+
+
+@settings(max_examples=60, deadline=None)
+@given(machines_with_variables(), st.integers(1, 12))
+def test_the_graph_is_the_reachable_states_to_the_bound(m: Machine, bound: int) -> None:
+    data = build_data(m, max_states=bound)
+    rows: list[dict[str, Any]] = data["states"]
+    shown = [(m.states[row["m"][0]], tuple(row["v"])) for row in rows]
+    want = _reachable(m)
+    assert len(set(shown)) == len(shown) and set(shown) <= want
+    b = data["bound"]
+    assert b["found"] == len(rows)
+    if len(want) <= bound:  # all of it, every state's reactions the simulator's
+        assert b == {"max_states": bound, "explored": len(want), "complete": True,
+                     "found": len(want)} and data["stopped"] is None
+        assert set(shown) == want
+    else:  # the first `bound` states breadth first, their successors without reactions
+        assert b["explored"] == bound and not b["complete"]
+        assert data["stopped"] == "the state limit (--max-states)"
+        assert all(row["e"] is not None for row in rows[:bound])
+        assert all(row["e"] is None for row in rows[bound:])
+        assert all(0 <= e[2] < len(rows) or e[2] == -1 for row in rows[:bound]
+                   for e in row["e"])
+    inputs = list(m.inputs)
+    for i, row in enumerate(rows[:b["explored"]]):
+        mode, values = shown[i]
+        vals = tuple(zip((v.name for v in m.variables), values, strict=True))
+        for x in symbols(tuple(inputs)):
+            if sum(1 for s in x if s.startswith("k=")) > 1:
+                continue
+            want_here = {(r.target, tuple(v for _n, v in r.valuation), ",".join(sorted(r.output)))
+                         for r in reactions(m, mode, x, vals) if r.violation is None}
+            bits = sum(1 << inputs.index(s) for s in x)
+            got = {(*shown[e[2]], ",".join(sorted(o for j, o in enumerate(data["outputs"])
+                                                   if e[3] >> j & 1)))
+                   for e in row["e"] if not (bits ^ e[1]) & e[0] and e[2] >= 0}
+            assert got == want_here, (mode, vals, sorted(x))
