@@ -2,8 +2,9 @@
 
 The seed (Figure 1.8): the root is an initial state; a node at depth ``i`` has one child
 per possible update of its state on the ``i``-th input, the edge labelled by that input
-and the output of the reaction. Unfolding is breadth first, so a tree cut by
-``max_nodes`` is complete up to some depth and partial at the next one.
+and the output of the reaction. Unfolding is breadth first (the search core over the
+tree's nodes), so a tree cut by ``max_nodes`` is complete up to some depth and partial at
+the next one.
 
 Examples
 --------
@@ -19,11 +20,12 @@ Examples
 
 from __future__ import annotations
 
-from collections import deque
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
+from ..engine.core import search
+from ..engine.limits import Budget, Limits, current_limits
 from ..model.machine import Machine, Symbol
 from ..model.trace import Valuation, format_symbol
 from .simulate import check_symbol, reactions
@@ -86,7 +88,8 @@ class ComputationTree:
     """The computation tree of ``machine`` for ``inputs``: one root per initial state.
 
     ``input_order`` and ``output_order`` are the machine's declaration orders, kept so
-    that labels read as the spec does (``{timeR, isCar}``).
+    that labels read as the spec does (``{timeR, isCar}``); ``limit`` says what cut a
+    ``truncated`` tree.
     """
 
     machine: str
@@ -95,6 +98,7 @@ class ComputationTree:
     truncated: bool
     input_order: tuple[str, ...] = ()
     output_order: tuple[str, ...] = ()
+    limit: str | None = None  # what cut it: "max-nodes", "timeout" or "max-memory"
 
     @property
     def size(self) -> int:
@@ -115,9 +119,10 @@ class ComputationTree:
         return out
 
 
-@dataclass(slots=True)
+@dataclass(slots=True, eq=False)
 class _Draft:
-    # Mutable while unfolding breadth first; frozen into TreeNode at the end.
+    # Mutable while unfolding breadth first; frozen into TreeNode at the end. Compared
+    # by identity: two nodes with the same state are two nodes of the tree.
     state: str
     vars: Valuation
     depth: int
@@ -126,12 +131,60 @@ class _Draft:
     cut: bool = False
 
 
+class _Unfolding:
+    """The tree as the search core (:func:`~fsmcheck.engine.core.search`) explores it,
+    breadth first: the successors of a node are its children, one per legal reaction
+    of its state to the next input (recorded in the node). Once ``max_nodes`` nodes
+    would be exceeded, no node is unfolded any more (each is marked ``cut``)."""
+
+    def __init__(self, machine: Machine, inputs: Sequence[Symbol], max_nodes: int):
+        self.machine, self.inputs, self.max_nodes = machine, inputs, max_nodes
+        start = tuple((v.name, v.initial) for v in machine.variables)
+        self.roots = [_Draft(s, start, 0, []) for s in machine.initial[:max_nodes]]
+        self.truncated = len(self.roots) < len(machine.initial)
+        self.count = len(self.roots)
+
+    def initial(self) -> list[_Draft]:
+        return self.roots
+
+    def successors(self, node: _Draft) -> list[tuple[Symbol, _Draft]]:
+        if node.depth == len(self.inputs):
+            return []
+        if self.truncated:
+            node.cut = True
+            return []
+        x = self.inputs[node.depth]
+        legal = []
+        reason = None
+        for r in reactions(self.machine, node.state, x, node.vars):
+            if r.violation:
+                reason = r.violation
+            else:
+                legal.append(r)
+        if not legal:
+            node.blocked = reason or (f"no transition is enabled in {node.state} on "
+                                      f"{format_symbol(x, self.machine.inputs)}")
+            return []
+        if self.count + len(legal) > self.max_nodes:
+            self.truncated = node.cut = True
+            return []
+        for r in legal:
+            child = _Draft(r.target, r.valuation, node.depth + 1, [])
+            line = r.transition.line if r.transition is not None else None
+            node.children.append((x, r.output, line, child))
+        self.count += len(legal)
+        return [(x, child) for _x, _y, _line, child in node.children]
+
+
 def computation_tree(machine: Machine, inputs: Sequence[Symbol],
-                     max_nodes: int = DEFAULT_MAX_NODES) -> ComputationTree:
+                     max_nodes: int = DEFAULT_MAX_NODES,
+                     limits: Limits | None = None) -> ComputationTree:
     """Unfold every trace of ``machine`` on ``inputs``, at most ``max_nodes`` nodes.
 
     A node is either unfolded completely (all its children) or marked ``cut``; once the
-    limit is reached no further node is unfolded and ``truncated`` is set.
+    limit is reached no further node is unfolded and ``truncated`` is set. The time and
+    memory limits of ``limits`` (the current ones by default) cut the tree the same way:
+    the nodes not unfolded when one is reached are marked ``cut``.
 
     Raises
     ------
@@ -144,41 +197,18 @@ def computation_tree(machine: Machine, inputs: Sequence[Symbol],
         raise ValueError(f"max_nodes must be at least 1, got {max_nodes}")
     for x in inputs:
         check_symbol(machine, x)
-    start = tuple((v.name, v.initial) for v in machine.variables)
-    roots = [_Draft(s, start, 0, []) for s in machine.initial[:max_nodes]]
-    truncated = len(roots) < len(machine.initial)
-    count = len(roots)
-    queue = deque(roots)
-    while queue:
-        node = queue.popleft()
-        if node.depth == len(inputs):
-            continue
-        if truncated:
+    unfolding = _Unfolding(machine, inputs, max_nodes)
+    # max_nodes is the tree's own bound (whole nodes only); the walk stores no more.
+    budget = Budget(replace(limits or current_limits(), max_states=None))
+    walk = search(unfolding, budget)
+    limit = "max-nodes" if unfolding.truncated else None
+    for node in walk.states[walk.expanded:]:  # a limit ended the walk: not unfolded
+        if node.depth < len(inputs):
             node.cut = True
-            continue
-        x = inputs[node.depth]
-        legal = []
-        reason = None
-        for r in reactions(machine, node.state, x, node.vars):
-            if r.violation:
-                reason = r.violation
-            else:
-                legal.append(r)
-        if not legal:
-            node.blocked = reason or (f"no transition is enabled in {node.state} on "
-                                      f"{format_symbol(x, machine.inputs)}")
-            continue
-        if count + len(legal) > max_nodes:
-            truncated = node.cut = True
-            continue
-        for r in legal:
-            child = _Draft(r.target, r.valuation, node.depth + 1, [])
-            line = r.transition.line if r.transition is not None else None
-            node.children.append((x, r.output, line, child))
-            queue.append(child)
-        count += len(legal)
-    return ComputationTree(machine.name, tuple(inputs), tuple(_freeze(r) for r in roots),
-                           truncated, machine.inputs, machine.outputs)
+            limit = walk.limit
+    return ComputationTree(machine.name, tuple(inputs),
+                           tuple(_freeze(r) for r in unfolding.roots), limit is not None,
+                           machine.inputs, machine.outputs, limit)
 
 
 def _freeze(draft: _Draft) -> TreeNode:

@@ -7,11 +7,13 @@ import json
 import sys
 
 from ..analyses.tree import DEFAULT_MAX_NODES, computation_tree
+from ..engine.limits import limit_text
 from ..errors import Diagnostic, FsmUsageError
 from ..lang.loader import load_file
 from ..render.diagram import render_dot
 from ..render.tree import tree_dot, tree_text
 from . import exit_codes
+from .limits import add_max_memory, limits_of
 from .render_cmd import check_writable, output_format, write_output
 from .run_cmd import add_input_arguments, read_sequence
 
@@ -24,8 +26,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p = sub.add_parser("tree", help="the computation tree for an input sequence",
                        description="Unfold every trace of MACHINE on the input sequence: "
                                    "nodes are states, edges 'input / output' (Figure 1.8). "
-                                   "Exit 3 when --max-nodes cuts the tree (the partial "
-                                   "tree is still written).")
+                                   "Exit 3 when --max-nodes, --timeout or --max-memory "
+                                   "cuts the tree (the partial tree is still written).")
     p.add_argument("file", metavar="FILE")
     p.add_argument("machine", metavar="MACHINE")
     add_input_arguments(p)
@@ -34,6 +36,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.add_argument("-o", "--output", metavar="OUT", help="output file (default: stdout)")
     p.add_argument("--max-nodes", type=int, default=DEFAULT_MAX_NODES, metavar="N",
                    help=f"unfold at most N nodes (default {DEFAULT_MAX_NODES})")
+    p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
+                   help="stop unfolding after SECONDS (exit 3)")
+    add_max_memory(p)
     p.set_defaults(execute=execute)
 
 
@@ -49,7 +54,8 @@ def execute(args: argparse.Namespace) -> int:
     check_writable(args.output)
     machine = load_file(args.file).machine(args.machine)
     inputs = read_sequence(args, machine)
-    tree = computation_tree(machine, inputs, args.max_nodes)
+    limits = limits_of(args)
+    tree = computation_tree(machine, inputs, args.max_nodes, limits)
     data: str | bytes
     if fmt == "text":
         data = tree_text(tree) + "\n"
@@ -67,7 +73,11 @@ def execute(args: argparse.Namespace) -> int:
         data = dot if fmt == "dot" else render_dot(dot, fmt)
     write_output(args.output, data, fmt)
     if tree.truncated:
-        print(f"fsmcheck: the tree was cut at {tree.size} nodes (--max-nodes "
-              f"{args.max_nodes}); raise --max-nodes to unfold it all", file=sys.stderr)
+        if tree.limit == "max-nodes":
+            print(f"fsmcheck: the tree was cut at {tree.size} nodes (--max-nodes "
+                  f"{args.max_nodes}); raise --max-nodes to unfold it all", file=sys.stderr)
+        else:
+            print(f"fsmcheck: the tree was cut at {tree.size} nodes by "
+                  f"{limit_text(tree.limit, limits)}", file=sys.stderr)
         return exit_codes.INCONCLUSIVE
     return exit_codes.OK

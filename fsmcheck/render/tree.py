@@ -16,7 +16,11 @@ from __future__ import annotations
 from ..analyses.tree import ComputationTree, TreeNode
 from .diagram import DotEdge, DotNode, graph_dot, state_lines
 
-_CUT = "… (not unfolded: --max-nodes reached)"
+
+def _option(tree: ComputationTree) -> str:
+    """The option whose limit cut ``tree``."""
+    return {"timeout": "--timeout", "max-memory": "--max-memory"}.get(tree.limit or "",
+                                                                     "--max-nodes")
 
 
 def tree_text(tree: ComputationTree) -> str:
@@ -30,7 +34,7 @@ def tree_text(tree: ComputationTree) -> str:
             node, prefix, text = stack.pop()
             lines.append(text)
             if node.cut:
-                lines.append(f"{prefix}└── {_CUT}")
+                lines.append(f"{prefix}└── … (not unfolded: {_option(tree)} reached)")
             last = len(node.children) - 1
             for k in range(last, -1, -1):
                 edge = node.children[k]
@@ -39,7 +43,7 @@ def tree_text(tree: ComputationTree) -> str:
                               f"{prefix}{branch}{tree.edge_label(edge)} → "
                               f"{_node_text(edge.node)}"))
     if tree.truncated:
-        lines.append(f"(truncated: {tree.size} nodes; raise --max-nodes to unfold more)")
+        lines.append(f"(truncated: {tree.size} nodes; raise {_option(tree)} to unfold more)")
     return "\n".join(lines)
 
 
@@ -82,7 +86,8 @@ def tree_dot(tree: ComputationTree) -> str:
             if node.cut:
                 more = f"{nid}_more"
                 nodes.append(DotNode(more, ("…",), (("shape", "plaintext"),
-                                                    ("tooltip", "not unfolded: --max-nodes"))))
+                                                    ("tooltip",
+                                                     f"not unfolded: {_option(tree)}"))))
                 edges.append(DotEdge(nid, more, (), (("style", "dashed"),)))
     for root in tree.roots:
         for node in root.walk():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -182,6 +183,32 @@ def test_tree_command_exits_3_with_the_partial_tree_when_cut() -> None:
     data = json.loads(done.stdout)
     assert data["truncated"] is True
     assert "--max-nodes" in done.stderr
+
+
+@pytest.mark.parametrize(("limit", "option"), [
+    (["--timeout", "0.3"], "the time limit (--timeout)"),
+    (["--max-memory", "1M"], "the memory limit (--max-memory)"),
+])
+def test_the_time_and_memory_limits_cut_the_tree(limit: list[str], option: str) -> None:
+    # LightOrder doubles the nodes on every absent input: 2^40 leaves are never unfolded.
+    done = fsmcheck("tree", "specs/light_order.fsm", "LightOrder", "--inputs",
+                    "; ".join(["absent"] * 40), "--max-nodes", "1000000000", "--format", "json",
+                    *limit)
+    assert done.returncode == 3, done.stderr
+    assert re.search(rf"the tree was cut at \d+ nodes by {re.escape(option)}", done.stderr)
+    tree = json.loads(done.stdout)
+    assert tree["truncated"] is True
+    cut = [n for n in _json_nodes(tree["root"]) if n.get("truncated")]
+    assert cut and all(not n["children"] for n in cut)
+
+
+def _json_nodes(node: dict[str, object]) -> list[dict[str, object]]:
+    out, todo = [], [node]
+    while todo:
+        n = todo.pop()
+        out.append(n)
+        todo.extend(c["node"] for c in n["children"])  # type: ignore[attr-defined, index]
+    return out
 
 
 @needs_renderer
