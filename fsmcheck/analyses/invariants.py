@@ -20,9 +20,10 @@ Examples
 
 from __future__ import annotations
 
+from ..engine.limits import Budget, Limits, as_budget
 from ..engine.model import Edge, StateSpace
 from ..engine.predicate import compile_guard, compile_guard_array, compile_state_guard_array
-from ..engine.search import Limits, Search, current_limits, explore
+from ..engine.search import Search, explore
 from ..model import expr as E
 from ..model.trace import Trace
 from ..results import CheckResult
@@ -38,7 +39,7 @@ from .statespace import (
 )
 
 
-def check_never(subject: Subject, guard: E.Expr, limits: Limits | None = None,
+def check_never(subject: Subject, guard: E.Expr, limits: Limits | Budget | None = None,
                 text: str | None = None) -> CheckResult:
     """Whether no reachable reaction (or state) satisfies ``guard``.
 
@@ -47,7 +48,7 @@ def check_never(subject: Subject, guard: E.Expr, limits: Limits | None = None,
     """
     shown = text or E.to_text(guard)
     space = StateSpace(subject, E.signals_of(guard))
-    search = _search(space, guard, limits or current_limits())
+    search = _search(space, guard, as_budget(limits))
     f = search.found
     if f is None:
         if not search.complete:
@@ -69,7 +70,8 @@ def check_never(subject: Subject, guard: E.Expr, limits: Limits | None = None,
                                 f"{_reactions(n)})", counterexample=trace)
 
 
-def check_always(subject: Subject, guard: E.Expr, limits: Limits | None = None) -> CheckResult:
+def check_always(subject: Subject, guard: E.Expr, limits: Limits | Budget | None = None
+                 ) -> CheckResult:
     """Whether every reachable reaction (or state) satisfies ``guard``."""
     r = check_never(subject, E.negate(guard), limits, f"!({E.to_text(guard)})")
     shown = E.to_text(guard)
@@ -90,7 +92,7 @@ def check_always(subject: Subject, guard: E.Expr, limits: Limits | None = None) 
 
 
 def check_reachable(subject: Subject, target: E.Expr,
-                    limits: Limits | None = None) -> CheckResult:
+                    limits: Limits | Budget | None = None) -> CheckResult:
     """Whether some run reaches a state satisfying ``target`` (e.g. ``Member.state``).
 
     When it holds, ``counterexample`` carries the shortest trace there (the evidence a
@@ -99,7 +101,7 @@ def check_reachable(subject: Subject, target: E.Expr,
     shown = E.to_text(target)
     space = StateSpace(subject)
     test = compile_guard(target, space)
-    search = explore(space, limits or current_limits(),
+    search = explore(space, as_budget(limits),
                      state_goal=lambda code: test(space.unpack(code), 0),
                      state_goal_array=compile_state_guard_array(target, space),
                      stop_on_violation=False)
@@ -117,7 +119,7 @@ def _reactions(n: int) -> str:
     return f"{n} reaction{'' if n == 1 else 's'}"
 
 
-def _search(space: StateSpace, guard: E.Expr, limits: Limits) -> Search:
+def _search(space: StateSpace, guard: E.Expr, limits: Budget) -> Search:
     test = compile_guard(guard, space)
     unpack = space.unpack
     if not E.signals_of(guard):

@@ -58,7 +58,11 @@ Bad = Callable[[Frame, Reaction, Frame], Any]
 
 
 class _Timeout(Exception):
-    pass
+    """A limit ended the proof: ``limit`` is ``timeout`` or what ``stop`` returned."""
+
+    def __init__(self, limit: str = "timeout"):
+        super().__init__(limit)
+        self.limit = limit
 
 
 class _Found(Exception):
@@ -68,11 +72,15 @@ class _Found(Exception):
 
 
 class _Clock:
-    def __init__(self, deadline: float | None):
+    def __init__(self, deadline: float | None, stop: Callable[[], str | None] | None = None):
         self.deadline = deadline
+        self.stop = stop
         self.queries = 0
 
     def check(self, sol: Any, *assumptions: Any) -> Any:
+        limit = self.stop() if self.stop is not None else None
+        if limit is not None:
+            raise _Timeout(limit)
         if self.deadline is not None:
             left = self.deadline - time.monotonic()
             if left <= 0:
@@ -530,13 +538,17 @@ def _concretise(enc: Encoding, bad: Bad, depth: int, clock: _Clock,
 
 
 def prove(enc: Encoding, bad: Bad, deadline: float | None, focus: Bad | None = None,
-          samples: Sequence[Sequence[int]] = ()) -> tuple[str, str]:
+          samples: Sequence[Sequence[int]] = (),
+          stop: Callable[[], str | None] | None = None) -> tuple[str, str]:
     """Whether a state satisfying ``bad`` is reachable: ``("unreachable", how)`` once the
     invariant is verified, ``("reachable", depth)`` with the number of reactions to a
     bad state, or ``("unknown", reason)``. The first abstraction keeps the constants
     that ``focus`` (by default ``bad``) reads; ``samples`` are reachable states (values
-    of :meth:`Frame.flat`) that rule out candidate invariants cheaply."""
-    clock = _Clock(deadline)
+    of :meth:`Frame.flat`) that rule out candidate invariants cheaply. ``stop``, asked
+    before every query, names a limit reached (the caller's memory limit, say), or
+    None: the verdict is then ``(limit, what was done)``, as at the ``deadline``
+    (``("timeout", ...)``)."""
+    clock = _Clock(deadline, stop)
     s, x, t = enc.frame("f!s"), enc.reaction("f!x"), enc.frame("f!t")
     names = {str(v): i for i, v in enumerate(s.flat())}
     everything = frozenset(range(len(names)))
@@ -566,6 +578,5 @@ def prove(enc: Encoding, bad: Bad, deadline: float | None, focus: Bad | None = N
             if needed is None:
                 return "reachable", str(depth)
             visible = visible | needed if not needed <= visible else everything
-    except _Timeout:
-        return "unknown", f"stopped at the time limit (--timeout) after {clock.queries:,} " \
-                          f"queries, {rounds} abstraction(s)"
+    except _Timeout as limit:
+        return limit.limit, f"after {clock.queries:,} queries, {rounds} abstraction(s)"

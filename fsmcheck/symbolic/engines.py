@@ -24,7 +24,7 @@ from typing import Any
 from ..analyses.statespace import Subject, replayed
 from ..compile import z3system as Z
 from ..compile.z3ic3 import prove
-from ..engine.search import Limits, current_limits
+from ..engine.limits import LIMIT_NAMES, Budget, Limits, as_budget
 from ..model import expr as E
 from ..model.trace import Trace
 from ..results import CheckResult
@@ -73,15 +73,20 @@ def _ms(deadline: float | None) -> int | None:
     return max(1, int((deadline - time.monotonic()) * 1000))
 
 
-def _bmc(p: _Problem, depth: int, deadline: float | None) -> tuple[str, Trace | None, int]:
-    """("found", trace, d), ("violation", None, d), ("none", None, depth) or
-    ("timeout", None, d)."""
+def _bmc(p: _Problem, depth: int, budget: Budget) -> tuple[str, Trace | None, int]:
+    """("found", trace, d), ("violation", None, d), ("none", None, depth), or
+    ("timeout" or "max-memory", None, d) when a limit stops the unrolling (checked
+    before each depth's query, which gets the time left)."""
+    deadline = budget.deadline
     enc = p.enc
     sol = Z.solver()
     frames = [enc.frame("s0")]
     reactions: list[Z.Reaction] = []
     sol.add(enc.init(frames[0]), enc.valid(frames[0]))
     for d in range(depth + 1):
+        limit = budget.tick(0, d)
+        if limit is not None:
+            return limit, None, d
         x, t = enc.reaction(f"x{d}"), enc.frame(f"s{d + 1}")
         sol.push()
         sol.add(p.bad(frames[d], x, t))
@@ -137,7 +142,7 @@ SAMPLE_STATES = 5000  # pdr: reachable states explored to rule out candidate inv
 SAMPLE_SECONDS = 5.0
 
 
-def _samples(p: _Problem, deadline: float | None) -> list[list[int]]:
+def _samples(p: _Problem, budget: Budget) -> list[list[int]]:
     """Some reachable states (a bounded breadth-first search by the explicit engine):
     candidate invariants they violate need no proof attempt. Only a filter: every
     invariant is still proved."""
@@ -146,25 +151,32 @@ def _samples(p: _Problem, deadline: float | None) -> list[list[int]]:
     from ..errors import FsmError
 
     seconds = SAMPLE_SECONDS
-    if deadline is not None:
-        seconds = min(seconds, max(0.0, (deadline - time.monotonic()) / 10))
+    left = budget.remaining()
+    if left is not None:
+        seconds = min(seconds, left / 10)
     try:
         space = StateSpace(p.subject)
-        search = explore(space, Limits(max_states=SAMPLE_STATES, timeout=seconds))
+        search = explore(space, Limits(max_states=SAMPLE_STATES, timeout=seconds,
+                                       max_memory=budget.limits.max_memory))
     except (FsmError, NotConstructive):
         return []
     return [p.enc.flat_values(*space.show(code)) for code in search.states]
 
 
 def check_never_symbolic(subject: Subject, guard: E.Expr, engine: Engine,
-                         limits: Limits | None = None, text: str | None = None) -> CheckResult:
+                         limits: Limits | Budget | None = None, text: str | None = None
+                         ) -> CheckResult:
     """Whether no reachable reaction (or state) satisfies ``guard``, by ``engine``
     (``bmc``, ``induction``, ``pdr`` or ``auto``; ``explicit`` is
-    :func:`fsmcheck.analyses.invariants.check_never`)."""
+    :func:`fsmcheck.analyses.invariants.check_never`).
+
+    ``limits`` (by default the current ones): the timeout bounds every solver call; the
+    limits are checked between two depths of an unrolling (progress reports the depth);
+    IC3 gets the deadline."""
     shown = text or E.to_text(guard)
-    limits = limits or current_limits()
-    start = time.monotonic()
-    deadline = None if limits.timeout is None else start + limits.timeout
+    budget = as_budget(limits)
+    start = budget.start
+    deadline = budget.deadline
     try:
         p = _Problem(subject, guard)
     except Z.Unsupported as err:
@@ -173,7 +185,7 @@ def check_never_symbolic(subject: Subject, guard: E.Expr, engine: Engine,
     if engine == "explicit" or (engine == "auto" and p.enc.state_size <= EXPLICIT_LIMIT):
         from ..analyses.invariants import check_never
 
-        r = check_never(subject, guard, limits, text)
+        r = check_never(subject, guard, budget, text)
         if engine == "auto":
             return with_auto_note(r, f"explicit, at most {p.enc.state_size:,} states")
         return r
@@ -194,47 +206,56 @@ def check_never_symbolic(subject: Subject, guard: E.Expr, engine: Engine,
                                       f"{shown} could be decided; --engine explicit shows "
                                       f"the trace{picked}")
 
+    def stopped(status: str, d: int, what: str) -> CheckResult:
+        stats = budget.statistics(0, d, status)
+        return CheckResult("unknown", f"{what}; stopped at {budget.describe(status)} "
+                                      f"({elapsed()}){picked}", statistics=stats.to_json())
+
     if engine == "bmc":
-        status, trace, d = _bmc(p, BMC_DEPTH, deadline)
+        status, trace, d = _bmc(p, BMC_DEPTH, budget)
         if status == "found" and trace is not None:
             return found(trace, f"bmc, depth {d}")
         if status == "violation":
             return violation(d)
-        if status == "timeout":
-            return CheckResult("unknown", f"no reaction satisfies {shown} up to depth "
-                                          f"{d - 1}; stopped at the time limit (--timeout)")
+        if status in LIMIT_NAMES:
+            return stopped(status, d, f"no reaction satisfies {shown} up to depth {d - 1}")
         return CheckResult("unknown", f"no reaction satisfies {shown} up to depth {d} "
                                       f"(bmc, {elapsed()}); a bound proves nothing beyond "
                                       "it: use --engine induction or pdr")
     if engine == "induction":
         k = 0
-        while deadline is None or time.monotonic() < deadline:
-            status, trace, d = _bmc(p, k, deadline)
+        status = "timeout"
+        while budget.tick(0, k) is None:
+            status, trace, d = _bmc(p, k, budget)
             if status == "found" and trace is not None:
                 return found(trace, f"k-induction base case, depth {d}")
             if status == "violation":
                 return violation(d)
-            if status == "timeout":
+            if status in LIMIT_NAMES:
                 break
             if _induction(p, k + 1, deadline) == "proved":
                 return CheckResult("holds", f"no reachable reaction satisfies {shown} "
                                             f"({k + 1}-induction, {elapsed()})")
             k += 1
-        return CheckResult("unknown", f"{shown} not proved by k-induction up to k = {k}; "
-                                      "stopped at the time limit (--timeout)")
+        return stopped(budget.reached or status, k,
+                       f"{shown} not proved by k-induction up to k = {k}")
     # pdr (and auto: a quick bounded search first, so that a violation fails fast)
     if engine == "auto":
-        status, trace, d = _bmc(p, AUTO_DEPTH, deadline)
+        status, trace, d = _bmc(p, AUTO_DEPTH, budget)
         if status == "found" and trace is not None:
             return found(trace, f"bmc, depth {d}")
         if status == "violation":
             return violation(d)
-    verdict, how = prove(p.enc, p.bad, deadline, p.focus, _samples(p, deadline))
+        if status in LIMIT_NAMES:
+            return stopped(status, d, f"no reaction satisfies {shown} up to depth {d - 1}")
+    verdict, how = prove(p.enc, p.bad, deadline, p.focus, _samples(p, budget), budget.tick)
+    if verdict in LIMIT_NAMES:
+        return stopped(verdict, 0, f"pdr could not decide {shown} ({how})")
     if verdict == "unreachable":
         return CheckResult("holds", f"no reachable reaction satisfies {shown} (pdr: {how}, "
                                     f"{elapsed()}){picked}")
     if verdict == "reachable":
-        status, trace, d = _bmc(p, int(how), deadline)
+        status, trace, d = _bmc(p, int(how), budget)
         if status == "found" and trace is not None:
             return found(trace, f"pdr, then bmc for the trace, depth {d}")
         if status == "violation":
@@ -245,11 +266,11 @@ def check_never_symbolic(subject: Subject, guard: E.Expr, engine: Engine,
 
 
 def check_always_symbolic(subject: Subject, guard: E.Expr, engine: Engine,
-                          limits: Limits | None = None) -> CheckResult:
+                          limits: Limits | Budget | None = None) -> CheckResult:
     """Whether every reachable reaction (or state) satisfies ``guard``, by ``engine``."""
     shown = E.to_text(guard)
     r = check_never_symbolic(subject, E.negate(guard), engine, limits, f"!({shown})")
     message = r.message.replace(f"!({shown}) holds at", f"{shown} does not hold at", 1)
     message = message.replace(f"no reachable reaction satisfies !({shown})",
                               f"every reachable reaction satisfies {shown}", 1)
-    return CheckResult(r.status, message, r.witnesses, r.counterexample)
+    return CheckResult(r.status, message, r.witnesses, r.counterexample, r.statistics)
