@@ -198,7 +198,7 @@ def explore(space: StateSpace, limits: Limits | Budget | None = None, *,
                         s.transitions, s.depth = transitions, depth + 1
                         return _done(s, start)
             i += 1
-            if i & 1023 == 0 and i < len(states) and tick(len(states), depth) is not None:
+            if i & 127 == 0 and i < len(states) and tick(len(states), depth) is not None:
                 s.limit = budget.reached
                 break
             if max_states is not None and len(states) >= max_states and i < len(states):
@@ -235,7 +235,7 @@ def explore(space: StateSpace, limits: Limits | Budget | None = None, *,
             s.transitions, s.depth = transitions, depth
             return _done(s, start)
         i += 1
-        if i & 1023 == 0 and i < len(states) and tick(len(states), depth) is not None:
+        if i & 127 == 0 and i < len(states) and tick(len(states), depth) is not None:
             s.limit = budget.reached
             break
         if max_states is not None and len(states) >= max_states and i < len(states):

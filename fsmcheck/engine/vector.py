@@ -449,8 +449,12 @@ def continue_search(s: Search, budget: Budget, start: float, *, level_start: int
             # Stop before storing a chunk that would pass the limit, with the next
             # chunk's temporaries: what was explored so far (every state before ``i``
             # expanded) stays a consistent search.
+            # (A sorted visited set is copied to merge the new codes in: both copies
+            # are held for a moment.)
             grow = len(new) * (states.itemsize + parent.itemsize
                                + (0 if visited.bitmap else 16))
+            if not visited.bitmap:
+                grow += visited.nbytes
             if not budget.room(grow + TEMPORARIES * EDGES):
                 return finish("max-memory")
         transitions += looked

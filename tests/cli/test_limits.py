@@ -6,9 +6,10 @@ guard does too, and ``--max-memory none`` turns it off.
 The models are small to write and large to explore: lights 4 20 (12,960,000 states, about
 ten seconds to explore completely), a system whose determinacy and receptiveness must be
 decided on its reachable part (state by state, minutes), a machine whose z3 determinacy
-queries take seconds, and machines with 10,000 (mode, valuation) pairs for the
-relations. No test measures time: a ``--timeout`` run must end with the time limit's
-statistics, and memory is measured (the peak resident size of the child process).
+queries take seconds, machines with 10,000 (mode, valuation) pairs for the relations,
+and LTL and CTL on lights 4 20. No test measures time: a ``--timeout`` run must end with
+the time limit's statistics, and memory is measured (the peak resident size of the
+child process).
 """
 
 from __future__ import annotations
@@ -107,8 +108,12 @@ def wide_text() -> str:
 @pytest.fixture(scope="module")
 def models(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     d = tmp_path_factory.mktemp("limits")
+    temporal = lights_text(4, 20).removesuffix("}\n") + (
+        "    check ltl G !(l1.red && l1.green)\n"
+        "    check ctl AG !(l1.red && l1.green)\n"
+        "    check ltl G (l1.yellow -> F l1.red)\n}\n")
     files = {"lights": lights_with_checks(4, 20) + GUARDED, "wide": wide_text(),
-             "grid": GRID, "small": lights_with_checks(3, 8)}
+             "grid": GRID, "small": lights_with_checks(3, 8), "temporal": temporal}
     out = {}
     for name, text in files.items():
         out[name] = d / f"{name}.fsm"
@@ -132,7 +137,8 @@ LIMITS = {
     "max-memory": (["--max-memory", "10M"], "the memory limit (--max-memory)"),
 }
 KINDS = {"lights": ["never", "always", "reachable", "deterministic", "receptive"],
-         "wide": ["deterministic"], "grid": ["refines", "simulates", "equivalent"]}
+         "wide": ["deterministic"], "grid": ["refines", "simulates", "equivalent"],
+         "temporal": ["ltl", "ctl", "ltl"]}
 
 
 def assert_stopped(result: dict[str, Any], limit: str, text: str, bound: int = 1000

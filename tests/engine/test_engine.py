@@ -120,7 +120,7 @@ def test_timeout_stops_the_search_and_progress_is_reported() -> None:
     s = explore(space, Limits(timeout=0.0, progress=lambda *a: reports.append(a),
                               progress_every=0.0))
     assert s.limit == "timeout" and not s.complete
-    assert reports and reports[0][0] >= 1024
+    assert reports and reports[0][0] >= 128  # checked every 128 states expanded
 
 
 def test_limits_are_set_for_a_block() -> None:
