@@ -60,7 +60,7 @@ from typing import Any
 
 from ..engine.component import VIOLATION, LocalReaction
 from ..engine.core import Hit, Walk, search
-from ..engine.limits import Budget, Limits, as_budget, format_size
+from ..engine.limits import Budget, Limits, as_budget
 from ..engine.model import StateSpace
 from ..errors import Diagnostic, FsmUsageError
 from ..model.machine import Machine, Symbol
@@ -280,8 +280,7 @@ class CubeTable:
         """
         walk = search(_Moves(self), limits)
         if not walk.complete:
-            raise (walk.budget or Budget()).stop(walk.limit or "max-states", walk.count,
-                                                 walk.depth)
+            raise walk.limit_reached()
         return walk.states
 
     def symbol(self, pos: int) -> Symbol:
@@ -453,22 +452,11 @@ def check_containment(impl: Machine, spec: Machine, limits: Limits | Budget | No
     if not walk.complete:
         return ContainmentResult(
             "unknown", f"{impl.name} refines {spec.name} on every behavior explored so "
-            f"far; {stopped_walk(walk, '(state, subset) pairs')}", impl.name, spec.name,
+            f"far; {walk.stopped('(state, subset) pairs')}", impl.name, spec.name,
             walk.count, statistics=walk.statistics())
     return ContainmentResult(
         "holds", f"every behavior of {impl.name} is a behavior of {spec.name} "
         f"({walk.count} (state, subset) pairs explored)", impl.name, spec.name, walk.count)
-
-
-def stopped_walk(walk: Walk[Any, Any], what: str) -> str:
-    """``stopped at the time limit (--timeout) after 1,024 pairs, depth 9, in 1.00 s``."""
-    stats = walk.statistics()
-    out = f"stopped at {walk.describe_limit()} after {walk.count:,} {what}, depth {walk.depth}"
-    if walk.limit == "timeout":
-        out += f", in {walk.seconds:.2f} s"
-    elif walk.limit == "max-memory":
-        out += f", {format_size(int(stats['resident_memory']))} resident"  # type: ignore[call-overload]
-    return out
 
 
 def _failure(impl: Machine, spec: Machine, it: CubeTable, st: CubeTable,

@@ -44,7 +44,6 @@ from .refinement import (
     find_type_mismatches,
     in_environment_of,
     invalid_symbol,
-    stopped_walk,
 )
 from .simulate import is_trace, reactions
 
@@ -154,7 +153,7 @@ def check_simulation(impl: Machine, spec: Machine, all_pairs: bool = False,
     walk = search(provider, budget)
     if not walk.complete:
         return SimulationResult("unknown", f"{spec.name} simulates {impl.name} on the pairs "
-                                f"explored so far; {stopped_walk(walk, 'pairs')}",
+                                f"explored so far; {walk.stopped('pairs')}",
                                 statistics=walk.statistics())
     pairs, pair_id = walk.states, walk.index
     obligations = [_Obligation(pair_id[key], pos, m, [pair_id[q] for q in matches], 0)

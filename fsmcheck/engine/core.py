@@ -45,7 +45,7 @@ from collections.abc import Callable, Hashable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Generic, Literal, Protocol, TypeVar
 
-from .limits import Budget, LimitReached, Limits, as_budget
+from .limits import Budget, LimitReached, Limits, as_budget, format_size
 from .model import Edge, StateSpace
 
 S = TypeVar("S", bound=Hashable)
@@ -116,10 +116,23 @@ class Walk(Generic[S, L]):
         return [lb for lb in (self.label[k] for k in self.path(target)[1:])
                 if lb is not None]
 
-    def describe_limit(self) -> str:
-        """``the time limit (--timeout)``: what stopped the walk."""
+    def stopped(self, what: str = "states") -> str:
+        """Why the walk stopped early, and what it had explored: ``stopped at the time
+        limit (--timeout) after 1,024 pairs, depth 9, in 1.00 s``."""
         budget = self.budget or Budget()
-        return budget.describe(self.limit)
+        out = (f"stopped at {budget.describe(self.limit)} after {self.count:,} {what}, "
+               f"depth {self.depth}")
+        if self.limit == "timeout":
+            out += f", in {self.seconds:.2f} s"
+        elif self.limit == "max-memory":
+            out += f", {format_size(budget.statistics(self.count).resident)} resident"
+        return out
+
+    def limit_reached(self) -> LimitReached:
+        """The walk's limit as the exception deeper code raises (:meth:`Budget.require`),
+        for an analysis that stops at it."""
+        budget = self.budget or Budget()
+        return budget.stop(self.limit or "max-states", self.count, self.depth)
 
     def statistics(self) -> dict[str, object]:
         """What was explored, for an inconclusive verdict's JSON (``statistics``)."""
