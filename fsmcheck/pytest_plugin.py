@@ -62,10 +62,12 @@ class FsmFile(pytest.File):
 
     def collect(self) -> Iterator[FsmCheckItem]:
         from .errors import FsmError
-        from .lang.loader import load_file
+        from .lang.loader import load_file, use_import_roots
 
         try:
-            spec = load_file(_shown(self.path, self.config))
+            # imports read below the project (pytest's rootdir) and where pytest started
+            with use_import_roots([self.config.rootpath, self.config.invocation_params.dir]):
+                spec = load_file(_shown(self.path, self.config))
         except FsmError as err:
             raise FsmLoadError(err.render()) from None
         seen: set[str] = set()

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO
 
-from ..errors import Diagnostic, FsmUsageError, did_you_mean
+from ..errors import Diagnostic, FsmUsageError, did_you_mean, json_too_deep
 from ..model.machine import Machine, Symbol
 from ..model.trace import format_symbol
 from ..results import Status
@@ -193,6 +193,8 @@ def _read_jsonl(spec: Machine, f: IO[str], path: str, skipped: int) -> Iterator[
             obj = json.loads(text)
         except json.JSONDecodeError as err:
             raise _bad(path, lineno, f"not JSON: {err.msg}") from None
+        except RecursionError:
+            raise json_too_deep(text, path, lineno) from None
         if not isinstance(obj, dict):
             raise _bad(path, lineno, 'expected an object {"input": [...], "output": [...]}')
         parts: list[frozenset[str]] = []

@@ -10,7 +10,7 @@ from ..analyses.statespace import subject_of
 from ..checks import CheckOutcome, NotImplementedCheck, run_checks
 from ..engine.limits import use_limits
 from ..errors import Diagnostic, FsmError
-from ..lang.loader import Spec, load_file
+from ..lang.loader import Spec, import_roots, inside, load_file
 from ..report import REPORT_FORMATS, FileReport, Item, write_report
 from ..symbolic.choice import ENGINES, use_engine
 from . import exit_codes, jsonout
@@ -41,7 +41,13 @@ def collect_files(paths: list[str]) -> tuple[list[str], list[Diagnostic]]:
             found = sorted(str(f) for f in p.rglob("*.fsm") if f.is_file())
             if not found:
                 problems.append(Diagnostic("no .fsm files in this directory", None, path=raw))
-            files.extend(found)
+            for f in found:
+                if inside(Path(f).resolve(), import_roots(None)):
+                    files.append(f)
+                else:  # a symbolic link out of the tree: read no more than an import would
+                    problems.append(Diagnostic(
+                        "a link to a file outside the directories given; not read", None,
+                        path=f, hint="name it on the command line, or --allow-import DIR"))
         elif p.exists():
             files.append(raw)
         else:

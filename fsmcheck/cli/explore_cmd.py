@@ -18,7 +18,7 @@ from typing import Any
 from ..analyses.statespace import subject_of
 from ..checks import CheckOutcome, NotImplementedCheck, run_check, run_checks
 from ..engine.limits import use_limits
-from ..errors import Diagnostic, FsmUsageError
+from ..errors import Diagnostic, FsmUsageError, json_too_deep
 from ..explorer import DEFAULT_MAX_STATES, TraceInput, build_data, page_of
 from ..lang.loader import Spec, load_file
 from ..lang.lower import CheckSpec
@@ -155,7 +155,10 @@ def _from_check(check: CheckSpec, data: dict[str, Any], message: str, what: str)
 def _read_traces(spec: Spec, path: str) -> list[tuple[TraceInput, str]]:
     """The traces in a JSON file, each with the subject it belongs to ('' if unknown)."""
     try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
+        text = Path(path).read_text(encoding="utf-8")
+        data = json.loads(text)
+    except RecursionError:
+        raise json_too_deep(text, path) from None
     except FileNotFoundError:
         raise FsmUsageError(Diagnostic(f"--trace {path}: no such file")) from None
     except (OSError, UnicodeDecodeError) as err:

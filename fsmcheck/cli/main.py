@@ -11,9 +11,11 @@ import argparse
 import os
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from .. import __version__
 from ..errors import FsmError
+from ..lang.loader import use_import_roots
 from . import (
     check_cmd,
     compose_cmd,
@@ -63,13 +65,30 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     for cmd in COMMANDS:
         cmd.add_parser(sub)
+    for name, command in sub.choices.items():
+        if name != "import":  # 'import' reads a KISS2 or DOT file, which imports nothing
+            command.add_argument(
+                "--allow-import", action="append", default=[], metavar="PATH",
+                help="let `import` read below PATH too (a directory, or one file); without "
+                     "it imports read only below the directories of the files given, the "
+                     "directories given and the current directory")
     return p
+
+
+def import_roots(args: argparse.Namespace) -> list[str]:
+    """Where the imports of the specs named on the command line may read, besides the
+    current directory: the directories of the files, the directories, and
+    ``--allow-import``."""
+    given = [*getattr(args, "paths", ()), *([args.file] if hasattr(args, "file") else [])]
+    return [*(p if Path(p).is_dir() else str(Path(p).parent) for p in given),
+            *getattr(args, "allow_import", ())]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        code: int = args.execute(args)
+        with use_import_roots(import_roots(args)):
+            code: int = args.execute(args)
         sys.stdout.flush()
         return code
     except FsmError as err:

@@ -16,7 +16,7 @@ from typing import Any
 
 from ..analyses.statespace import explored
 from ..engine.limits import limit_text
-from ..errors import Diagnostic, FsmUsageError
+from ..errors import Diagnostic, FsmUsageError, json_too_deep
 from ..lang.loader import load_file
 from ..model.trace import Trace
 from ..render.diagram import machine_dot, reachable_dot, render_dot
@@ -133,12 +133,15 @@ def read_trace(path: str, machine: str) -> Trace:
     ``{"traces": [...]}`` with one trace, or a check result (``check``/``refines``
     ``--format json``) whose counterexample belongs to ``machine``."""
     try:
-        data: Any = json.loads(Path(path).read_text(encoding="utf-8"))
+        text = Path(path).read_text(encoding="utf-8")
+        data: Any = json.loads(text)
     except OSError as err:
         raise FsmUsageError(Diagnostic(f"cannot read trace: {err.strerror or err}",
                                        path=path)) from None
     except (UnicodeDecodeError, json.JSONDecodeError) as err:
         raise FsmUsageError(Diagnostic(f"not a JSON trace: {err}", path=path)) from None
+    except RecursionError:
+        raise json_too_deep(text, path) from None
     if isinstance(data, dict) and "results" in data and isinstance(data["results"], list):
         found = [r["counterexample"] for r in data["results"]
                  if isinstance(r, dict) and r.get("subject") == machine

@@ -111,7 +111,7 @@ def read_kiss2(source: Source) -> Kiss2File:
     ob: tuple[str, ...] = ()
     rows: list[Kiss2Row] = []
     ended = False
-    for lineno, raw in enumerate(source.text.splitlines(), start=1):
+    for lineno, raw in enumerate(source.text.split("\n"), start=1):
         text = raw.split("#", 1)[0]
         fields = _fields(text)
         if not fields:

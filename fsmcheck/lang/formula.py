@@ -30,9 +30,10 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Literal
 
-from ..errors import Diagnostic, FsmSyntaxError, Source, Span
+from ..errors import MAX_NESTING, Diagnostic, FsmSyntaxError, Source, Span
 from ..model import expr as E
 from .ast import Node
+from .parser import checked_unquote
 
 Logic = Literal["ltl", "ctl"]
 
@@ -146,6 +147,7 @@ def _temporal(op: str, arg: Formula) -> Next | Always | Eventually:
 _OPERATOR_WORDS = {*_UNARY_LTL, *_BINARY_LTL, *_UNARY_CTL, "A", "E"}
 
 
+
 def walk(f: Formula) -> Iterator[Formula]:
     """``f`` and its subformulas, parents first."""
     yield f
@@ -229,6 +231,18 @@ _OPS = ("<->", "->", "&&", "||", "==", "!=", "<=", ">=", "<", ">", "!", "+", "-"
         "(", ")", "[", "]", "∧", "∨", "¬")
 _OP_ALIASES = {"∧": "&&", "∨": "||", "¬": "!"}
 _CMP = {"==", "!=", "<", "<=", ">", ">="}
+
+# The binary operators by how tightly they bind; unary ! X G F (and AX ... EF) bind
+# between the temporal binary operators and the comparisons, a sign tightest of all.
+_LOOSEST, _TEMPORAL, _COMPARISON, _TIGHTEST = 1, 5, 6, 9
+_BINDING = {"<->": 1, "->": 2, "||": 3, "&&": 4, **dict.fromkeys(_CMP, _COMPARISON),
+            "+": 7, "-": 7, "*": 8}
+_RIGHT = {"->", "U", "R", "W"}  # right-associative: a -> b -> c is a -> (b -> c)
+_LOGICAL: dict[str, Callable[[Formula, Formula], Formula]] = {
+    "<->": Iff, "->": Implies, "||": Or, "&&": And, "U": Until, "R": Release, "W": WeakUntil}
+
+# A parsed piece (a formula, or an atom's expression not yet resolved) and its nesting.
+_Parsed = tuple["Formula | Node", int]
 
 
 def plain_atom(node: Node) -> E.Expr:
@@ -323,6 +337,7 @@ class _Parser:
         self.tokens = list(self._tokens())
         self.i = 0
         self.until_left = 0
+        self._depth = 0  # calls of _expr open (and signs read) at the current token
 
     # -- tokens ------------------------------------------------------------------------
 
@@ -330,7 +345,7 @@ class _Parser:
         t, i, n = self.text, 0, len(self.text)
         while i < n:
             c = t[i]
-            if c.isspace():
+            if c in " \t\f\n" or (c.isspace() and c.isprintable()):
                 i += 1
                 continue
             if c.isalpha() or c == "_":
@@ -365,7 +380,8 @@ class _Parser:
                     i += len(op)
                     break
             else:
-                self._fail(f"unexpected character {c!r} in a formula", i, 1)
+                shown = repr(c) if c.isprintable() else f"U+{ord(c):04X}"
+                self._fail(f"unexpected character {shown} in a formula", i, 1)
         yield _Token("end", "", n)
 
     def _span(self, start: int, length: int) -> Span:
@@ -400,11 +416,18 @@ class _Parser:
         return self._take()
 
     # -- grammar -----------------------------------------------------------------------
+    #
+    # Precedence climbing: one function per level of nesting (_expr), not one per
+    # precedence level, so that a parenthesis or a unary operator costs two Python frames
+    # and MAX_NESTING levels stay far from the interpreter's recursion limit. Each parse
+    # function returns the value and its nesting (operators and parentheses around the
+    # innermost operand); deeper than MAX_NESTING is an error where the limit is crossed,
+    # whether the depth comes from parentheses or from a long chain such as a && b && ...
 
     def parse(self) -> Formula:
         if self.tok.kind == "end":
             self._error_here("a formula")
-        f = self._formula(self._iff())
+        f = self._formula(self._expr(_LOOSEST)[0])
         if self.tok.kind != "end":
             self._error_here("an operator or the end of the formula")
         return f
@@ -427,165 +450,173 @@ class _Parser:
                        - start))
         raise AssertionError  # pragma: no cover
 
-    def _iff(self) -> Formula | Node:
-        left = self._imp()
-        while self._is("<->"):
-            self._take()
-            left = Iff(self._formula(left), self._formula(self._imp()))
-        return left
+    def _nested(self, depth: int, at: _Token) -> int:
+        if depth > MAX_NESTING:
+            self._fail(f"nested too deeply (limit {MAX_NESTING})", at.start, len(at.text) or 1)
+        return depth
 
-    def _imp(self) -> Formula | Node:
-        left = self._or()
-        if self._is("->"):
-            self._take()
-            return Implies(self._formula(left), self._formula(self._imp()))
-        return left
-
-    def _or(self) -> Formula | Node:
-        left = self._and()
-        while self._is("||"):
-            self._take()
-            left = Or(self._formula(left), self._formula(self._and()))
-        return left
-
-    def _and(self) -> Formula | Node:
-        left = self._binary()
-        while self._is("&&"):
-            self._take()
-            left = And(self._formula(left), self._formula(self._binary()))
-        return left
-
-    def _binary(self) -> Formula | Node:
-        left = self._unary()
+    def _binary(self) -> tuple[str, int] | None:
+        """The binary operator at the current token and its precedence, if it is one."""
         tok = self.tok
+        if tok.kind == "op" and tok.text in _BINDING:
+            return tok.text, _BINDING[tok.text]
         if tok.kind == "name" and tok.text in _BINARY_LTL:
             if self.logic == "ctl" and tok.text in ("U", "W") and self.until_left:
-                return left  # the U of an enclosing A[f U g] (or W of A[f W g])
-            if self.logic == "ctl":
-                op = "W" if tok.text == "W" else "U"
-                self._fail(f"'{tok.text}' needs a path quantifier in CTL", tok.start, 1,
-                           f"write A[f {op} g] or E[f {op} g]")
-            self._take()
-            a, b = self._formula(left), self._formula(self._binary())
-            if tok.text == "U":
-                return Until(a, b)
-            return Release(a, b) if tok.text == "R" else WeakUntil(a, b)
-        return left
+                return None  # the U of an enclosing A[f U g] (or W of A[f W g])
+            return tok.text, _TEMPORAL
+        return None
 
-    def _unary(self) -> Formula | Node:
+    def _expr(self, least: int) -> _Parsed:
+        """Operands joined by binary operators that bind at least as tightly as ``least``.
+
+        Every operand below the top (of a binary or unary operator, in parentheses) is
+        read by a call of its own: the calls open are the nesting at the current token.
+        """
+        self._depth += 1
+        try:
+            if self._depth > MAX_NESTING + 1:  # at the operator or '(' that opened it
+                self._nested(self._depth - 1, self.tokens[self.i - 1])
+            return self._operands(least)
+        finally:
+            self._depth -= 1
+
+    def _operands(self, least: int) -> _Parsed:
+        start = self.tok.start
+        left, depth, arithmetic = self._prefix(least)
+        compared = False
+        while (found := self._binary()) is not None:
+            op, prec = found
+            if prec < least:
+                break
+            if prec >= _COMPARISON and (not arithmetic or compared):
+                break  # comparisons and arithmetic read atoms, and do not chain
+            tok = self._take()
+            if prec == _TEMPORAL and self.logic == "ctl":
+                bare = "W" if op == "W" else "U"
+                self._fail(f"'{op}' needs a path quantifier in CTL", tok.start, 1,
+                           f"write A[f {bare} g] or E[f {bare} g]")
+            if prec < _COMPARISON:
+                arithmetic = False
+                a = self._formula(left)
+                tighter = prec if op in _RIGHT else prec + 1
+                b_value, b_depth = self._expr(tighter)
+                b = self._formula(b_value)
+                left = _LOGICAL[op](a, b)
+            elif prec == _COMPARISON:
+                compared = True
+                right_start = self.tok.start
+                b_value, b_depth = self._expr(prec + 1)
+                end = self.tokens[self.i - 1]
+                span = self._span(start, end.start + len(end.text) - start)
+                if not (isinstance(left, Node) and isinstance(b_value, Node)):
+                    bad_start = start if not isinstance(left, Node) else right_start
+                    self._fail("a comparison reads numbers or conditions without temporal "
+                               "operators", bad_start, 1)
+                    raise AssertionError  # pragma: no cover
+                left = Node("cmp", span, op, (left, b_value))
+            else:
+                lhs = self._number(left, start)
+                rstart = self.tok.start
+                b_value, b_depth = self._expr(prec + 1)
+                rhs = self._number(b_value, rstart)
+                end = self.tokens[self.i - 1]
+                left = Node("arith", self._span(start, end.start + len(end.text) - start), op,
+                            (lhs, rhs))
+            depth = self._nested(1 + max(depth, b_depth), tok)
+        return left, depth
+
+    def _prefix(self, least: int) -> tuple[Formula | Node, int, bool]:
+        """A unary operator and its operand, a parenthesis, or an atom, its nesting, and
+        whether comparisons and arithmetic may follow: after an atom or a parenthesis
+        (``(f) == 3`` is a comparison, of a formula: an error), not after a unary
+        operator (``!f == 3`` is ``!(f == 3)``, the operand took the comparison)."""
         tok = self.tok
-        if self._is("!"):
+        logical = least <= _COMPARISON  # not inside a comparison or arithmetic
+        if logical and self._is("!"):
             self._take()
-            return Not(self._formula(self._unary()))
-        if tok.kind == "name" and tok.text in _UNARY_LTL:
+            arg, depth = self._operand(tok)
+            return Not(self._formula(arg)), depth, False
+        if logical and tok.kind == "name" and tok.text in _UNARY_LTL:
             if self.logic == "ctl":
                 self._fail(f"'{tok.text}' needs a path quantifier in CTL", tok.start,
                            len(tok.text), f"write A{tok.text} or E{tok.text}")
             self._take()
-            return _temporal(tok.text, self._formula(self._unary()))
-        if tok.kind == "name" and (tok.text in _UNARY_CTL or tok.text in ("A", "E")):
+            arg, depth = self._operand(tok)
+            return _temporal(tok.text, self._formula(arg)), depth, False
+        if logical and tok.kind == "name" and (tok.text in _UNARY_CTL or tok.text in ("A", "E")):
             if self.logic == "ltl":
                 self._fail(f"'{tok.text}' is a CTL operator; an LTL formula is about every "
                            "run", tok.start, len(tok.text), "use 'check ctl' for CTL")
             self._take()
             if tok.text in ("A", "E"):
-                path: Literal["A", "E"] = "A" if tok.text == "A" else "E"
-                self._expect("[")
-                left = self._formula(self._imp_no_until())
-                if not (self.tok.kind == "name" and self.tok.text in ("U", "W")):
-                    self._error_here("'U' or 'W'")
-                weak = self._take().text == "W"
-                right = self._formula(self._iff())
-                self._expect("]")
-                return Quantified(path, WeakUntil(left, right) if weak else Until(left, right))
-            inner = _temporal(tok.text[1], self._formula(self._unary()))
-            assert not isinstance(inner, Not)
-            return Quantified("A" if tok.text[0] == "A" else "E", inner)
-        return self._compare()
-
-    def _imp_no_until(self) -> Formula | Node:
-        # Inside A[f U g] the U (or W) belongs to the quantifier (CTL forbids a bare one).
-        self.until_left += 1
-        try:
-            return self._iff()
-        finally:
-            self.until_left -= 1
-
-    def _compare(self) -> Formula | Node:
-        start = self.tok.start
-        left = self._sum()
-        if self.tok.kind == "op" and self.tok.text in _CMP:
-            op = self._take().text
-            right_start = self.tok.start
-            right = self._sum()
-            end = self.tokens[self.i - 1]
-            span = self._span(start, end.start + len(end.text) - start)
-            if isinstance(left, Node) and isinstance(right, Node):
-                return Node("cmp", span, op, (left, right))
-            bad_start = start if not isinstance(left, Node) else right_start
-            self._fail("a comparison reads numbers or conditions without temporal "
-                       "operators", bad_start, 1)
-        return left
-
-    def _sum(self) -> Formula | Node:
-        start = self.tok.start
-        left = self._product()
-        while self._is("+", "-"):
-            op = self._take().text
-            lhs = self._number(left, start)
-            rstart = self.tok.start
-            rhs = self._number(self._product(), rstart)
-            end = self.tokens[self.i - 1]
-            left = Node("arith", self._span(start, end.start + len(end.text) - start), op,
-                        (lhs, rhs))
-        return left
-
-    def _product(self) -> Formula | Node:
-        start = self.tok.start
-        left = self._negative()
-        while self._is("*"):
-            self._take()
-            lhs = self._number(left, start)
-            rstart = self.tok.start
-            rhs = self._number(self._negative(), rstart)
-            end = self.tokens[self.i - 1]
-            left = Node("arith", self._span(start, end.start + len(end.text) - start), "*",
-                        (lhs, rhs))
-        return left
-
-    def _negative(self) -> Formula | Node:
+                return (*self._until(tok), False)
+            arg, depth = self._operand(tok)
+            inner = _temporal(tok.text[1], self._formula(arg))
+            return Quantified("A" if tok.text[0] == "A" else "E", inner), depth, False
         if self._is("-"):
             start = self._take().start
-            inner = self._number(self._negative(), self.tok.start)
+            self._depth += 1  # -(-(-1)): a level for each sign
+            try:
+                self._nested(self._depth - 1, tok)
+                arg_start = self.tok.start
+                arg, depth, _ = self._prefix(_TIGHTEST)
+            finally:
+                self._depth -= 1
+            number = self._number(arg, arg_start)
             end = self.tokens[self.i - 1]
             return Node("neg", self._span(start, end.start + len(end.text) - start), None,
-                        (inner,))
-        return self._primary()
+                        (number,)), self._nested(depth + 1, tok), True
+        return (*self._primary(), True)
 
-    def _primary(self) -> Formula | Node:
+    def _operand(self, op: _Token) -> _Parsed:
+        """The operand of a unary temporal or logical operator: one level deeper."""
+        arg, depth = self._expr(_COMPARISON)
+        return arg, self._nested(depth + 1, op)
+
+    def _until(self, quantifier: _Token) -> _Parsed:
+        """``A[f U g]``, ``E[f U g]``, ``A[f W g]`` or ``E[f W g]``, the quantifier taken."""
+        path: Literal["A", "E"] = "A" if quantifier.text == "A" else "E"
+        self._expect("[")
+        self.until_left += 1  # inside A[f U g] the U (or W) belongs to the quantifier
+        try:
+            left_value, left_depth = self._expr(_LOOSEST)
+        finally:
+            self.until_left -= 1
+        left = self._formula(left_value)
+        if not (self.tok.kind == "name" and self.tok.text in ("U", "W")):
+            self._error_here("'U' or 'W'")
+        weak = self._take().text == "W"
+        right_value, right_depth = self._expr(_LOOSEST)
+        right = self._formula(right_value)
+        self._expect("]")
+        depth = self._nested(1 + max(left_depth, right_depth), quantifier)
+        return Quantified(path, WeakUntil(left, right) if weak else Until(left, right)), depth
+
+    def _primary(self) -> _Parsed:
         tok = self.tok
         if self._is("("):
             self._take()
-            inner = self._iff()
+            inner, depth = self._expr(_LOOSEST)
             self._expect(")")
-            return inner
+            return inner, self._nested(depth + 1, tok)
         if tok.kind == "int":
             self._take()
-            return Node("int", self._span(tok.start, len(tok.text)), int(tok.text))
+            return Node("int", self._span(tok.start, len(tok.text)), int(tok.text)), 0
         if tok.kind == "str":
-            from ..lang.parser import unquote
-
             self._take()
-            return Node("str", self._span(tok.start, len(tok.text)), unquote(tok.text))
+            text = checked_unquote(tok.text, self.base.source, self.base.line,
+                                   self.base.column + tok.start)
+            return Node("str", self._span(tok.start, len(tok.text)), text), 0
         if tok.kind == "name":
             if tok.text in ("true", "false"):
                 self._take()
-                return Node("bool", self._span(tok.start, len(tok.text)), tok.text == "true")
+                return Node("bool", self._span(tok.start, len(tok.text)),
+                            tok.text == "true"), 0
             if tok.text in _OPERATOR_WORDS:
                 self._error_here("a formula")
             self._take()
             return Node("name", self._span(tok.start, len(tok.text)),
-                        tuple(tok.text.split(".")))
+                        tuple(tok.text.split("."))), 0
         self._error_here("a formula")
         raise AssertionError  # pragma: no cover
 

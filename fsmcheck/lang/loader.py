@@ -1,13 +1,22 @@
-"""Files to specs: reading (safely), imports (relative, cycles detected), lowering.
+"""Files to specs: reading (safely), imports (relative, confined, cycles detected), lowering.
 
 A :class:`Spec` is one loaded file: the machines it defines, the machines it can see
 through ``import``, and its ``check`` lines.
+
+An ``import`` reads only files inside the *import roots*: the directory of the file
+loaded, the current directory, and what :func:`use_import_roots` adds (the command
+line's paths and ``--allow-import``); a path that leaves them (``/etc/passwd``,
+``../../x``, a symbolic link out) is an error that reads nothing. A file that is
+imported and does not parse (as ``.fsm`` text, KISS2 or DOT) is never quoted: its errors
+say where, not what the file holds, so that a report cannot carry a host's file.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
-from collections.abc import Mapping
+from collections.abc import Iterable, Iterator, Mapping
+from contextvars import ContextVar
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -15,6 +24,7 @@ from ..errors import (
     Diagnostic,
     FsmError,
     FsmSemanticError,
+    FsmSyntaxError,
     FsmUsageError,
     Source,
     Span,
@@ -27,6 +37,31 @@ from .ast import FileAst
 from .lower import CheckSpec, lower_machine
 from .lower_system import Machines, lower_system
 from .parser import parse_text
+
+_ROOTS: ContextVar[tuple[Path, ...]] = ContextVar("import_roots", default=())
+
+
+@contextlib.contextmanager
+def use_import_roots(paths: Iterable[str | os.PathLike[str]]) -> Iterator[None]:
+    """Let imports read below ``paths`` too (directories, or single files), for the
+    loads inside the block: the command line's paths and ``--allow-import``."""
+    token = _ROOTS.set((*_ROOTS.get(), *(Path(p).resolve() for p in paths)))
+    try:
+        yield
+    finally:
+        _ROOTS.reset(token)
+
+
+def import_roots(path: str | os.PathLike[str] | None) -> tuple[Path, ...]:
+    """Where the imports of the file at ``path`` (None: text) may read: its directory,
+    the current directory, and the roots of :func:`use_import_roots`."""
+    own = [Path(path).resolve().parent] if path is not None else []
+    return (*own, Path.cwd().resolve(), *_ROOTS.get())
+
+
+def inside(path: Path, roots: Iterable[Path]) -> bool:
+    """Whether the resolved ``path`` is one of ``roots`` or below one."""
+    return any(path == r or path.is_relative_to(r) for r in roots)
 
 
 @dataclass(frozen=True)
@@ -82,8 +117,9 @@ def _format_spec(path: str) -> Spec:
 
 
 class _Loader:
-    def __init__(self) -> None:
+    def __init__(self, roots: tuple[Path, ...]) -> None:
         self.cache: dict[Path, Spec] = {}
+        self.roots = roots
 
     def load(self, path: Path, shown: str, stack: tuple[Path, ...]) -> Spec:
         key = path.resolve()
@@ -106,6 +142,15 @@ class _Loader:
         for imp in ast.imports:
             target = (base / imp.path)
             resolved = target.resolve()
+            if not inside(resolved, self.roots):
+                # Nothing is read, not even whether the file exists.
+                errors.append(Diagnostic(
+                    f"cannot import '{imp.path}': it is outside the directories imports "
+                    "may read", imp.span,
+                    "imports read below the directory of the file checked, the current "
+                    "directory and the paths on the command line; --allow-import DIR "
+                    "adds one"))
+                continue
             if resolved in stack:
                 chain = [p.name for p in stack[stack.index(resolved):]] + [resolved.name]
                 errors.append(Diagnostic("import cycle: " + " -> ".join(chain), imp.span))
@@ -119,7 +164,8 @@ class _Loader:
                 imported = self.load(target, shown, stack)
             except FsmError as err:
                 errors.append(Diagnostic(f"imported file '{imp.path}' has errors", imp.span))
-                errors.extend(err.diagnostics)
+                errors.extend(_unquoted(err, target) if _not_parsed(err, target)
+                              else err.diagnostics)
                 continue
             for name in imported.own:
                 if name in visible and origin[name] != imported.path:
@@ -172,6 +218,28 @@ class _Loader:
                     tuple(checks), systems)
 
 
+def _not_parsed(err: FsmError, path: Path) -> bool:
+    """Whether ``err`` may say what an imported file holds that is not text of its
+    format (or cannot be read as text): then no line of it is shown. KISS2 and DOT
+    errors are never quoted; a ``.fsm`` file's are once it parsed (semantic errors)."""
+    return path.suffix in (".kiss2", ".dot") or isinstance(err, (FsmSyntaxError,
+                                                                 FsmUsageError))
+
+
+def _unquoted(err: FsmError, path: Path) -> list[Diagnostic]:
+    """Where ``err`` starts, without the text: a message that holds nothing read from
+    the file (the first error only: the others would be guesses about text not shown)."""
+    kind = {".kiss2": "KISS2", ".dot": "DOT"}.get(path.suffix, ".fsm")
+    first = err.diagnostics[0]
+    if first.span is None:  # a file that cannot be read as text: nothing of it is shown
+        return [Diagnostic(first.message, None, path=first.path)]
+    span = first.span
+    where = Span(Source(span.path, ""), span.line, span.column, span.line, span.column + 1)
+    return [Diagnostic(f"not valid {kind} text here (an imported file that does not parse "
+                       "is not quoted)", where,
+                       f"check {span.path} on its own to see the error")]
+
+
 def _dedupe(items: list[Diagnostic]) -> list[Diagnostic]:
     seen: set[str] = set()
     out: list[Diagnostic] = []
@@ -191,9 +259,9 @@ def load_file(path: str | os.PathLike[str]) -> Spec:
     FsmError
         Unreadable file, syntax error, or semantic errors (all of the file's at once).
     """
-    return _Loader().load(Path(path), str(path), ())
+    return _Loader(import_roots(path)).load(Path(path), str(path), ())
 
 
 def load_text(text: str, path: str = "<string>") -> Spec:
     """Load ``.fsm`` text; imports are relative to the current directory."""
-    return _Loader().build(parse_text(text, path), None, ())
+    return _Loader(import_roots(None)).build(parse_text(text, path), None, ())

@@ -15,7 +15,7 @@ from typing import Any
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from ..errors import Diagnostic, FsmSyntaxError, Source, Span
+from ..errors import MAX_NESTING, Diagnostic, FsmSyntaxError, Source, Span, first_control
 from .ast import (
     CheckAst,
     Decl,
@@ -190,7 +190,7 @@ def _unclosed_block(source: Source) -> Diagnostic | None:
     """The innermost ``{`` that no ``}`` closes, for the end-of-file error."""
     stack: list[tuple[int, int, str]] = []
     header = re.compile(r"\b(machine|system)\s+([A-Za-z_][A-Za-z0-9_]*)?")
-    for lineno, text in enumerate(source.text.splitlines(), start=1):
+    for lineno, text in enumerate(source.text.split("\n"), start=1):
         code = text.split("#", 1)[0]
         for col, ch in enumerate(code, start=1):
             if ch == "{":
@@ -238,7 +238,7 @@ def _syntax_error(source: Source, err: UnexpectedInput) -> FsmSyntaxError:
     if isinstance(err, UnexpectedToken):
         token = err.token
         if token.type == "$END":
-            lines = source.text.splitlines() or [""]
+            lines = source.text.removesuffix("\n").split("\n")
             line, col = len(lines), len(lines[-1]) + 1
             width = 1
         else:
@@ -341,6 +341,18 @@ def unquote(token: str) -> str:
     return "".join(out)
 
 
+def checked_unquote(token: str, source: Source, line: int, column: int) -> str:
+    """:func:`unquote`, and a syntax error at the first control character (an escape
+    sequence, a bidirectional override...) of a token written at ``line``:``column``."""
+    bad = first_control(token)
+    if bad is not None:
+        span = Span(source, line, column + bad, line, column + bad + 1)
+        raise FsmSyntaxError(Diagnostic(
+            f"control character U+{ord(token[bad]):04X} in a quoted string", span,
+            "names and values are printable text; remove it"))
+    return unquote(token)
+
+
 class _Builder:
     def __init__(self, source: Source):
         self.source = source
@@ -373,7 +385,8 @@ class _Builder:
                 continue
             if item.data == "import_decl":
                 tok = item.children[0]
-                imports.append(ImportAst(unquote(str(tok)), self.span(tok)))
+                assert isinstance(tok, Token)
+                imports.append(ImportAst(self.quoted(tok), self.span(tok)))
             elif item.data == "machine":
                 m = self.machine(item)
                 machines.append(m)
@@ -422,8 +435,12 @@ class _Builder:
     def value(self, tree: Any) -> Name:
         """A value of an enumerated signal: a name, a number or a quoted string."""
         tok = tree.children[0]
-        text = unquote(str(tok)) if tok.type == "STRING" else str(tok)
+        text = self.quoted(tok) if tok.type == "STRING" else str(tok)
         return Name(text, self.span(tok))
+
+    def quoted(self, tok: Token) -> str:
+        """The text of a ``"..."`` token, which may hold no control character."""
+        return checked_unquote(str(tok), self.source, tok.line or 1, tok.column or 1)
 
     def var_decl(self, tree: Any) -> VarDecl:
         name_tok, vtype, vinit = tree.children
@@ -529,7 +546,8 @@ class _Builder:
         alias = self.name(toks[0]) if len(toks) == 2 else None
         return InstanceAst(alias, self.name(toks[-1]), renames, self.span(tree))
 
-    def expr(self, item: Any) -> Node:
+    def expr(self, item: Any, depth: int = 1) -> Node:
+        """The expression of a lark tree whose operator is nested ``depth`` deep."""
         span = self.span(item)
         if isinstance(item, Token):  # pragma: no cover - atoms are always wrapped
             return Node("name", span, (str(item),))
@@ -540,30 +558,41 @@ class _Builder:
         if kind == "int_lit":
             return Node("int", span, int(ch[0]))
         if kind == "str_lit":
-            return Node("str", span, unquote(str(ch[0])))
+            return Node("str", span, self.quoted(ch[0]))
         if kind == "true_":
             return Node("bool", span, True)
         if kind == "false_":
             return Node("bool", span, False)
+        self.nested(depth, span)
         if kind == "not_":
-            return Node("not", span, None, (self.expr(ch[-1]),))
+            return Node("not", span, None, (self.expr(ch[-1], depth + 1),))
         if kind == "neg":
-            return Node("neg", span, None, (self.expr(ch[-1]),))
+            return Node("neg", span, None, (self.expr(ch[-1], depth + 1),))
         if kind in ("or_expr", "and_expr"):
-            args = tuple(self.expr(c) for c in ch if isinstance(c, Tree))
+            args = tuple(self.expr(c, depth + 1) for c in ch if isinstance(c, Tree))
             return Node("or" if kind == "or_expr" else "and", span, None, args)
         if kind == "cmp_expr":
             left, op, right = ch
-            return Node("cmp", span, str(op), (self.expr(left), self.expr(right)))
+            return Node("cmp", span, str(op), (self.expr(left, depth + 1),
+                                               self.expr(right, depth + 1)))
         if kind in ("sum", "product"):
-            node = self.expr(ch[0])
+            # a + b + c is (a + b) + c: the first operator is the deepest
+            ops = len(ch) // 2
+            self.nested(depth + ops - 1, self.span(ch[1]))
+            node = self.expr(ch[0], depth + ops)
             for i in range(1, len(ch), 2):
-                right = self.expr(ch[i + 1])
+                right = self.expr(ch[i + 1], depth + ops - i // 2)
                 whole = Span(self.source, node.span.line, node.span.column,
                              right.span.end_line, right.span.end_column)
                 node = Node("arith", whole, str(ch[i]), (node, right))
             return node
         raise AssertionError(f"unexpected tree {kind}")  # pragma: no cover
+
+    def nested(self, depth: int, span: Span) -> None:
+        if depth > MAX_NESTING:
+            raise FsmSyntaxError(Diagnostic(
+                f"nested too deeply (limit {MAX_NESTING})",
+                Span(self.source, span.line, span.column, span.line, span.column + 1)))
 
 
 MAX_SYNTAX_ERRORS = 20
@@ -588,9 +617,9 @@ def parse_text(text: str, path: str = "<string>") -> FileAst:
     >>> ast.machines[0].name.text
     'M'
     """
-    source = Source(path, text)
+    source = Source(path, text)  # CR and CRLF line ends become LF: lark counts LF only
     try:
-        tree = _parser().parse(text)
+        tree = _parser().parse(source.text)
     except UnexpectedInput as err:
         raise _collect_syntax_errors(source, err) from None
     return _Builder(source).file(tree)
