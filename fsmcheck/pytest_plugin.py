@@ -53,15 +53,17 @@ class FsmCheckFailed(Exception):
     """A check line that does not hold (or cannot be decided)."""
 
     def __init__(self, text: str):
+        from .errors import visible
+
         super().__init__(text)
-        self.text = text
+        self.text = visible(text)  # what pytest prints cannot drive the terminal
 
 
 class FsmFile(pytest.File):
     """One ``.fsm`` file: loads it and yields one :class:`FsmCheckItem` per ``check``."""
 
     def collect(self) -> Iterator[FsmCheckItem]:
-        from .errors import FsmError
+        from .errors import FsmError, visible
         from .lang.loader import load_file, use_import_roots
 
         try:
@@ -69,7 +71,10 @@ class FsmFile(pytest.File):
             with use_import_roots([self.config.rootpath, self.config.invocation_params.dir]):
                 spec = load_file(_shown(self.path, self.config))
         except FsmError as err:
-            raise FsmLoadError(err.render()) from None
+            raise FsmLoadError(visible(err.render())) from None
+        if not spec.machines and not spec.systems:  # as fsmcheck check: not "0 tests, fine"
+            raise FsmLoadError(visible(f"{_shown(self.path, self.config)}: error: the file "
+                                       "defines no machine or system"))
         seen: set[str] = set()
         for check in spec.checks:
             name = f"{check.subject}: check {check.text}"

@@ -103,25 +103,47 @@ def _execute(args: argparse.Namespace) -> int:
                     print(format_outcome(item, spec), flush=True)
     summary = {s: sum(o.status == s for o in outcomes) for s in ("holds", "fails", "unknown")}
     if args.format == "json":
-        jsonout.dump({"results": [o.to_json() for o in outcomes], "summary": summary},
-                     sys.stdout)
+        errors = [error_json(item, path) for path, v in items.items() for item in v
+                  if isinstance(item, FsmError)]
+        jsonout.dump({"results": [o.to_json() for o in outcomes], "summary": summary,
+                      "errors": [e for group in errors for e in group]}, sys.stdout)
     elif args.format in REPORT_FORMATS:
         sys.stdout.write(write_report(args.format, [FileReport(p, specs.get(p), tuple(v))
                                                     for p, v in items.items()]))
-    else:
-        if not outcomes and not had_error:
-            print("no checks in " + ", ".join(files))
-        if outcomes or not had_error:
-            noun = "check" if len(outcomes) == 1 else "checks"
-            print(f"{len(outcomes)} {noun}: {summary['holds']} hold, "
-                  f"{summary['fails']} fail, {summary['unknown']} unknown")
+    elif outcomes or not had_error:
+        noun = "check" if len(outcomes) == 1 else "checks"
+        print(f"{len(outcomes)} {noun}: {summary['holds']} hold, "
+              f"{summary['fails']} fail, {summary['unknown']} unknown")
     if had_error:
         return exit_codes.ERROR
+    if not outcomes:
+        # Nothing was checked: a CI step pointed at the wrong files must not go green.
+        sys.stdout.flush()
+        print(f"fsmcheck: no checks found in {', '.join(files)}: nothing was checked "
+              "(a spec's checks are its 'check' lines)", file=sys.stderr, flush=True)
+        return exit_codes.NOTHING_CHECKED
     if summary["fails"]:
         return exit_codes.FAILS
     if summary["unknown"]:
         return exit_codes.INCONCLUSIVE
     return exit_codes.OK
+
+
+def error_json(err: FsmError, path: str) -> list[dict[str, object]]:
+    """The ``errors`` entries of ``check --format json`` for an error about ``path``: one
+    per diagnostic, ``file``, ``line`` and ``col`` (null for an error about a whole
+    file), ``message`` and, when there is one, ``hint``."""
+    out: list[dict[str, object]] = []
+    for d in err.diagnostics:
+        span = d.span
+        entry: dict[str, object] = {"file": span.path if span else (d.path or path),
+                                    "line": span.line if span else None,
+                                    "col": span.column if span else None,
+                                    "message": d.message}
+        if d.hint:
+            entry["hint"] = d.hint
+        out.append(entry)
+    return out
 
 
 def format_outcome(o: CheckOutcome, spec: Spec) -> str:

@@ -12,9 +12,10 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any, TextIO
 
 from .. import __version__
-from ..errors import FsmError
+from ..errors import FsmError, visible
 from ..lang.loader import use_import_roots
 from . import (
     check_cmd,
@@ -84,7 +85,34 @@ def import_roots(args: argparse.Namespace) -> list[str]:
             *getattr(args, "allow_import", ())]
 
 
+class VisibleText:
+    """A text stream that writes control characters as ``\\uXXXX`` escapes
+    (:func:`fsmcheck.errors.visible`): what fsmcheck prints cannot drive a terminal (an
+    ESC sequence in a file name, a log's signal name), and JSON stays valid and exact.
+    Everything but ``write`` is the wrapped stream's (``buffer`` for binary output)."""
+
+    def __init__(self, stream: TextIO):
+        self.stream = stream
+
+    def write(self, text: str) -> int:
+        self.stream.write(visible(text))
+        return len(text)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.stream, name)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``fsmcheck ARGV``; the exit code (docs/cli.md)."""
+    stdout, stderr = sys.stdout, sys.stderr
+    sys.stdout, sys.stderr = VisibleText(stdout), VisibleText(stderr)
+    try:
+        return _main(argv)
+    finally:
+        sys.stdout, sys.stderr = stdout, stderr
+
+
+def _main(argv: Sequence[str] | None) -> int:
     args = build_parser().parse_args(argv)
     try:
         with use_import_roots(import_roots(args)):

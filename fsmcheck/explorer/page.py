@@ -20,6 +20,7 @@ from importlib import resources
 from typing import Any
 
 from ..engine.limits import Limits
+from ..errors import visible
 from .data import DEFAULT_MAX_STATES, Subject, TraceInput, build_data, members_of
 from .svg import diagram_svg
 
@@ -85,10 +86,11 @@ def page_of(subject: Subject, data: dict[str, Any], source: str = "") -> str:
     page = _asset("template.html")
     parts = {
         "@CSP@": html.escape(csp),
-        "@TITLE@": html.escape(f"{subject.name} — fsmcheck explorer"),
+        "@TITLE@": visible(html.escape(f"{subject.name} — fsmcheck explorer")),
         "@STYLE@": _asset("explorer.css"),
-        "@DIAGRAMS@": "\n".join(diagrams),
-        "@DATA@": embed_json(data),
+        # control characters as \uXXXX: shown as written in the page, exact in the JSON
+        "@DIAGRAMS@": visible("\n".join(diagrams)),
+        "@DATA@": visible(embed_json(data)),
         "@SCRIPT@": script,
     }
     # One pass over the template: a marker inside inserted text is left alone.

@@ -18,6 +18,8 @@ stateDiagram-v2
 
 from __future__ import annotations
 
+import re
+
 from ..model.machine import Machine
 from .names import NameMap
 
@@ -26,9 +28,26 @@ _RESERVED = {"end", "state", "note", "direction", "class", "classDef", "click", 
              "as", "left", "right", "of", "over", "fork", "join", "choice"}
 
 
+# Characters written as Mermaid entity codes (``#59;``) in labels: ';' ends a statement,
+# '#' starts an entity code, '<', '>' and '&' would be read as HTML, and a line break or
+# another control character would end the line (or act on a terminal); in a state's
+# description '"' too. Mermaid shows each code as its character: labels read as written.
+_ENTITY = re.compile("[;#<>&\x00-\x1f\x7f-\x9f\u061c\u200e\u200f\u2028-\u202e"
+                     "\u2066-\u2069]")
+
+
 def _label(text: str) -> str:
-    # ';' ends a statement and '#' starts an entity code in Mermaid labels.
-    return text.replace(";", ",").replace("#", "＃")
+    """``text`` for a Mermaid label or description.
+
+    >>> _label('x == "a;b" / <script>#1')
+    'x == "a#59;b" / #60;script#62;#35;1'
+    """
+    return _ENTITY.sub(lambda m: f"#{ord(m.group())};", text)
+
+
+def _description(text: str) -> str:
+    """``text`` inside a state's ``"..."`` description."""
+    return _label(text).replace('"', "#34;")
 
 
 def to_mermaid(machine: Machine) -> str:
@@ -38,7 +57,7 @@ def to_mermaid(machine: Machine) -> str:
     for s in machine.states:
         sid = ids.get(s)
         if sid != s:
-            lines.append(f'    state "{_label(s)}" as {sid}')
+            lines.append(f'    state "{_description(s)}" as {sid}')
     lines += [f"    [*] --> {ids.get(s)}" for s in machine.initial]
     lines += [f"    {ids.get(t.source)} --> {ids.get(t.target)} : {_label(t.label)}"
               for t in machine.transitions]

@@ -76,7 +76,15 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
-from ..errors import Diagnostic, FsmSyntaxError, FsmUsageError, Source, Span, read_source
+from ..errors import (
+    Diagnostic,
+    FsmSyntaxError,
+    FsmUsageError,
+    Source,
+    Span,
+    first_control,
+    read_source,
+)
 from ..model import expr as E
 from ..model.fsm_text import is_identifier
 from ..model.machine import Machine, Transition
@@ -606,6 +614,21 @@ def _detect(graph: DotGraph, edges: Sequence[DotEdge], states: Sequence[str]
     return "dfa"
 
 
+_ONE_LINE = "a letter is a value of a signal: one line of printable text"
+
+
+def _unprintable(letter: str) -> str | None:
+    """What makes ``letter`` unusable as a value, said without echoing it: a line break
+    (``\\n`` in a label is one) or another control character, which no output of
+    fsmcheck could show as written and no .fsm file could hold."""
+    k = first_control(letter)
+    if k is None:
+        return None
+    if letter[k] == "\n":
+        return "holds a line break"
+    return f"holds the control character U+{ord(letter[k]):04X}"
+
+
 def _label_error(e: DotEdge, message: str, hint: str | None = None) -> FsmSyntaxError:
     return FsmSyntaxError(Diagnostic(message, e.label_span or e.span, hint))
 
@@ -654,6 +677,10 @@ def to_machine(graph: DotGraph, name: str, kind: Kind = "auto") -> DotMachine:
                     f"state '{s}' has no label: a Moore machine's node label holds the "
                     "state's output", graph.nodes[s].span, 'write s [label="{ s | OUTPUT }"]'))
             state_out[s] = _moore_output(label)
+            bad = _unprintable(state_out[s])
+            if bad:
+                raise FsmSyntaxError(Diagnostic(f"state '{s}''s output {bad}",
+                                                graph.nodes[s].span, _ONE_LINE))
         initial_output = state_out[initial_ids[0]]
     accepting = {s for s in state_ids
                  if graph.nodes[s].attrs.get("shape", "").lower() == "doublecircle"}
@@ -680,6 +707,9 @@ def to_machine(graph: DotGraph, name: str, kind: Kind = "auto") -> DotMachine:
             out = ""
         if not letter:
             raise _label_error(e, "the edge's label has an empty input letter")
+        bad = _unprintable(letter) or _unprintable(out)
+        if bad:
+            raise _label_error(e, f"the edge's label {bad}", _ONE_LINE)
         sig = valued(INPUT, letter)
         inputs.setdefault(sig)
         emitted: frozenset[str]

@@ -31,7 +31,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Sequence
 
-from ..errors import Diagnostic, FsmUsageError
+from ..errors import Diagnostic, FsmUsageError, first_control
 from .expr import TRUE, Expr, IntLit, to_text, walk
 from .machine import Machine, Transition, Variable
 from .signals import declarations, signal_of, split, value_text
@@ -71,6 +71,15 @@ def _check_names(machine: Machine) -> None:
                 raise FsmUsageError(Diagnostic(
                     f"cannot write {machine.name!r} as .fsm text: {kind} name {n!r} is {why}",
                     None, "names are letters, digits and '_', not starting with a digit"))
+    for name in (*machine.inputs, *machine.outputs):
+        parts = split(name)
+        k = first_control(parts[1]) if parts is not None else None
+        if parts is not None and k is not None:
+            what = "a line break" if parts[1][k] == "\n" else \
+                f"the control character U+{ord(parts[1][k]):04X}"
+            raise FsmUsageError(Diagnostic(
+                f"cannot write {machine.name!r} as .fsm text: a value of {parts[0]!r} holds "
+                f"{what}", None, "a value in a .fsm file is one line of printable text"))
     for t in machine.transitions:
         for node in walk(t.guard):
             # The parser reads "-1" as Neg(IntLit(1)); IntLit(-1) would not come back equal.

@@ -42,7 +42,7 @@ from typing import Any
 from ..engine.limits import Limits, current_limits, limit_text
 from ..engine.model import StateSpace
 from ..engine.search import Search, explore
-from ..errors import Diagnostic, FsmUsageError
+from ..errors import Diagnostic, FsmUsageError, visible
 from ..model.expr import to_text
 from ..model.machine import Machine, Transition
 from ..model.signals import count_symbols
@@ -102,7 +102,7 @@ def graph_dot(name: str, nodes: Sequence[DotNode], edges: Sequence[DotEdge], *,
     >>> print(dot.splitlines()[-2].strip())
     "<x>" -> "<x>" [label="a\\"b"]
     """
-    g = _gv().Digraph(_gv().escape(name))
+    g = _gv().Digraph(_escape(name))
     gattrs = {"fontname": _FONT, "rankdir": "LR", **dict(graph_attrs)}
     if title:
         gattrs.update(label=_label(title, justify=False), labelloc="t", labeljust="c",
@@ -111,21 +111,21 @@ def graph_dot(name: str, nodes: Sequence[DotNode], edges: Sequence[DotEdge], *,
     g.attr("node", fontname=_FONT, **dict(node_attrs))
     g.attr("edge", fontname=_FONT, fontsize="11")
     for n in nodes:
-        g.node(_gv().escape(n.id), label=_label(n.lines), **_plain(n.attrs))
+        g.node(_escape(n.id), label=_label(n.lines), **_plain(n.attrs))
     for e in edges:
         attrs = _plain(e.attrs)
         if e.lines:
             attrs["label"] = _label(e.lines)
-        g.edge(_gv().escape(e.tail), _gv().escape(e.head), **attrs)
+        g.edge(_escape(e.tail), _escape(e.head), **attrs)
     source: str = g.source
     return source
 
 
 def _label(lines: Sequence[str], justify: bool = True) -> str:
     if len(lines) == 1:
-        one: str = _gv().escape(lines[0])  # a NoHtml str: str() would drop the mark
+        one: str = _escape(lines[0])  # a NoHtml str: str() would drop the mark
         return one
-    escaped = [_gv().escape(line) for line in lines]
+    escaped = [_escape(line) for line in lines]
     # Each line escaped on its own, then joined with DOT's own line breaks (``\\l`` ends
     # a left-justified line); nohtml keeps the whole from being read as an HTML label
     # should it start with '<'.
@@ -134,8 +134,16 @@ def _label(lines: Sequence[str], justify: bool = True) -> str:
     return joined
 
 
+def _escape(text: str) -> str:
+    """A name or label line for DOT: control characters written ``\\uXXXX`` (they
+    would make the SVG malformed XML), then graphviz's escape of backslashes and
+    ``<...>`` (so that the escape shows as written)."""
+    escaped: str = _gv().escape(visible(text))
+    return escaped
+
+
 def _plain(attrs: Iterable[tuple[str, str]]) -> dict[str, str]:
-    return {k: _gv().escape(v) if k in ("tooltip", "xlabel") else v for k, v in attrs}
+    return {k: _escape(v) if k in ("tooltip", "xlabel") else v for k, v in attrs}
 
 
 # -- state diagrams -----------------------------------------------------------------------

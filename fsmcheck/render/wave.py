@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from typing import IO, Any, Literal
 from xml.sax.saxutils import escape, quoteattr
 
-from ..errors import Diagnostic, FsmUsageError, did_you_mean
+from ..errors import Diagnostic, FsmUsageError, did_you_mean, visible
 from ..model.machine import Machine
 from ..model.signals import groups, signal_of, values_of
 from ..model.trace import Trace
@@ -305,7 +305,7 @@ def to_svg(wave: Wave) -> str:
     out.append(f'<text x="{_num(left - 12)}" y="{bottom + 23}" text-anchor="end" '
                f'fill="#57606a">reaction</text>')
     out.append("</svg>")
-    return "\n".join(out) + "\n"
+    return visible("\n".join(out)) + "\n"  # XML cannot hold control characters
 
 
 def _bit_row(values: tuple[Any, ...], x: list[float], y0: int, color: str) -> list[str]:

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..checks import CheckOutcome
+from ..errors import visible
 from . import FileReport
 from .evidence import evidence_text
 from .rules import error_rule
@@ -69,5 +70,6 @@ def to_junit(reports: Sequence[FileReport]) -> str:
     for k, v in totals.items():
         root.set(k, str(v))
     ET.indent(root, "  ")
+    # XML 1.0 cannot hold control characters, not even as references: written \uXXXX
     return ('<?xml version="1.0" encoding="utf-8"?>\n'
-            + ET.tostring(root, encoding="unicode") + "\n")
+            + visible(ET.tostring(root, encoding="unicode")) + "\n")

@@ -31,7 +31,8 @@ def test_seed_specs_hold() -> None:
 def test_json_shape() -> None:
     code, data = fsmcheck_json("check", *SEED_SPECS)
     assert code == 0
-    assert set(data) == {"results", "summary"}
+    assert set(data) == {"results", "summary", "errors"}
+    assert data["errors"] == []
     assert data["summary"] == {"holds": 11, "fails": 0, "unknown": 0}
     by_key = {(r["file"], r["check"]): r for r in data["results"]}
     assert len(by_key) == 11
