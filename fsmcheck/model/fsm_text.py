@@ -31,8 +31,8 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Sequence
 
-from ..errors import Diagnostic, FsmUsageError, first_control
-from .expr import TRUE, Expr, IntLit, to_text, walk
+from ..errors import MAX_NESTING, Diagnostic, FsmUsageError, first_control
+from .expr import TRUE, And, Arith, Compare, Expr, IntLit, Neg, Not, Or, Signal, to_text, walk
 from .machine import Machine, Transition, Variable
 from .signals import declarations, signal_of, split, value_text
 
@@ -81,12 +81,51 @@ def _check_names(machine: Machine) -> None:
                 f"cannot write {machine.name!r} as .fsm text: a value of {parts[0]!r} holds "
                 f"{what}", None, "a value in a .fsm file is one line of printable text"))
     for t in machine.transitions:
+        deepest = max((printed_nesting(e) for e in (t.guard, *(a.expr for a in t.assignments))),
+                      default=0)
+        if deepest > MAX_NESTING:
+            raise FsmUsageError(Diagnostic(
+                f"cannot write {machine.name!r} as .fsm text: the transition "
+                f"{t.source} -> {t.target} nests {deepest} deep, and a .fsm file at most "
+                f"{MAX_NESTING} (nested too deeply)", None,
+                "its guard combines guards that were already deep; check the original "
+                "machines instead"))
         for node in walk(t.guard):
             # The parser reads "-1" as Neg(IntLit(1)); IntLit(-1) would not come back equal.
             if isinstance(node, IntLit) and node.value < 0:
                 raise FsmUsageError(Diagnostic(
                     f"cannot write {machine.name!r} as .fsm text: a guard holds the negative "
                     f"literal {node.value}, which would read back as -({-node.value})"))
+
+
+def printed_nesting(e: Expr) -> int:
+    """How deeply ``e`` nests once written by :func:`~fsmcheck.model.expr.to_text` and read
+    by the parser (which refuses more than MAX_NESTING): operators count, and so do the
+    ``x == a`` of a value and the ``-`` of a negative literal; an ``x != a`` is one.
+
+    >>> from fsmcheck.model.expr import Not, Signal, conj
+    >>> printed_nesting(Not(conj(Signal("a"), Signal("x=b"))))
+    3
+    """
+    depth: dict[int, int] = {}
+    stack: list[tuple[Expr, bool]] = [(e, False)]
+    while stack:
+        x, done = stack.pop()
+        if isinstance(x, Not) and isinstance(x.arg, Signal) and "=" in x.arg.name:
+            depth[id(x)] = 1
+            continue
+        kids: tuple[Expr, ...] = (
+            (x.arg,) if isinstance(x, (Not, Neg)) else tuple(x.args) if isinstance(x, (And, Or))
+            else (x.left, x.right) if isinstance(x, (Arith, Compare)) else ())
+        if not kids:
+            depth[id(x)] = int((isinstance(x, Signal) and "=" in x.name)
+                               or (isinstance(x, IntLit) and x.value < 0))
+        elif done:
+            depth[id(x)] = 1 + max(depth[id(k)] for k in kids)
+        else:
+            stack.append((x, True))
+            stack.extend((k, False) for k in kids)
+    return depth[id(e)]
 
 
 def _var_decl(v: Variable) -> str:

@@ -9,13 +9,17 @@ from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fsmcheck.analyses.simulate import is_trace
 from fsmcheck.cli.main import main
-from fsmcheck.errors import MAX_NESTING, FsmError
+from fsmcheck.errors import MAX_NESTING, FsmError, FsmUsageError
 from fsmcheck.lang import formula as T
 from fsmcheck.lang.loader import load_file, load_text
 from fsmcheck.model import expr as E
+from fsmcheck.model.fsm_text import to_fsm_text, without_lines
+from fsmcheck.model.machine import Machine, Transition, Variable
 from fsmcheck.model.trace import Trace
 
 N = MAX_NESTING
@@ -173,3 +177,46 @@ def test_specs_at_the_limit_go_through_every_command(name: str, tmp_path: Path) 
         code, out, err = cli(*args)
         assert code in (0, 1, 3), (argv, err)
         assert "internal error" not in err and "Traceback" not in err
+
+
+# -- written text reads back, or is refused (compose, minimise) --------------------------------
+
+LEAVES = [E.Signal("a"), E.Signal("x=p"), E.Compare("==", E.Var("c"), E.Neg(E.IntLit(1))),
+          E.Compare("<", E.Var("c"), E.IntLit(2))]
+
+
+@st.composite
+def deep_guards(draw: st.DrawFn) -> E.Expr:
+    """A guard nested around the limit: a chain of wrappers over a leaf, each a negation,
+    a conjunction or disjunction with another leaf, or arithmetic inside a comparison."""
+    g: E.Expr = draw(st.sampled_from(LEAVES))
+    number: E.Expr = E.Var("c")
+    for _ in range(draw(st.integers(N - 6, N + 3))):
+        kind = draw(st.integers(0, 3))
+        if kind == 0:
+            g = E.Not(g)
+        elif kind == 1:
+            g = E.And((g, draw(st.sampled_from(LEAVES))))
+        elif kind == 2:
+            g = E.Or((draw(st.sampled_from(LEAVES)), g))
+        else:
+            number = E.Arith(draw(st.sampled_from("+-*")), number, E.IntLit(1))
+            g = E.And((g, E.Compare("==", number, E.IntLit(0))))
+    return g
+
+
+@settings(max_examples=60)
+@given(deep_guards())
+def test_fsm_text_writes_what_reads_back_and_refuses_the_rest(guard: E.Expr) -> None:
+    m = Machine("D", ("a", "x=p", "x=q"), (), ("s",), ("s",), (Transition("s", "s", guard),),
+                variables=(Variable("c", -2, 2, 0),))
+    try:
+        text = to_fsm_text(m)
+    except FsmUsageError as err:
+        assert "nested too deeply" in err.render()
+        with pytest.raises(FsmError, match="nested too deeply"):  # the parser agrees
+            load_text(f"machine D {{\n input a, x : {{p, q}}\n var c : -2..2 = 0\n"
+                      f" initial s\n s -> s when {E.to_text(guard)}\n}}\n")
+        return
+    again = load_text(text).machine("D")
+    assert without_lines(again).transitions == without_lines(m).transitions
