@@ -7,7 +7,8 @@ so ``$ echo $?`` shows the exit code of the command before it; the lines up to t
 ``...`` ends the compared part of an output. Commands run in a scratch directory where
 the repository's files are linked, so files they write
 land there, not in the repository (every top-level entry of the repository is linked
-there, and ``../shared`` is the shared folder beside the clone, as in CI). Durations
+there, the directories holding specs are copied, and ``../shared`` is the shared folder
+beside the clone, as in CI). Durations
 such as ``1.49s`` are not compared.
 """
 
@@ -15,12 +16,17 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 import subprocess
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+# Spec files import each other by relative paths, and imports read only inside the
+# directory tree they are checked from (README, Reliability): the directories that hold
+# specs are real directories of the scratch copy, not links out of it.
+_COPIED = ("specs", "examples", "tests")
 _FENCE = re.compile(r"^(```[a-z]*\n)(\$ .*?)^```", re.S | re.M)
 _MARK = "\x1eFSMCHECK-README-END\x1e"
 
@@ -84,7 +90,10 @@ def run_session(session: Session) -> list[list[str]]:
         work = Path(tmp) / "work"
         work.mkdir()
         for entry in ROOT.iterdir():
-            if entry.name != ".git":
+            if entry.name in _COPIED:
+                shutil.copytree(entry, work / entry.name,
+                                ignore=shutil.ignore_patterns("__pycache__", ".pytest_cache"))
+            elif entry.name != ".git":
                 os.symlink(entry, work / entry.name)
         if (ROOT.parent / "shared").exists():  # ../shared/corpora, as beside the clone
             os.symlink(ROOT.parent / "shared", Path(tmp) / "shared")
