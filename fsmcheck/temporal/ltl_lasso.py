@@ -14,11 +14,12 @@ links give a shortest path from an initial state to any state.
   when the component was found (:mod:`.ltl_emptiness` looks each time the product
   explored has grown fourfold, at the end of a level, and at the end). Its cycle starts
   there and is made of shortest paths inside that component: to an edge that meets the
-  first acceptance bit still missing (set or fairness guard), and so on, then back to the
-  entry. So the stem is as short as any, but the cycle is the greedy one: shortest per
-  segment, not always the shortest cycle through every bit, and a lasso with a longer
-  stem may have a shorter cycle (finding the shortest lasso of a product needs a search
-  per accepting state, which fsmcheck does not do).
+  first acceptance bit still missing (set or fairness guard; an edge back into the entry
+  first, among those as near), and so on, then back to the entry. So the stem is as
+  short as any, but the cycle is the greedy one: shortest per segment, not always the
+  shortest cycle through every bit, and a lasso with a longer stem may have a shorter
+  cycle (finding the shortest lasso of a product needs a search per accepting state,
+  which fsmcheck does not do).
 """
 
 from __future__ import annotations
@@ -98,7 +99,7 @@ def find_lasso(p: Product, component: Accepting) -> tuple[Path, int]:
     here, missing = entry, p.all
     while missing:
         bit = missing & -missing
-        segment = _segment(arrays, here, bit, None)
+        segment = _segment(arrays, here, bit, None, entry)
         assert segment is not None, "an accepting component lacks an acceptance bit"
         for k, (u, v) in enumerate(segment):
             want = bit if k == len(segment) - 1 else 0
@@ -108,17 +109,19 @@ def find_lasso(p: Product, component: Accepting) -> tuple[Path, int]:
             missing &= ~acc
         here = segment[-1][1]
     if here != entry or not cycle:
-        back = _segment(arrays, here, 0, entry)
+        back = _segment(arrays, here, 0, entry, entry)
         assert back is not None, "an accepting component is not strongly connected"
         cycle += [(u, p.reactions(u, v)[0][1]) for u, v in back]
     return stem + cycle, len(stem)
 
 
 def _segment(arrays: tuple[Any, Any, Any, Any], source: int, want: int,
-             target: int | None) -> list[tuple[int, int]] | None:
+             target: int | None, entry: int) -> list[tuple[int, int]] | None:
     """A shortest path inside the component from ``source`` (at least one edge) whose
     last edge carries acceptance bit ``want`` (or, with ``target``, ends there), as the
-    (from, to) pairs of its edges: breadth first, a level of states at a time."""
+    (from, to) pairs of its edges: breadth first, a level of states at a time. Of the
+    edges that end such a path at the same length, one back into ``entry`` (which
+    closes the cycle) comes first, then the first met."""
     import numpy as np
 
     indptr, targets, acc, inside = arrays
@@ -136,7 +139,8 @@ def _segment(arrays: tuple[Any, Any, Any, Any], source: int, want: int,
         within = inside[to]
         hit = within & ((acc[edges] & want) != 0 if target is None else to == target)
         if hit.any():
-            k = int(np.argmax(hit))
+            home = hit & (to == entry)
+            k = int(np.argmax(home if home.any() else hit))
             chain = [int(frontier[rows[k]])]
             while chain[-1] != source:
                 chain.append(parent[chain[-1]])

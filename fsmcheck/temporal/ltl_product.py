@@ -323,10 +323,10 @@ class Product:
                 if n is None:
                     n = self._add(t + q2, i)
                 out[n] = out.get(n, 0) | acc
-        if g.edges:
-            for n in sorted(out):
+        if g.edges:  # in the order first met, as the vector expansion stores them
+            for n, acc in out.items():
                 g.targets.append(n)
-                g.acc.append(out[n])
+                g.acc.append(acc)
             g.ends.append(len(g.targets))
             if len(g.targets) > MAX_NUMBER:
                 raise ProductLimit(f"more than {MAX_NUMBER:,} product edges")
@@ -405,6 +405,9 @@ class _Arrays:
             if size <= DENSE_INDEX else _SortedIndex(keys)
         del keys
         product.index = {}
+        # distinct codes of a chunk: a scratch table over the codes when it is small
+        self.seen = np.zeros(space.size, dtype=np.int32) if space.size <= DENSE_INDEX \
+            else None
 
     def _rows(self, codes: Arr) -> tuple[Arr, Arr, Arr]:
         """Every reaction of ``codes`` (source position, target code or -1, present
@@ -418,12 +421,17 @@ class _Arrays:
             src, tgt, care, value, emits = self.split(space, src, tgt, care, value, emits)
         return src, tgt, (value & care & space.input_mask) | (emits & space.visible_mask)
 
-    def _letters(self, codes: Arr, nodes: Arr) -> tuple[Arr, Arr, Arr]:
+    def _letters(self, codes: Arr, nodes: Arr) -> tuple[Arr, Arr, Arr, bool]:
         """Every reaction of ``codes`` (position in ``codes``, target code or -1, mask
-        of the atoms it satisfies), in the per-state order. Each distinct code is
-        expanded once (a code comes with as many nodes as the automaton is in there)."""
+        of the atoms it satisfies), in the per-state order, and whether some code has
+        two reactions to one target. Each distinct code is expanded once (a code comes
+        with as many nodes as the automaton is in there)."""
         np, product = self.np, self.product
-        distinct, which = np.unique(codes, return_inverse=True)
+        if self.seen is not None:
+            first, which = _first_occurrences(np, self.seen, codes)
+            distinct = codes[first]
+        else:
+            distinct, which = np.unique(codes, return_inverse=True)
         src, tgt, bits = self._rows(distinct)
         per_code = np.bincount(src, minlength=len(distinct))
         if not per_code.all():
@@ -431,16 +439,23 @@ class _Arrays:
             if len(self.goals):
                 dead = per_code[which] == 0
                 product.dead_goal |= bool(np.isin(nodes[dead], self.goals).any())
+        several = per_code[src] > 1
+        repeats = False
+        if several.any():
+            s2, t2 = src[several], tgt[several]
+            order = np.lexsort((t2, s2))
+            repeats = bool(((s2[order][1:] == s2[order][:-1])
+                            & (t2[order][1:] == t2[order][:-1])).any())
         mask = np.zeros(len(src), dtype=np.int64)
         row_codes = distinct[src]
         for k, f in enumerate(self.atoms):
             mask |= f(row_codes, bits).astype(np.int64) << k
-        first = np.cumsum(per_code) - per_code
+        start = np.cumsum(per_code) - per_code
         cnt = per_code[which]
         rep = np.repeat(np.arange(len(codes), dtype=np.int64), cnt)
         rows = np.arange(len(rep), dtype=np.int64) - np.repeat(np.cumsum(cnt) - cnt, cnt) \
-            + first[which][rep]
-        return rep, tgt[rows], mask[rows]
+            + start[which][rep]
+        return rep, tgt[rows], mask[rows], repeats
 
     def expand(self, i: int, stop: int, max_states: int | None) -> str | None:
         """Expand states ``i .. stop-1``: number their new successors, store their
@@ -451,7 +466,7 @@ class _Arrays:
         frontier = keys[i:stop].copy()
         del keys
         codes, qs = np.divmod(frontier, nq)
-        src, tgt, mask = self._letters(codes, qs)
+        src, tgt, mask, repeats = self._letters(codes, qs)
         q = qs[src]
         pos = self.pos[q]
         ok = ((mask & pos) == pos) & ((mask & self.neg[q]) == 0)
@@ -484,7 +499,7 @@ class _Arrays:
         if last is not None:  # the state whose successors reach max_states is the last
             event, stop, violation = "max-states", last + 1, None
         if g.edges:
-            self._store_edges(i, stop, src, numbers, acc)
+            self._store_edges(i, stop, src, numbers, acc, repeats)
         g.expanded = stop
         if violation is not None:
             return "violation"
@@ -515,25 +530,29 @@ class _Arrays:
         self.index.add(new_keys[:take], np.arange(n, n + take, dtype=np.int64))
         return last
 
-    def _store_edges(self, i: int, stop: int, src: Arr, numbers: Arr, acc: Arr) -> None:
-        """Append the edges of states ``i .. stop-1``: one per (source, target), masks
-        or-ed, by target number."""
+    def _store_edges(self, i: int, stop: int, src: Arr, numbers: Arr, acc: Arr,
+                     repeats: bool) -> None:
+        """Append the edges of states ``i .. stop-1`` in the order first met: one per
+        (source, target), masks or-ed. Only when a code has two reactions to one target
+        (``repeats``) can an edge repeat, and only then are they sorted out."""
         np, g = self.np, self.product.graph
         keep = (numbers >= 0) & (src < stop - i)
-        pair = (src[keep] << 31) | numbers[keep]
-        order = np.argsort(pair, kind="stable")
-        pair = pair[order]
-        heads = np.flatnonzero(np.r_[True, pair[1:] != pair[:-1]]) if len(pair) \
-            else np.zeros(0, dtype=np.int64)
-        merged = np.bitwise_or.reduceat(acc[keep][order], heads) if len(heads) \
-            else np.zeros(0, dtype=np.int64)
-        pair = pair[heads]
-        per_state = np.bincount(pair >> 31, minlength=stop - i)
+        sources, targets, acc = src[keep], numbers[keep], acc[keep]
+        if repeats and len(sources):
+            pair = (sources << 31) | targets
+            order = np.argsort(pair, kind="stable")
+            ordered = pair[order]
+            heads = np.flatnonzero(np.r_[True, ordered[1:] != ordered[:-1]])
+            merged = np.bitwise_or.reduceat(acc[order], heads)
+            firsts = np.argsort(order[heads], kind="stable")  # back to the order first met
+            pair, acc = ordered[heads][firsts], merged[firsts]
+            sources, targets = pair >> 31, pair & MAX_NUMBER
+        per_state = np.bincount(sources, minlength=stop - i)
         base = g.ends[-1] if len(g.ends) else 0
-        if base + len(pair) > MAX_NUMBER:
+        if base + len(targets) > MAX_NUMBER:
             raise ProductLimit(f"more than {MAX_NUMBER:,} product edges")
-        g.extend("targets", pair & MAX_NUMBER)
-        g.extend("acc", merged)
+        g.extend("targets", targets)
+        g.extend("acc", acc)
         g.extend("ends", base + np.cumsum(per_state))
 
     def goals_among(self, first: int, on_goal: Callable[[int], bool]) -> bool:
@@ -545,6 +564,20 @@ class _Arrays:
         hits = np.flatnonzero(np.isin(keys[first:] % self.nq, self.goals)) + first
         del keys
         return any(on_goal(int(n)) for n in hits)
+
+
+def _first_occurrences(np: Any, table: Arr, keys: Arr) -> tuple[Arr, Arr]:
+    """For ``keys`` (repeats allowed) whose entries in ``table`` are 0: a mask of the
+    first occurrence of each key, and for every entry the rank of its key among those
+    first occurrences. Linear, without sorting: each key's entry holds minus its first
+    position for a moment, then 0 again."""
+    at = np.arange(1, len(keys) + 1, dtype=np.int32)
+    table[keys] = -len(keys) - 1
+    np.maximum.at(table, keys, -at)
+    first_at = -table[keys] - 1
+    table[keys] = 0
+    first = first_at == at - 1
+    return first, (np.cumsum(first) - 1)[first_at]
 
 
 class _DenseIndex:
@@ -565,17 +598,8 @@ class _DenseIndex:
         return self.table[keys].astype(self.np.int64) - 1
 
     def first_occurrences(self, keys: Arr) -> tuple[Arr, Arr]:
-        """For keys not found yet (repeats allowed): a mask of the first occurrence of
-        each, and for every entry the rank of its key among those first occurrences.
-        Linear: each key's entry holds minus its first position for a moment."""
-        np, table = self.np, self.table
-        at = np.arange(1, len(keys) + 1, dtype=np.int32)
-        table[keys] = -len(keys) - 1
-        np.maximum.at(table, keys, -at)
-        first_at = -table[keys] - 1
-        table[keys] = 0
-        first = first_at == at - 1
-        return first, (np.cumsum(first) - 1)[first_at]
+        """For keys not found yet: :func:`_first_occurrences` in the table."""
+        return _first_occurrences(self.np, self.table, keys)
 
     def add(self, keys: Arr, numbers: Arr) -> None:
         self.table[keys] = numbers + 1

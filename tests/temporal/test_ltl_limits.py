@@ -46,10 +46,12 @@ def test_the_limit_is_the_same_whichever_expansion_ran() -> None:
 
 
 def test_the_time_limit_stops_a_large_product_within_it() -> None:
+    """Within a second of the limit (the issue's bound), numpy and scipy loaded."""
     big = lights(4, 8).systems["Lights"]  # 884,736 product states
+    check_ltl(SYSTEM, LIVENESS, vector=True)  # loads numpy and scipy
     start = time.monotonic()
     r = check_ltl(big, LIVENESS, limits=Limits(timeout=0.3))
-    assert time.monotonic() - start < 2.0
+    assert time.monotonic() - start < 1.3
     assert r.status == "unknown" and "stopped at the time limit (--timeout)" in r.message
     assert 0 < product_states(r.message) < 884_736
 
