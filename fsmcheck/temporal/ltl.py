@@ -56,7 +56,7 @@ from ..lang.formula import Formula, Not, to_string
 from ..model import expr as E
 from ..results import CheckResult
 from .fairness import Fairness
-from .ltl_emptiness import find_accepting, viable_nodes
+from .ltl_emptiness import AcceptingCycles, viable_nodes
 from .ltl_lasso import (
     confirm_lasso,
     find_lasso,
@@ -281,17 +281,19 @@ class _Check:
     def liveness(self, formula: Formula) -> CheckResult:
         """Any other formula: an accepting cycle of the product, as a lasso."""
         viable = viable_nodes(self.buchi)
+        cycles: AcceptingCycles | None = None
         component = None
         next_check = FIRST_CHECK
 
         def on_level() -> bool:
-            nonlocal component, next_check
+            nonlocal component, cycles, next_check
             p = self.product
             assert p is not None
             if p.graph.expanded < next_check:
                 return False
             next_check = GROWTH * p.graph.expanded
-            component = find_accepting(p, viable, self.budget)
+            cycles = cycles or AcceptingCycles(p, viable)
+            component = cycles.find(self.budget)
             return component is not None
 
         p, how = self.explore(bool(viable), on_level=on_level if viable else None)
@@ -300,7 +302,7 @@ class _Check:
             return stopped
         if how == "complete" and viable:
             try:
-                component = find_accepting(p, viable, self.budget)
+                component = (cycles or AcceptingCycles(p, viable)).find(self.budget)
             except LimitReached as stop:
                 return self.unknown(stop.limit)
         if component is None:

@@ -28,23 +28,30 @@ degeneralised product (as many copies as sets) or a sweep per set. One C pass of
 components decides generalised acceptance and fairness at once: a component is accepting
 when the or of its internal edges' masks has every bit.
 
-Before the components are computed, the states whose automaton node lies in no
-*viable* component of the automaton are set aside: a cycle of the product projects onto
-a cycle of the automaton inside one of its components, so an accepting one needs a
-component with a cycle whose nodes together meet every acceptance set of the automaton.
-For the usual negations ``F (p && ...)`` that sets aside the states of the node that
-waits for ``p``, most of the product.
+A large product's search keeps, from one look to the next, the subgraph of the states
+whose automaton node lies in a *viable* component of the automaton (below), grown by
+what was explored since; each look trims it to the states that both reach a cycle and
+are reached from one (peeling, a level at a time, the states without a successor, and
+those without a predecessor, left), which holds every cycle. When nothing is left there
+is no cycle, and no strong components are computed (scipy is not even imported).
+
+The states outside viable components are set aside because a cycle of the product
+projects onto a cycle of the automaton inside one of its components, so an accepting one
+needs a component with a cycle whose nodes together meet every acceptance set of the
+automaton. For the usual negations ``F (p && ...)`` that sets aside the states of the
+node that waits for ``p``, most of the product.
 """
 
 from __future__ import annotations
 
+from array import array
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from ..engine.limits import Budget
 from ..engine.search import SWITCH_AT
-from .ltl_product import Product
+from .ltl_product import Product, extend
 from .ltl_tableau import Buchi
 
 # What the strong components of a large product take, at most (measured on products of
@@ -125,27 +132,174 @@ def viable_nodes(buchi: Buchi) -> frozenset[int]:
                      if comp[q] in cyclic and meets[comp[q]] & full == full)
 
 
-def find_accepting(product: Product, viable: frozenset[int],
-                   budget: Budget | None = None) -> Accepting | None:
-    """An accepting component of the product explored so far, the one nearest the
-    initial states; None when there is none (in the part explored).
+class AcceptingCycles:
+    """Finds an accepting component of a product each time it is asked (while the
+    product grows, and at the end), the one nearest the initial states.
 
-    Raises
-    ------
-    LimitReached
-        On a large product, when ``budget`` leaves no room for the working arrays, or
-        less time than the components would take at :data:`SECONDS_PER_EDGE`.
+    On a large product the subgraph of the states of viable nodes is kept from one
+    look to the next, in arrays grown by what was explored since (the states numbered
+    and the edges of the states expanded), so a look costs the new part of the product
+    and the strong components of that subgraph, not a pass over the whole product.
     """
-    g = product.graph
-    if g.count >= SWITCH_AT:
+
+    def __init__(self, product: Product, viable: frozenset[int]):
+        self.product, self.viable = product, viable
+        self.numbered = 0  # states whose node has been looked at
+        self.expanded = 0  # states whose edges have been taken
+        self.states = array("q")  # the viable states, increasing
+        self.mask = array("B")  # whether each state numbered is viable
+        self.source = array("i")  # edges between them, by position in ``states``
+        self.target = array("i")
+        self.acc = array(product.graph.acc.typecode)
+
+    def find(self, budget: Budget | None = None) -> Accepting | None:
+        """The accepting component nearest the initial states in the product explored
+        so far, or None.
+
+        Raises
+        ------
+        LimitReached
+            On a large product, when ``budget`` leaves no room for the working arrays, or
+            less time than the components would take at :data:`SECONDS_PER_EDGE`.
+        """
+        g = self.product.graph
+        if g.count < SWITCH_AT:
+            return _find_small(self.product, self.viable)
         if budget is not None:
-            edges = len(g.targets)
+            edges = len(g.targets) - (g.ends[self.expanded - 1] if self.expanded else 0) \
+                + len(self.target)
             if not budget.room(WORK_BYTES_PER_EDGE * edges + WORK_BYTES_PER_STATE * g.count):
                 raise budget.stop("max-memory", g.count, g.depth)
             left = budget.remaining()
             if left is not None and left < SECONDS_PER_EDGE * edges:
                 raise budget.stop("timeout", g.count, g.depth)
-        return _find_large(product, viable)
+        self._grow()
+        return self._components()
+
+    def _grow(self) -> None:
+        """Take in the states numbered and the edges of the states expanded since (of
+        the viable states only)."""
+        import numpy as np
+
+        g, nq = self.product.graph, self.product.nq
+        node_viable = np.zeros(nq, dtype=bool)
+        node_viable[sorted(self.viable)] = True
+        keys = g.view("keys")
+        fresh = node_viable[keys[self.numbered:] % nq]
+        del keys
+        extend(self.states, np.flatnonzero(fresh) + self.numbered)
+        extend(self.mask, fresh)
+        self.numbered = g.count
+        done = g.expanded
+        if done > self.expanded:
+            mask = np.frombuffer(self.mask, dtype=np.uint8).view(bool)
+            sources = np.flatnonzero(mask[self.expanded:done]) + self.expanded
+            ends = g.view("ends")
+            stops = ends[sources]
+            starts = np.where(sources > 0, ends[np.maximum(sources - 1, 0)], 0)
+            counts = stops - starts
+            edges = np.arange(counts.sum(), dtype=np.int64) \
+                - np.repeat(np.cumsum(counts) - counts, counts) + np.repeat(starts, counts)
+            tgt = g.view("targets")[edges]
+            inner = mask[tgt]
+            src = np.repeat(sources, counts)[inner]
+            states = np.frombuffer(self.states, dtype=np.int64)
+            extend(self.source, np.searchsorted(states, src))
+            extend(self.target, np.searchsorted(states, tgt[inner]))
+            extend(self.acc, g.view("acc")[edges[inner]])
+            del mask, states, ends
+            self.expanded = done
+
+    def _components(self) -> Accepting | None:
+        """Strong components of the viable subgraph, after trimming it to the states
+        that both reach a cycle and are reached from one (every cycle lies there; when
+        none is left there is no cycle, and scipy is not needed)."""
+        import numpy as np
+
+        n = len(self.states)
+        s = np.frombuffer(self.source, dtype=np.int32) if len(self.source) \
+            else np.zeros(0, dtype=np.int32)
+        t = np.frombuffer(self.target, dtype=np.int32) if len(self.target) \
+            else np.zeros(0, dtype=np.int32)
+        acc = np.frombuffer(self.acc, dtype=self.product.graph.dtype("acc")) \
+            if len(self.acc) else np.zeros(0, dtype=np.uint8)
+        alive = reach_cycles(n, s, t) & reach_cycles(n, t, s)
+        left = np.flatnonzero(alive)
+        if not len(left):
+            return None
+        inner = alive[s] & alive[t]
+        renumber = np.cumsum(alive) - 1
+        s, t, acc = renumber[s[inner]].astype(np.int32), renumber[t[inner]].astype(np.int32), \
+            acc[inner]
+        labels, count = _strong_components(len(left), s, t)
+        internal = labels[s] == labels[t]
+        comps, acc = labels[s[internal]], acc[internal]
+        good = np.zeros(count, dtype=bool)
+        good[comps] = True  # has an internal edge
+        for bit in range(self.product.acc_bits):
+            has = np.zeros(count, dtype=bool)
+            has[comps[(acc >> bit) & 1 == 1]] = True
+            good &= has
+        hit = good[labels]
+        if not hit.any():
+            return None
+        first = int(np.argmax(hit))
+        states = np.frombuffer(self.states, dtype=np.int64)
+        members = states[left[labels == labels[first]]]
+        return Accepting(int(states[left[first]]), members)
+
+
+def _strong_components(n: int, s: Any, t: Any) -> tuple[Any, int]:
+    """scipy's strong components of the graph on ``n`` states with edges ``s -> t``
+    (int32, grouped by source, no edge twice): labels and their count."""
+    import numpy as np
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    indptr = np.zeros(n + 1, dtype=np.int32)
+    np.cumsum(np.bincount(s, minlength=n), out=indptr[1:])
+    # The edge weights are never read: one shared 1.0 (a zero-stride array) stands for
+    # them. Edges are distinct per state (the product merges parallel ones), which
+    # scipy's strong components need: with a repeated edge it can loop forever.
+    matrix = csr_matrix((np.broadcast_to(np.float64(1), t.shape), t, indptr), shape=(n, n))
+    count, labels = connected_components(matrix, directed=True, connection="strong")
+    return labels, int(count)
+
+
+def reach_cycles(count: int, sources: Any, targets: Any) -> Any:
+    """For each of ``count`` states of the graph with edges ``sources[k] ->
+    targets[k]`` (numpy arrays), whether a path from it reaches a cycle (a numpy
+    mask): the others are peeled off, those without a successor first, then those
+    whose successors are all peeled, a level at a time.
+
+    >>> import numpy as np
+    >>> reach_cycles(4, np.array([0, 1, 2, 2]), np.array([1, 2, 2, 3])).tolist()
+    [True, True, True, False]
+    """
+    import numpy as np
+
+    degree = np.bincount(sources, minlength=count)
+    order = np.argsort(targets, kind="stable")
+    preds = np.asarray(sources)[order]  # predecessors, grouped by target
+    bounds = np.searchsorted(np.asarray(targets)[order],
+                             np.arange(count + 1, dtype=np.int64))
+    dead = degree == 0
+    frontier = np.flatnonzero(dead)
+    while len(frontier):
+        starts, stops = bounds[frontier], bounds[frontier + 1]
+        counts = stops - starts
+        k = np.arange(counts.sum(), dtype=np.int64) \
+            - np.repeat(np.cumsum(counts) - counts, counts) + np.repeat(starts, counts)
+        who, lost = np.unique(preds[k], return_counts=True)
+        degree[who] -= lost
+        frontier = who[(degree[who] == 0) & ~dead[who]]
+        dead[frontier] = True
+    return ~dead
+
+
+def _find_small(product: Product, viable: frozenset[int]) -> Accepting | None:
+    """The same on a small product, by Tarjan's algorithm in Python."""
+    g = product.graph
     nq, keys = product.nq, g.keys
     states = [i for i in range(g.expanded) if keys[i] % nq in viable]
     inside = set(states)
@@ -169,50 +323,3 @@ def find_accepting(product: Product, viable: frozenset[int],
         return None
     entry = good[0]
     return Accepting(entry, [i for i in states if comp[i] == comp[entry]])
-
-
-def _find_large(product: Product, viable: frozenset[int]) -> Accepting | None:
-    import numpy as np
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    g = product.graph
-    n, done = g.count, g.expanded
-    keys = g.view("keys")
-    keep = np.zeros(n, dtype=bool)
-    keep[:done] = np.isin(keys[:done] % product.nq, np.array(sorted(viable), dtype=np.int64))
-    del keys
-    sub = np.flatnonzero(keep)
-    if not len(sub):
-        return None
-    degree = np.diff(g.indptr()[:done + 1])
-    targets = g.view("targets")
-    src = np.repeat(np.arange(done, dtype=np.int32), degree)
-    inner = keep[src] & keep[targets]
-    renumber = np.full(n, -1, dtype=np.int32)
-    renumber[sub] = np.arange(len(sub), dtype=np.int32)
-    s, t = renumber[src[inner]], renumber[targets[inner]]
-    acc = g.view("acc")[inner]
-    del targets, src, inner, renumber
-    indptr = np.zeros(len(sub) + 1, dtype=np.int32)
-    np.cumsum(np.bincount(s, minlength=len(sub)), out=indptr[1:])
-    # The edge weights are never read: one shared 1.0 (a zero-stride array) stands for
-    # them. Edges are distinct per state (the product merges parallel ones), which
-    # scipy's strong components need: with a repeated edge it can loop forever.
-    matrix = csr_matrix((np.broadcast_to(np.float64(1), t.shape), t, indptr),
-                        shape=(len(sub), len(sub)))
-    count, labels = connected_components(matrix, directed=True, connection="strong")
-    del matrix, indptr
-    internal = labels[s] == labels[t]
-    comps, acc = labels[s[internal]], acc[internal]
-    good = np.zeros(count, dtype=bool)
-    good[comps] = True  # has an internal edge
-    for bit in range(product.acc_bits):
-        has = np.zeros(count, dtype=bool)
-        has[comps[(acc >> bit) & 1 == 1]] = True
-        good &= has
-    hit = good[labels]
-    if not hit.any():
-        return None
-    first = int(np.argmax(hit))
-    return Accepting(int(sub[first]), sub[labels == labels[first]])

@@ -50,7 +50,7 @@ from ..lang.formula import (
 from ..model import expr as E
 from ..model.trace import Blocked, Trace
 from .fairness import Fairness
-from .ltl_emptiness import Accepting
+from .ltl_emptiness import Accepting, reach_cycles
 from .ltl_product import Product
 
 Path = list[tuple[int, Edge]]  # (product state number, reaction taken from it)
@@ -158,31 +158,13 @@ def _segment(arrays: tuple[Any, Any, Any, Any], source: int, want: int,
 
 def go_on_forever(p: Product) -> Any:
     """For every state of a complete product, whether an infinite path starts there
-    (a numpy mask): the states that do not are peeled off, those without a successor
-    first, then those whose successors are all peeled, level by level."""
+    (a numpy mask, by :func:`.ltl_emptiness.reach_cycles`)."""
     import numpy as np
 
     g = p.graph
-    indptr = g.indptr()
-    degree = np.diff(indptr)
-    targets = g.view("targets").astype(np.int64)
+    degree = np.diff(g.indptr())
     src = np.repeat(np.arange(g.count, dtype=np.int64), degree)
-    order = np.argsort(targets, kind="stable")
-    preds = src[order]  # predecessors, grouped by target
-    bounds = np.searchsorted(targets[order], np.arange(g.count + 1, dtype=np.int64))
-    del targets, src, order
-    dead = degree == 0
-    frontier = np.flatnonzero(dead)
-    while len(frontier):
-        starts, stops = bounds[frontier], bounds[frontier + 1]
-        counts = stops - starts
-        k = np.arange(counts.sum(), dtype=np.int64) \
-            - np.repeat(np.cumsum(counts) - counts, counts) + np.repeat(starts, counts)
-        who, lost = np.unique(preds[k], return_counts=True)
-        degree[who] -= lost
-        frontier = who[(degree[who] == 0) & ~dead[who]]
-        dead[frontier] = True
-    return ~dead
+    return reach_cycles(g.count, src, g.view("targets"))
 
 
 def _letter_env(space: StateSpace, code: int, e: Edge) -> Letter:

@@ -111,10 +111,7 @@ class ProductGraph:
 
     def extend(self, name: str, values: Arr) -> None:
         """Append a numpy array to one of the arrays (converted to its type)."""
-        import numpy as np
-
-        data: Any = np.ascontiguousarray(values, dtype=self.dtype(name))
-        getattr(self, name).frombytes(memoryview(data).cast("B"))
+        extend(getattr(self, name), values)
 
     def indptr(self) -> Arr:
         """CSR row pointers over every state (those not expanded have no edges)."""
@@ -130,6 +127,17 @@ class ProductGraph:
     def nbytes(self) -> int:
         return sum(a.itemsize * len(a) for a in (self.keys, self.parent, self.ends,
                                                   self.targets, self.acc))
+
+
+def extend(target: array, values: Arr) -> None:  # type: ignore[type-arg]
+    """Append the numpy array ``values`` to the :mod:`array` array ``target``, converted
+    to its type (one copy)."""
+    import numpy as np
+
+    dtype = {"q": np.int64, "i": np.int32, "B": np.uint8, "H": np.uint16, "I": np.uint32,
+             "Q": np.uint64}[target.typecode]
+    data: Any = np.ascontiguousarray(values, dtype=dtype)
+    target.frombytes(memoryview(data).cast("B"))
 
 
 Letters = list[tuple[int, Edge]]  # each reaction from a code with the mask of its atoms

@@ -117,7 +117,8 @@ def test_a_limit_gives_unknown_never_holds() -> None:
     assert r.status == "unknown" and "state limit" in r.message
 
 
-@pytest.mark.parametrize("name", ["fsmcheck.temporal.ltl_normal", "fsmcheck.temporal.ltl_tableau"])
+@pytest.mark.parametrize("name", ["fsmcheck.temporal.ltl_normal", "fsmcheck.temporal.ltl_tableau",
+                                  "fsmcheck.temporal.ltl_emptiness"])
 def test_the_modules_examples_run(name: str) -> None:
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     assert result.failed == 0 and result.attempted > 0
