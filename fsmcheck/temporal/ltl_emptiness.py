@@ -279,10 +279,9 @@ def reach_cycles(count: int, sources: Any, targets: Any) -> Any:
     import numpy as np
 
     degree = np.bincount(sources, minlength=count)
-    order = np.argsort(targets, kind="stable")
-    preds = np.asarray(sources)[order]  # predecessors, grouped by target
-    bounds = np.searchsorted(np.asarray(targets)[order],
-                             np.arange(count + 1, dtype=np.int64))
+    preds = np.asarray(sources)[np.argsort(targets, kind="stable")]  # grouped by target
+    bounds = np.zeros(count + 1, dtype=np.int64)
+    np.cumsum(np.bincount(targets, minlength=count), out=bounds[1:])
     dead = degree == 0
     frontier = np.flatnonzero(dead)
     while len(frontier):

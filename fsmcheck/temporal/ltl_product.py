@@ -47,6 +47,7 @@ Arr = Any  # numpy arrays (imported only by the vector expansion)
 
 CHUNK = 1 << 16  # frontier product states expanded at once by numpy
 TEMPORARIES = 600  # bytes of numpy temporaries per product state of a chunk, at most
+TABLE = 1 << 16  # largest automaton table over (node, letter) kept; bit tests beyond
 DENSE_INDEX = 1 << 27  # largest packed product space numbered by a dense table (int32)
 MAX_NUMBER = (1 << 31) - 1  # state numbers and edge targets are int32 (scipy's indices)
 
@@ -406,6 +407,8 @@ class _Arrays:
         self.goals = np.array(sorted(goals), dtype=np.int64)
         self.fair = [(bit.bit_length() - 1, product.shift + k)
                      for k, bit in enumerate(product.fair_bits)]
+        self.width = len(b.atoms)
+        self.table = self._transitions() if self.nq << self.width <= TABLE else None
         g = product.graph
         size = space.size * self.nq
         keys = g.view("keys")
@@ -416,6 +419,19 @@ class _Arrays:
         # distinct codes of a chunk: a scratch table over the codes when it is small
         self.seen = np.zeros(space.size, dtype=np.int32) if space.size <= DENSE_INDEX \
             else None
+
+    def _transitions(self) -> tuple[Arr, Arr]:
+        """The automaton as two tables over (node, letter), a letter being the mask of
+        the atoms true: whether the node allows it, and the acceptance mask of an edge
+        labelled with it."""
+        np = self.np
+        letters = np.arange(1 << self.width, dtype=np.int64)[None, :]
+        pos, neg = self.pos[:, None], self.neg[:, None]
+        allowed = ((letters & pos) == pos) & ((letters & neg) == 0)
+        acc = np.broadcast_to(self.node_acc[:, None], allowed.shape).copy()
+        for atom, bit in self.fair:
+            acc |= ((letters >> atom) & 1) << bit
+        return allowed.reshape(-1), acc.reshape(-1)
 
     def _rows(self, codes: Arr) -> tuple[Arr, Arr, Arr]:
         """Every reaction of ``codes`` (source position, target code or -1, present
@@ -476,8 +492,13 @@ class _Arrays:
         codes, qs = np.divmod(frontier, nq)
         src, tgt, mask, repeats = self._letters(codes, qs)
         q = qs[src]
-        pos = self.pos[q]
-        ok = ((mask & pos) == pos) & ((mask & self.neg[q]) == 0)
+        letter = (q << self.width) | mask if self.table is not None else None
+        if letter is not None:
+            assert self.table is not None
+            ok = self.table[0][letter]
+        else:
+            pos = self.pos[q]
+            ok = ((mask & pos) == pos) & ((mask & self.neg[q]) == 0)
         bad = ok & (tgt < 0)
         violation: int | None = None
         if bad.any():
@@ -485,16 +506,18 @@ class _Arrays:
             if product.violation is None:
                 product.violation = (violation, product.violating(violation))
             if product.stop_on_violation:  # expand the states before it, then stop there
-                keep = src < violation - i
-                src, tgt, mask, q, ok = src[keep], tgt[keep], mask[keep], q[keep], ok[keep]
+                ok &= src < violation - i
                 stop = violation
             else:
                 ok &= tgt >= 0
                 violation = None
         src, tgt, mask, q = src[ok], tgt[ok], mask[ok], q[ok]
-        acc = self.node_acc[q]
-        for atom, bit in self.fair:
-            acc |= ((mask >> atom) & 1) << bit
+        if letter is not None and self.table is not None:
+            acc = self.table[1][letter[ok]]
+        else:
+            acc = self.node_acc[q]
+            for atom, bit in self.fair:
+                acc |= ((mask >> atom) & 1) << bit
         cnt = self.nsucc[q]
         rep = np.repeat(np.arange(len(src), dtype=np.int64), cnt)
         j = np.arange(len(rep), dtype=np.int64) - np.repeat(np.cumsum(cnt) - cnt, cnt) \
