@@ -115,7 +115,7 @@ def check_ltl(subject: Subject, formula: Formula, fairness: Fairness | None = No
                                       f"(after {check.sized()})")
 
 
-RANGE_CHECK_CODES = 1 << 14  # local states of a member looked at for a range violation
+RANGE_CHECK_CODES = 1 << 12  # local states of a member looked at for a range violation
 
 
 def _can_leave_range(space: StateSpace) -> bool:
