@@ -139,7 +139,8 @@ def test_bad_limits_are_usage_errors() -> None:
     p = fsmcheck("check", str(SPECS / "intersection.fsm"), "--max-states", "0")
     assert p.returncode == 2 and "--max-states must be at least 1, got 0" in p.stderr
     p = fsmcheck("info", str(SPECS / "intersection.fsm"), "Intersection", "--timeout", "-1")
-    assert p.returncode == 2 and "--timeout must be a positive number of seconds, got -1" in p.stderr
+    assert p.returncode == 2
+    assert "--timeout must be a positive number of seconds, got -1" in p.stderr
 
 
 def test_info_counts_range_violations(tmp_path: Path) -> None:
