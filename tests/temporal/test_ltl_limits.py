@@ -53,7 +53,8 @@ def test_the_time_limit_stops_a_large_product_within_it() -> None:
     r = check_ltl(big, LIVENESS, limits=Limits(timeout=0.3))
     assert time.monotonic() - start < 1.3
     assert r.status == "unknown" and "stopped at the time limit (--timeout)" in r.message
-    assert 0 < product_states(r.message) < 884_736
+    # in the product, or before its cycles when they would not fit in the time left
+    assert 0 < product_states(r.message) <= 884_736
 
 
 @pytest.mark.parametrize("vector", [False, True])
