@@ -22,6 +22,7 @@ MODULES = [
     "fsmcheck.lang.loader",
     "fsmcheck.cli.inputs",
     "fsmcheck.cli.table",
+    "fsmcheck.analyses.testgen",
 ]
 
 

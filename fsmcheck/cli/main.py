@@ -30,6 +30,7 @@ from . import (
     refines_cmd,
     render_cmd,
     run_cmd,
+    testgen_cmd,
     tree_cmd,
     wave_cmd,
 )
@@ -48,6 +49,7 @@ COMMANDS = [
     info_cmd,
     compose_cmd,
     explore_cmd,
+    testgen_cmd,
 ]
 
 
