@@ -509,6 +509,7 @@
     $("back").disabled = cursor === 0;
     $("forward").disabled = cursor === n;
     $("jump-to").max = String(n);
+    $("jump-to").value = String(cursor);
     $("trace-note").textContent = loaded !== null ? D.traces[loaded].note : "";
     renderChoices(si);
     renderDiagrams(si);
@@ -539,7 +540,10 @@
     document.querySelectorAll(".diagram .current, .diagram .taken, .diagram text.taken").forEach(function (n) {
       n.classList.remove("current", "taken");
     });
-    var last = cursor > 0 ? edgeOf(hist[cursor - 1]) : null;
+    // The reaction the table's cursor row shows (the one taken in this state); after the
+    // last one, the reaction that led here.
+    var shown = cursor < hist.length ? hist[cursor] : cursor > 0 ? hist[cursor - 1] : null;
+    var last = shown ? edgeOf(shown) : null;
     members.forEach(function (m, k) {
       var fig = document.querySelector('figure[data-member="' + k + '"]');
       if (!fig) { return; }

@@ -59,6 +59,12 @@ def sanitize(raw: bytes, machine: Machine) -> str:
 def _write(el: ET.Element, out: list[str], nodes: dict[str, int],
            edges: dict[str, int]) -> None:
     tag = el.tag.removeprefix(_SVG)
+    if tag == "a":
+        # Graphviz wraps the drawing of an element with a tooltip (the initial-state
+        # arrows) in a link: the drawing stays, the link goes.
+        for child in el:
+            _write(child, out, nodes, edges)
+        return
     if tag not in _ELEMENTS:
         return
     attrs = {k: v for k, v in el.attrib.items() if k in _ATTRIBUTES}

@@ -18,7 +18,7 @@ from fsmcheck.model.trace import Trace, format_symbol
 from fsmcheck.render.wave import wave_of_trace, write_vcd
 
 from ..cli.console import fsmcheck
-from ..compose.helpers import BROKEN_PEDESTRIAN
+from ..compose.helpers import BROKEN_PEDESTRIAN, broken
 from ..conftest import SPECS
 from .browser import Page
 
@@ -123,6 +123,40 @@ def test_the_broken_pedestrian_light_counterexample_replays_to_the_violation(
     page.open(explore(tmp_path, "broken.fsm", "--check", str(r["line"])))
     assert page.page.locator("tr[data-step]").count() == len(trace.steps)
     assert page.page.evaluate("fsmExplorer.traceJson()") == r["counterexample"]
+
+
+def test_at_the_violating_step_table_watch_diagrams_and_step_box_agree(
+        page: Page, tmp_path: Path) -> None:
+    result = fsmcheck("check", str(broken(tmp_path).path), "--format", "json", cwd=tmp_path)
+    (tmp_path / "result.json").write_text(result.stdout)
+    (r,) = json.loads(result.stdout)["results"]
+    trace = Trace.from_json(r["counterexample"])
+    parts = [dict(s.parts) for s in trace.states]  # type: ignore[attr-defined]
+    members = list(parts[0])
+    page.open(explore(tmp_path, "broken.fsm", "--trace", "result.json"))
+    violating = len(trace.steps) - 1  # `never sigG && pedG` fails at the last reaction
+    page.page.fill("[data-jump]", str(violating))
+    page.click('[data-action="jump"]')
+    for step in (violating, 0, len(trace.steps)):
+        if step != violating:
+            page.click(f'tr[data-step="{step}"]' if step < len(trace.steps)
+                       else "tr[data-final]")
+        # The step box follows the cursor (clicking a row, jumping).
+        assert page.page.input_value("[data-jump]") == str(step)
+        assert page.page.locator("tr.cursor td").first.inner_text() == (
+            str(step) if step < len(trace.steps) else "final")
+        # Each member's diagram marks its state at this step and the transition of the
+        # reaction the row shows (after the last one, the reaction that led there).
+        shown = min(step, len(trace.steps) - 1)
+        for k, name in enumerate(members):
+            fig = f'figure[data-member="{k}"]'
+            assert page.page.locator(f"{fig} g.node.current > title").all_text_contents() \
+                == [parts[step][name]]
+            assert page.page.locator(f"{fig} g.edge.taken > title").all_text_contents() \
+                == [f"{parts[shown][name]}->{parts[shown + 1][name]}"]
+    page.click(f'tr[data-step="{violating}"]')
+    assert page.text("[data-watch-value=\"0\"]") == "true"  # the guard holds here
+    assert cells(page, "tr.cursor")[-1] == "true"
 
 
 def test_names_with_markup_are_shown_as_text(page: Page, tmp_path: Path) -> None:
