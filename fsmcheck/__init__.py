@@ -19,6 +19,7 @@ True
 __version__ = "0.1.0"
 
 import sys
+from typing import TYPE_CHECKING
 
 from .analyses.determinacy import check_deterministic, check_receptive
 from .analyses.simulate import (
@@ -35,6 +36,21 @@ from .lang.loader import Spec, load_file, load_text
 from .model.machine import ABSENT, Machine, Transition
 from .model.trace import Step, Trace
 from .results import CheckResult, Witness
+
+if TYPE_CHECKING:
+    from .checks import CheckOutcome, run_check, run_checks
+
+_CHECKS = ("CheckOutcome", "run_check", "run_checks")
+
+
+def __getattr__(name: str) -> object:
+    """``run_checks``, ``run_check`` and ``CheckOutcome`` load the analyses of every kind
+    of check line only when asked for (``import fsmcheck`` stays quick)."""
+    if name in _CHECKS:
+        from . import checks
+
+        return getattr(checks, name)
+    raise AttributeError(f"module 'fsmcheck' has no attribute {name!r}")
 
 
 def load_ipython_extension(shell: object) -> None:
@@ -55,6 +71,7 @@ if (_shell := _in_ipython()) is not None:
 
 __all__ = [
     "ABSENT",
+    "CheckOutcome",
     "CheckResult",
     "FsmError",
     "Machine",
@@ -74,5 +91,7 @@ __all__ = [
     "possible_updates",
     "random_trace",
     "run",
+    "run_check",
+    "run_checks",
     "update",
 ]

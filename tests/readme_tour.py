@@ -9,7 +9,8 @@ the repository's files are linked, so files they write
 land there, not in the repository (every top-level entry of the repository is linked
 there, the directories holding specs are copied, and ``../shared`` is the shared folder
 beside the clone, as in CI). Durations
-such as ``1.49s`` are not compared.
+such as ``1.49s`` are not compared, nor progress lines (``fsmcheck: exploring: ...``) when
+the page shows none: they appear once a search has run a second, sooner on a busy machine.
 """
 
 from __future__ import annotations
@@ -114,8 +115,15 @@ def _normal(lines: list[str]) -> list[str]:
     return [_DURATION.sub("T", line) for line in lines]
 
 
+_PROGRESS = "fsmcheck: exploring: "
+
+
 def compare(expected: list[str], actual: list[str]) -> bool:
     expected, actual = _normal(expected), _normal(actual)
+    if not any(line.startswith(_PROGRESS) for line in expected):
+        # progress is reported once a search has run a second: on a busy machine a
+        # search the page shows without it may take that long
+        actual = [line for line in actual if not line.startswith(_PROGRESS)]
     if "..." in expected:
         prefix = expected[: expected.index("...")]
         return actual[: len(prefix)] == prefix
@@ -131,6 +139,8 @@ def refreshed(markdown: str) -> str:
         body = []
         for c, out in zip(s.commands, actual, strict=True):
             body.append("$ " + c.text)
+            if not any(line.startswith(_PROGRESS) for line in c.expected):
+                out = [line for line in out if not line.startswith(_PROGRESS)]
             if "..." in c.expected:
                 out = [*out[: c.expected.index("...")], "..."]
             body.extend(out)
