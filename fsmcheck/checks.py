@@ -76,10 +76,24 @@ def _invariant(spec: Spec, check: CheckSpec, explicit: Callable[[Subject, Expr],
     subject = subject_of(spec, check.subject)
     if engine == "explicit":
         return explicit(subject, _expr(check))
+    if engine == "bdd":
+        from .symbolic.bdd_reach import check_always_bdd, check_never_bdd  # loads dd
+
+        return (check_never_bdd if kind == "never" else check_always_bdd)(subject,
+                                                                          _expr(check))
     from .symbolic.engines import check_always_symbolic, check_never_symbolic  # loads z3
 
     symbolic = check_never_symbolic if kind == "never" else check_always_symbolic
     return symbolic(subject, _expr(check), engine)
+
+
+def _reachable(subject: Subject, target: Expr) -> CheckResult:
+    """``reachable`` by the explicit engine, or on BDDs under ``--engine bdd``."""
+    if current_engine() == "bdd":
+        from .symbolic.bdd_reach import check_reachable_bdd  # loads dd
+
+        return check_reachable_bdd(subject, target)
+    return check_reachable(subject, target)
 
 
 def _expr(check: CheckSpec) -> Expr:
@@ -95,7 +109,7 @@ _ANALYSES: dict[str, Analysis] = {
     "receptive": _on_subject(check_receptive_reachable),
     "never": lambda spec, c: _invariant(spec, c, check_never, "never"),
     "always": lambda spec, c: _invariant(spec, c, check_always, "always"),
-    "reachable": lambda spec, c: check_reachable(subject_of(spec, c.subject), _expr(c)),
+    "reachable": lambda spec, c: _reachable(subject_of(spec, c.subject), _expr(c)),
     "refines": _between(check_refines),
     "simulates": _between(check_simulates),
     "equivalent": _between(check_equivalent),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -12,7 +13,7 @@ from ..engine.limits import use_limits
 from ..errors import Diagnostic, FsmError
 from ..lang.loader import Spec, import_roots, inside, load_file
 from ..report import REPORT_FORMATS, FileReport, Item, write_report
-from ..symbolic.choice import ENGINES, use_engine
+from ..symbolic.choice import ENGINES, use_engine, use_progress
 from . import exit_codes, jsonout
 from .limits import add_limit_options, limits_of
 
@@ -26,8 +27,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     add_limit_options(p)
     p.add_argument("--engine", choices=ENGINES, default="explicit",
                    help="how `never`/`always` are decided: explicit enumeration (default), "
-                        "bmc (bounded), induction (k-induction), pdr (IC3 over z3), or auto "
+                        "bmc (bounded), induction (k-induction), pdr (IC3 over z3), bdd "
+                        "(binary decision diagrams: also reachable, ctl and ltl), or auto "
                         "(explicit when small, else bmc then pdr; the result says which)")
+    p.add_argument("--max-nodes", type=int, default=None, metavar="N",
+                   help="--engine bdd: stop when the BDDs hold more than N live nodes "
+                        "(verdict unknown, exit 3)")
     p.set_defaults(execute=execute)
 
 
@@ -56,8 +61,19 @@ def collect_files(paths: list[str]) -> tuple[list[str], list[Diagnostic]]:
 
 
 def execute(args: argparse.Namespace) -> int:
-    with use_limits(limits_of(args)), use_engine(getattr(args, "engine", "explicit")):
+    limits = limits_of(args)
+    max_nodes = getattr(args, "max_nodes", None)
+    if max_nodes is not None:
+        if max_nodes < 1:
+            raise FsmError(Diagnostic(f"--max-nodes must be at least 1, got {max_nodes}"))
+        limits = dataclasses.replace(limits, max_nodes=max_nodes)
+    with use_limits(limits), use_engine(getattr(args, "engine", "explicit")), \
+            use_progress(_bdd_progress):
         return _execute(args)
+
+
+def _bdd_progress(line: str) -> None:
+    print(f"fsmcheck: {line}", file=sys.stderr, flush=True)
 
 
 def _execute(args: argparse.Namespace) -> int:

@@ -59,7 +59,7 @@ try:  # CUDD's compiled bindings where the wheel has them
     BACKEND: str | None = "cudd"
 except ImportError:  # pragma: no cover - the wheels for this project's machines have CUDD
     try:
-        import dd.autoref as _dd  # type: ignore[no-redef]
+        import dd.autoref as _dd
 
         BACKEND = "autoref"
     except ImportError:
@@ -584,7 +584,10 @@ class Encoding:
                 memo[f] = n
             return n << (r - at)
 
-        return go(u, 0)
+        try:
+            return go(u, 0)
+        finally:
+            memo.clear()  # the closure outlives the call: let go of the nodes now
 
     def count_states(self, states: Bdd) -> int:
         return self.count(states, self.state_vars)

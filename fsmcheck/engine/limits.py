@@ -49,7 +49,8 @@ class Limits:
 
     ``max_memory`` bounds the process's resident memory in bytes; ``memory_guard`` says
     that it is the default guard (:func:`default_memory_guard`), not a ``--max-memory``
-    the user chose (the messages say which).
+    the user chose (the messages say which). ``max_nodes`` bounds the live nodes of the
+    BDD engine's manager (``--max-nodes``).
     """
 
     max_states: int | None = None
@@ -58,9 +59,10 @@ class Limits:
     progress_every: float = 1.0  # seconds between progress reports
     max_memory: int | None = None
     memory_guard: bool = False
+    max_nodes: int | None = None  # live BDD nodes (--engine bdd only)
 
 
-LIMIT_NAMES = ("max-states", "timeout", "max-memory")
+LIMIT_NAMES = ("max-states", "timeout", "max-memory", "max-nodes")
 
 
 class LimitReached(Exception):
@@ -219,7 +221,8 @@ def limit_text(limit: str | None, limits: Limits) -> str:
                 "available at start; --max-memory SIZE or none to change it)")
     return {"max-states": "the state limit (--max-states)",
             "timeout": "the time limit (--timeout)",
-            "max-memory": "the memory limit (--max-memory)"}.get(limit or "", "a limit")
+            "max-memory": "the memory limit (--max-memory)",
+            "max-nodes": "the BDD node limit (--max-nodes)"}.get(limit or "", "a limit")
 
 
 # -- the process's memory -------------------------------------------------------------------
