@@ -379,11 +379,13 @@ def generate_suite(machine: Machine, method: Method = "w", extra_states: int = 0
     budget = as_budget(limits)
     full = to_mealy(machine, budget)
     m = minimal(full, budget)
-    return Suite(machine, m, method, extra_states, tuple(_tests(m, method, extra_states,
+    return Suite(machine, m, method, extra_states, tuple(suite_words(m, method, extra_states,
                                                                 budget)), full.size)
 
 
-def _tests(m: Mealy, method: Method, k: int, budget: Budget) -> list[Word]:
+def suite_words(m: Mealy, method: Method, k: int, budget: Budget | None = None) -> list[Word]:
+    """The tests of ``method`` for the minimal machine ``m`` with ``k`` extra states."""
+    budget = budget or Budget()
     p = len(m.alphabet)
     cover = state_cover(m)
     sep = separating_sequences(m, budget)
@@ -430,5 +432,6 @@ __all__ = [
     "minimal",
     "separating_sequences",
     "state_cover",
+    "suite_words",
     "to_mealy",
 ]

@@ -26,6 +26,7 @@ from . import (
     export_cmd,
     import_cmd,
     info_cmd,
+    learn_cmd,
     minimise_cmd,
     refines_cmd,
     render_cmd,
@@ -50,6 +51,7 @@ COMMANDS = [
     compose_cmd,
     explore_cmd,
     testgen_cmd,
+    learn_cmd,
 ]
 
 
