@@ -34,6 +34,7 @@ nav:
       - Symbolic engines: symbolic.md
       - The trace explorer: explorer.md
       - Imports, exports, CI, pytest: ecosystem.md
+      - Implementations, tests, learning: implementations.md
       - Performance: performance.md
   - Reference:
       - The .fsm language: language.md
