@@ -16,8 +16,10 @@ from .analyses.refinement import UnsupportedMachine, check_refines
 from .analyses.simulation import check_simulates
 from .analyses.statespace import Subject, subject_of
 from .errors import Diagnostic, FsmError
+from .hybrid.zeno import check_zeno
 from .lang.loader import Spec
 from .lang.lower import CheckSpec
+from .lang.lower_hybrid import HybridCheckSpec
 from .model.expr import Expr
 from .model.machine import Machine
 from .results import CheckResult, Status
@@ -115,7 +117,21 @@ _ANALYSES: dict[str, Analysis] = {
     "equivalent": _between(check_equivalent),
     "ltl": lambda spec, c: check_ltl_line(subject_of(spec, c.subject), c),
     "ctl": lambda spec, c: check_ctl_line(subject_of(spec, c.subject), c),
+    # hybrid automata (docs/hybrid.md)
+    "zeno": lambda spec, c: check_zeno(spec.hybrids[c.subject]),
+    "jumps_always": lambda spec, c: _hybrid_invariant(spec, c),
+    "jumps_never": lambda spec, c: _hybrid_invariant(spec, c),
 }
+
+
+def _hybrid_invariant(spec: Spec, check: CheckSpec) -> CheckResult:
+    """``check always|never COND up to K jumps`` on a hybrid automaton: bounded model
+    checking over linear real arithmetic (loads z3)."""
+    from .symbolic.hybrid_bmc import check_bounded_invariant
+
+    assert isinstance(check, HybridCheckSpec) and check.condition is not None
+    return check_bounded_invariant(spec.hybrids[check.subject], check.condition, check.jumps,
+                                   never=check.kind == "jumps_never")
 
 
 def register(kind: str, analysis: Analysis) -> None:
@@ -153,6 +169,8 @@ class CheckOutcome:
             out["counterexample"] = r.counterexample.to_json()
         if r.statistics is not None:
             out["statistics"] = dict(r.statistics)
+        if r.details:
+            out["details"] = list(r.details)
         return out
 
 

@@ -59,7 +59,9 @@ class CheckResult:
     ``holds`` is about the property itself (``deterministic``), not about a ``check
     not`` line; the caller applies the negation. ``statistics`` says what a search had
     explored when a limit stopped it (``limit``, ``states``, ``depth``, ``seconds``,
-    ``resident_memory``), for an ``unknown`` verdict.
+    ``resident_memory``), for an ``unknown`` verdict. ``details`` are lines of evidence
+    shown under the verdict whatever it is (a hybrid automaton's Zeno report, a timed
+    trace).
     """
 
     status: Status
@@ -67,6 +69,7 @@ class CheckResult:
     witnesses: tuple[Witness, ...] = ()
     counterexample: Trace | None = None
     statistics: Mapping[str, Any] | None = None
+    details: tuple[str, ...] = ()
 
     @property
     def holds(self) -> bool:

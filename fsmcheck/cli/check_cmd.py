@@ -93,7 +93,7 @@ def _execute(args: argparse.Namespace) -> int:
             had_error = True
             items[f] = [err]
             continue
-        if not spec.machines and not spec.systems:
+        if not spec.machines and not spec.systems and not spec.hybrids:
             # An empty (or comment-only) spec is a file that lost its content or was
             # never written: saying "0 checks" and exit 0 would hide that in CI.
             sys.stdout.flush()
@@ -167,11 +167,12 @@ def format_outcome(o: CheckOutcome, spec: Spec) -> str:
     c = o.check
     verdict = {"holds": "holds", "fails": "FAILS", "unknown": "unknown"}[o.status]
     lines = [f"{c.path}:{c.line}: {c.subject}: check {c.text} ... {verdict}"]
-    if o.status != "holds" or o.result.witnesses:
+    if o.status != "holds" or o.result.witnesses or o.result.details:
         lines.append(f"    {o.message}")
     order = subject_of(spec, c.subject).inputs if c.subject in spec.machines else None
     for w in o.result.witnesses:
         lines.append(f"    {w.describe(order)}")
+    lines.extend(f"    {d}" for d in o.result.details)
     trace = o.result.counterexample
     if trace is not None and o.status == "fails":
         from .run_cmd import format_trace

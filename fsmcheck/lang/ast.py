@@ -121,3 +121,47 @@ class FileAst:
     machines: tuple[MachineAst, ...] = ()
     systems: tuple[SystemAst, ...] = ()
     order: tuple[str, ...] = field(default=())  # machine and system names as written
+    hybrids: tuple[HybridAst, ...] = ()
+
+
+# -- hybrid automata (lang/hybrid_parse.py builds them, lang/lower_hybrid.py lowers) ------
+# Their expressions are Nodes too, with the kind ``real`` for a number (a Fraction).
+
+
+@dataclass(frozen=True, slots=True)
+class ModeAst:
+    name: Name
+    flows: tuple[tuple[Name, Node], ...]  # x' = e
+    invariants: tuple[Node, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class JumpAst:
+    source: Name
+    target: Name
+    guard: Node | None
+    outputs: tuple[Name, ...]
+    resets: tuple[tuple[Name, Node], ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class HybridCheckAst:
+    """``check [not] zeno`` or ``check always|never COND [up to K jumps]``."""
+
+    check: CheckAst
+    jumps: int | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class HybridAst:
+    name: Name
+    decls: tuple[Decl, ...]  # input, output, initial
+    params: tuple[tuple[Name, Node], ...]
+    variables: tuple[tuple[Name, Node], ...]  # cont x : real = e
+    modes: tuple[ModeAst, ...]
+    jumps: tuple[JumpAst, ...]
+    regularize: tuple[Node, ...]
+    checks: tuple[HybridCheckAst, ...]
+    span: Span

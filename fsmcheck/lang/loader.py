@@ -31,10 +31,12 @@ from ..errors import (
     did_you_mean,
     read_source,
 )
+from ..model.hybrid import HybridAutomaton
 from ..model.machine import Machine
 from ..model.system import System
 from .ast import FileAst
 from .lower import CheckSpec, lower_machine
+from .lower_hybrid import lower_hybrid
 from .lower_system import Machines, lower_system
 from .parser import parse_text
 
@@ -81,11 +83,17 @@ class Spec:
     own: tuple[str, ...]
     checks: tuple[CheckSpec, ...]
     systems: Mapping[str, System] = field(default_factory=dict)  # by name; also in machines
+    hybrids: Mapping[str, HybridAutomaton] = field(default_factory=dict)  # this file's
 
     def machine(self, name: str) -> Machine:
         """The machine called ``name``; an :class:`FsmUsageError` naming the choices if none."""
         if name in self.machines:
             return self.machines[name]
+        if name in self.hybrids:
+            raise FsmUsageError(Diagnostic(
+                f"'{name}' is a hybrid automaton, not a finite-state machine", None,
+                "for a hybrid automaton use 'fsmcheck simulate', 'fsmcheck check' or "
+                "'fsmcheck render' (docs/hybrid.md)"))
         known = sorted(self.machines)
         hint = did_you_mean(name, known) or (
             f"the file defines {', '.join(known)}" if known else "the file defines no machine"
@@ -212,10 +220,21 @@ class _Loader:
                 systems[name] = system
                 own.append(name)
                 checks.extend(schecks)
+        hybrids: dict[str, HybridAutomaton] = {}
+        for h in ast.hybrids:
+            name = h.name.text
+            if name in seen_spans or name in visible or name in systems:
+                errors.append(Diagnostic(f"duplicate name '{name}'", h.name.span))
+                continue
+            seen_spans[name] = h.name.span.line
+            automaton, hchecks = lower_hybrid(h, errors)
+            if automaton is not None:
+                hybrids[name] = automaton
+                checks.extend(hchecks)
         if errors:
             raise FsmSemanticError(_dedupe(errors))
         return Spec(ast.source.path, ast.source, Machines(visible, systems), tuple(own),
-                    tuple(checks), systems)
+                    tuple(checks), systems, hybrids)
 
 
 def _not_parsed(err: FsmError, path: Path) -> bool:

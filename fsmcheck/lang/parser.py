@@ -20,6 +20,7 @@ from .ast import (
     CheckAst,
     Decl,
     FileAst,
+    HybridAst,
     ImportAst,
     InstanceAst,
     MachineAst,
@@ -29,6 +30,7 @@ from .ast import (
     TransitionAst,
     VarDecl,
 )
+from .hybrid_parse import build_hybrid
 
 
 @functools.cache
@@ -39,6 +41,8 @@ def _parser() -> Lark:
     return Lark(grammar, parser="lalr", lexer="contextual", propagate_positions=True,
                 maybe_placeholders=False, cache=True)
 
+
+_FLOW_LABEL = "a flow gives each variable's derivative, written with a prime: x' = RATE"
 
 # Malformed snippets, each mapped to what a person would call the mistake. Every entry
 # is tested (tests/lang/test_syntax_errors.py). Order matters: the first label whose
@@ -97,6 +101,9 @@ SYNTAX_CATALOGUE: dict[str, list[str]] = {
     "expected a name after ','": [
         "machine M {\n input a,\n}",
         "machine M {\n input a, ,b\n}",
+    ],
+    _FLOW_LABEL: [
+        "hybrid H {\n mode a {\n  flow x = 1\n }\n}",
     ],
     "a declaration needs at least one name": [
         "machine M {\n input\n}",
@@ -189,7 +196,7 @@ def _describe(token: Token) -> str:
 def _unclosed_block(source: Source) -> Diagnostic | None:
     """The innermost ``{`` that no ``}`` closes, for the end-of-file error."""
     stack: list[tuple[int, int, str]] = []
-    header = re.compile(r"\b(machine|system)\s+([A-Za-z_][A-Za-z0-9_]*)?")
+    header = re.compile(r"\b(machine|system|hybrid|mode)\s+([A-Za-z_][A-Za-z0-9_]*)?")
     for lineno, text in enumerate(source.text.split("\n"), start=1):
         code = text.split("#", 1)[0]
         for col, ch in enumerate(code, start=1):
@@ -271,7 +278,7 @@ def _bad_character(
 ) -> FsmSyntaxError:
     ch = source.text[pos] if pos < len(source.text) else ""
     hint = _CHAR_HINTS.get(ch)
-    if ch == "=" and source.text[pos: pos + 2] != "==":
+    if ch == "=" and source.text[pos: pos + 2] != "==" and label != _FLOW_LABEL:
         hint = "use '==' to compare, ':=' to assign"
     if source.text[pos: pos + 2] == "=>":
         hint = "a transition is written 'SOURCE -> TARGET'"
@@ -379,6 +386,7 @@ class _Builder:
         imports: list[ImportAst] = []
         machines: list[MachineAst] = []
         systems: list[SystemAst] = []
+        hybrids: list[HybridAst] = []
         order: list[str] = []
         for item in tree.children:
             if not isinstance(item, Tree):
@@ -395,8 +403,12 @@ class _Builder:
                 s = self.system(item)
                 systems.append(s)
                 order.append(s.name.text)
+            elif item.data == "hybrid":
+                h = build_hybrid(self, item)
+                hybrids.append(h)
+                order.append(h.name.text)
         return FileAst(self.source, tuple(imports), tuple(machines), tuple(systems),
-                       tuple(order))
+                       tuple(order), tuple(hybrids))
 
     def machine(self, tree: Any) -> MachineAst:
         name_tok, *members = tree.children

@@ -1,0 +1,46 @@
+"""Bad hybrid automata: the exact diagnostics (golden files beside the bad files).
+
+``tests/data/bad_hybrid/NAME.fsm`` is checked against ``NAME.expected``;
+``FSMCHECK_REGEN=1`` rewrites the golden files instead (review the diff).
+"""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+from fsmcheck.cli.main import main
+
+from ..conftest import DATA
+from ..lang.golden import assert_well_formed
+
+BAD = DATA / "bad_hybrid"
+NAMES = sorted(p.name for p in BAD.glob("*.fsm"))
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_golden_diagnostic(name: str, capsys: pytest.CaptureFixture[str],
+                           monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(BAD)
+    capsys.readouterr()
+    assert main(["check", name]) == 2
+    stderr = capsys.readouterr().err
+    assert_well_formed(stderr)
+    expected = BAD / name.replace(".fsm", ".expected")
+    if os.environ.get("FSMCHECK_REGEN") == "1":
+        expected.write_text(stderr, encoding="utf-8")
+    assert stderr == expected.read_text(encoding="utf-8")
+
+
+def test_every_bad_file_has_its_golden_file() -> None:
+    assert NAMES and {p.stem for p in BAD.glob("*.expected")} == {n[:-4] for n in NAMES}
+
+
+def test_a_hybrid_automaton_is_not_a_machine(capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["run", str(DATA.parent.parent / "specs" / "water_tanks.fsm"), "WaterTanks",
+                 "--inputs", "absent"])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "'WaterTanks' is a hybrid automaton, not a finite-state machine" in err
+    assert "Traceback" not in err
