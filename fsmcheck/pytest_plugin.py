@@ -72,7 +72,7 @@ class FsmFile(pytest.File):
                 spec = load_file(_shown(self.path, self.config))
         except FsmError as err:
             raise FsmLoadError(visible(err.render())) from None
-        if not spec.machines and not spec.systems:  # as fsmcheck check: not "0 tests, fine"
+        if not spec.machines and not spec.systems and not spec.hybrids:  # not "0 tests, fine"
             raise FsmLoadError(visible(f"{_shown(self.path, self.config)}: error: the file "
                                        "defines no machine or system"))
         seen: set[str] = set()

@@ -31,6 +31,8 @@ def execute(args: argparse.Namespace) -> int:
     if system is None:
         hint = did_you_mean(args.system, spec.systems) or (
             f"{args.system} is a machine, not a system" if args.system in spec.machines
+            else f"{args.system} is a hybrid automaton: composing it is not supported yet"
+            if args.system in spec.hybrids
             else f"the systems of {args.file} are {', '.join(spec.systems)}"
             if spec.systems else f"{args.file} defines no system")
         raise FsmUsageError(Diagnostic(f"no system '{args.system}' in {args.file}", None,

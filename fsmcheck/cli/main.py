@@ -32,6 +32,7 @@ from . import (
     render_cmd,
     run_cmd,
     testgen_cmd,
+    simulate_cmd,
     tree_cmd,
     wave_cmd,
 )
@@ -52,6 +53,7 @@ COMMANDS = [
     explore_cmd,
     testgen_cmd,
     learn_cmd,
+    simulate_cmd,  # hybrid automata (docs/hybrid.md)
 ]
 
 

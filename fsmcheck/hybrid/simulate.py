@@ -105,6 +105,7 @@ def time_text(t: Fraction, exact: bool) -> str:
             return text
         with decimal.localcontext() as ctx:
             ctx.prec = 22
+            ctx.rounding = decimal.ROUND_DOWN  # 4 - 2^-1000 is not written "4.000"
             return str(decimal.Decimal(t.numerator) / decimal.Decimal(t.denominator)) + "…"
     return f"{float(t):.12g}"
 

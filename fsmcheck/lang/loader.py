@@ -209,10 +209,19 @@ class _Loader:
                 visible[name] = machine
                 own.append(name)
                 checks.extend(mchecks)
+        hybrid_names = {h.name.text for h in ast.hybrids}
         for s in ast.systems:
             name = s.name.text
             if name in seen_spans or name in visible or name in systems:
                 errors.append(Diagnostic(f"duplicate name '{name}'", s.name.span))
+                continue
+            composed = [i.machine for _, group, _ in s.compose for i in group
+                        if i.machine.text in hybrid_names]
+            if composed:  # a hybrid automaton in a system: not supported (docs/hybrid.md)
+                errors.extend(Diagnostic(
+                    f"'{n.text}' is a hybrid automaton: composing it with machines is not "
+                    "supported yet", n.span, "simulate and check it on its own "
+                    "(docs/hybrid.md)") for n in composed)
                 continue
             seen_spans[name] = s.name.span.line
             system, schecks = lower_system(s, Machines(visible, systems), errors, all_visible)

@@ -44,3 +44,25 @@ def test_a_hybrid_automaton_is_not_a_machine(capsys: pytest.CaptureFixture[str])
     err = capsys.readouterr().err
     assert "'WaterTanks' is a hybrid automaton, not a finite-state machine" in err
     assert "Traceback" not in err
+
+
+def test_simulate_writes_csv_and_a_plot(tmp_path: object, capsys: pytest.CaptureFixture[str]
+                                        ) -> None:
+    from pathlib import Path
+
+    out = Path(str(tmp_path))
+    spec = str(DATA.parent.parent / "specs" / "water_tanks.fsm")
+    assert main(["simulate", spec, "WaterTanks", "--until", "5", "--max-jumps", "4",
+                 "-o", str(out / "run.csv")]) == 0
+    text = capsys.readouterr().out
+    assert text.splitlines()[0] == "WaterTanks: exact (closed form), 4 jumps; stopped after " \
+                                   "4 jumps at t = 3.75"
+    rows = (out / "run.csv").read_text().splitlines()
+    assert rows[0] == "t,mode,x1,x2" and rows[1] == "0.0,q1,0.0,1.0"
+    assert "2.0,q1,0.5,0.0" in rows and "2.0,q2,0.5,0.0" in rows
+    assert main(["simulate", spec, "WaterTanks", "--until", "5", "--regularize", "0.1",
+                 "-o", str(out / "run.svg")]) == 0
+    assert (out / "run.svg").read_text().startswith("<?xml")
+    capsys.readouterr()
+    assert main(["simulate", spec, "WaterTank", "--until", "1"]) == 2
+    assert "did you mean 'WaterTanks'?" in capsys.readouterr().err
