@@ -31,8 +31,8 @@ from . import (
     refines_cmd,
     render_cmd,
     run_cmd,
-    testgen_cmd,
     simulate_cmd,
+    testgen_cmd,
     tree_cmd,
     wave_cmd,
 )
