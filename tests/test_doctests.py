@@ -23,6 +23,7 @@ MODULES = [
     "fsmcheck.cli.inputs",
     "fsmcheck.cli.table",
     "fsmcheck.analyses.testgen",
+    "fsmcheck.testing",
 ]
 
 

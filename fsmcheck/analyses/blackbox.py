@@ -120,11 +120,20 @@ def resolve_factory(spec: str) -> Callable[[], Any]:
 
 
 class PythonTarget:
-    """``make()`` per run; each reaction is ``impl.react(set)``, or ``impl(set)``."""
+    """``make()`` per run; each reaction is ``impl.react(set)``, or ``impl(set)``.
 
-    def __init__(self, spec: str):
-        self.description = spec
-        self.factory = resolve_factory(spec)
+    ``factory`` is the name ``pkg.module:make`` or the factory itself (a class, a
+    function), shown as ``module:qualname``.
+    """
+
+    def __init__(self, factory: str | Callable[[], Any]):
+        if isinstance(factory, str):
+            self.description = factory
+            self.factory = resolve_factory(factory)
+        else:
+            self.description = (f"{getattr(factory, '__module__', '?')}:"
+                                f"{getattr(factory, '__qualname__', repr(factory))}")
+            self.factory = factory
         self.impl: Any = None
 
     def reset(self) -> None:
