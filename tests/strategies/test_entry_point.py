@@ -52,12 +52,15 @@ def test_strategies_import_first_in_a_fresh_interpreter(entry_point: str,
 
 
 def test_from_type_draws_machines_when_hypothesis_is_imported_first(tmp_path: Path) -> None:
-    code = ("from hypothesis import given, settings, strategies as st\n"
+    # the first draw imports the strategies (z3 with them): not slow data generation,
+    # and slower than hypothesis's health check allows on a busy machine
+    code = ("from hypothesis import HealthCheck, given, settings, strategies as st\n"
             "from fsmcheck.model.machine import Machine\n"
             "import sys\n"
             "assert 'fsmcheck.strategies' not in sys.modules  # the hook imports it lazily\n"
             "seen = []\n"
-            "@settings(max_examples=5, database=None)\n"
+            "@settings(max_examples=5, database=None,\n"
+            "          suppress_health_check=[HealthCheck.too_slow])\n"
             "@given(st.from_type(Machine))\n"
             "def t(m):\n"
             "    seen.append(isinstance(m, Machine) and bool(m.states))\n"
