@@ -67,7 +67,9 @@ def test_the_memory_limit_stops_the_product(vector: bool) -> None:
     assert r.status == "unknown" and "stopped at the memory limit (--max-memory)" in r.message
     assert product_states(r.message) < 884_736
     assert r.statistics is not None and r.statistics["limit"] == "max-memory"
-    assert r.statistics["resident_memory"] < limit + (16 << 20)
+    # what one frontier step allocates before the next reading (seen: 18 MB, in a busy
+    # pytest-xdist worker)
+    assert r.statistics["resident_memory"] < limit + (32 << 20)
 
 
 def test_progress_is_reported_while_the_product_grows() -> None:
