@@ -35,6 +35,7 @@ nav:
       - The trace explorer: explorer.md
       - Imports, exports, CI, pytest: ecosystem.md
       - Implementations, tests, learning: implementations.md
+      - Hybrid automata (Exercise 7): hybrid.md
       - Performance: performance.md
   - Reference:
       - The .fsm language: language.md

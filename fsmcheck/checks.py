@@ -130,6 +130,12 @@ def _hybrid_invariant(spec: Spec, check: CheckSpec) -> CheckResult:
     from .symbolic.hybrid_bmc import check_bounded_invariant
 
     assert isinstance(check, HybridCheckSpec) and check.condition is not None
+    automaton = spec.hybrids[check.subject]
+    if not automaton.constant_rate:
+        raise NotImplementedCheck(Diagnostic(
+            f"bounded verification of {automaton.name} needs constant rates (x' = a number "
+            "in every mode); its flows are linear", check.span,
+            "simulate it with 'fsmcheck simulate', or check 'zeno'"))
     return check_bounded_invariant(spec.hybrids[check.subject], check.condition, check.jumps,
                                    never=check.kind == "jumps_never")
 

@@ -20,6 +20,7 @@ from ..errors import Diagnostic, FsmUsageError, json_too_deep
 from ..lang.loader import load_file
 from ..model.trace import Trace
 from ..render.diagram import machine_dot, reachable_dot, render_dot
+from ..render.hybrid_diagram import hybrid_dot
 from . import exit_codes
 from .limits import add_limit_options, limits_of
 
@@ -55,7 +56,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
 def execute(args: argparse.Namespace) -> int:
     fmt = output_format(args.output, args.format, FORMATS, default="dot")
     check_writable(args.output)
-    machine = load_file(args.file).machine(args.machine)
+    spec = load_file(args.file)
+    if args.machine in spec.hybrids and not (args.reachable or args.highlight_trace):
+        dot = hybrid_dot(spec.hybrids[args.machine])  # flows and invariants in the modes
+        write_output(args.output, dot if fmt == "dot" else render_dot(dot, fmt), fmt)
+        return exit_codes.OK
+    machine = spec.machine(args.machine)
     if args.reachable:
         if args.highlight_trace:
             raise FsmUsageError(Diagnostic("--highlight-trace draws on the modes; it cannot "

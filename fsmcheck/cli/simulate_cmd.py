@@ -8,10 +8,11 @@ from fractions import Fraction
 from pathlib import Path
 
 from ..errors import Diagnostic, FsmUsageError, did_you_mean
-from ..hybrid.simulate import HybridRun, simulate, time_text
+from ..hybrid.simulate import HybridRun, Segment, simulate, time_text
 from ..hybrid.zeno import analyse_zeno
 from ..lang.loader import load_file
-from ..render.hybrid_plot import plot_run, run_csv
+from ..render.hybrid_plot import jump_wave, plot_run, run_csv
+from ..render.wave import to_svg
 from . import exit_codes
 from .render_cmd import check_writable, write_output
 
@@ -42,6 +43,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                    help="every mode lasts at least EPS (temporal regularisation)")
     p.add_argument("-o", "--output", default=None, metavar="OUT",
                    help="write a plot (OUT.svg, OUT.png) or the run (OUT.csv)")
+    p.add_argument("--wave", default=None, metavar="OUT.svg",
+                   help="write the jumps as a timing diagram: the mode, the time and the "
+                        "output signals present at each jump")
+    p.add_argument("--events", default="", metavar="EVENTS",
+                   help="instants at which input signals are present, e.g. "
+                        "'1.5: a, b; 3: c' (absent at every other instant)")
     p.set_defaults(execute=execute)
 
 
@@ -64,7 +71,13 @@ def execute(args: argparse.Namespace) -> int:
     if fmt not in (None, "svg", "png", "csv"):
         raise FsmUsageError(Diagnostic(f"cannot write .{fmt}: -o takes .svg, .png or .csv"))
     check_writable(args.output)
-    run = simulate(automaton, args.until, max(1, args.max_jumps))
+    if args.wave is not None and not args.wave.endswith(".svg"):
+        raise FsmUsageError(Diagnostic(f"cannot write {args.wave}: --wave writes .svg"))
+    check_writable(args.wave)
+    events = parse_events(args.events, automaton.inputs)
+    run = simulate(automaton, args.until, max(1, args.max_jumps), events)
+    if args.wave is not None:
+        write_output(args.wave, to_svg(jump_wave(run)), "svg")
     if fmt in ("svg", "png"):
         report = analyse_zeno(automaton)
         zeno = report.zeno_time if report.zeno and report.zeno_time is not None and \
@@ -76,13 +89,42 @@ def execute(args: argparse.Namespace) -> int:
     return exit_codes.OK
 
 
+def parse_events(text: str, inputs: tuple[str, ...]) -> list[tuple[Fraction, frozenset[str]]]:
+    """``'1.5: a, b; 3: c'`` as instants and the input signals present at each."""
+    out: list[tuple[Fraction, frozenset[str]]] = []
+    for part in filter(None, (p.strip() for p in text.split(";"))):
+        when, _, names = part.partition(":")
+        try:
+            t = _number(when.strip())
+        except argparse.ArgumentTypeError as err:
+            raise FsmUsageError(Diagnostic(f"--events: {err} in {part!r}")) from None
+        signals = frozenset(filter(None, (n.strip() for n in names.split(","))))
+        for s in sorted(signals - set(inputs)):
+            raise FsmUsageError(Diagnostic(f"--events: '{s}' is not an input signal", None,
+                                           did_you_mean(s, inputs) or (
+                                               "the inputs are " + ", ".join(inputs)
+                                               if inputs else "the automaton has no input")))
+        out.append((t, signals))
+    return out
+
+
+MAX_SHOWN = 24  # visits printed; a longer run shows its first and last ones
+
+
 def format_run(run: HybridRun) -> str:
     """One line per mode visit: its interval, the values at entry, the jump that ends it."""
     a = run.automaton
     exact = run.exact
     lines = [f"{a.name}: {'exact (closed form)' if exact else 'numerical (solve_ivp)'}, "
              f"{run.jumps} jumps; {run.reason}"]
-    for seg in run.segments:
+    shown: list[Segment | None] = list(run.segments)
+    if len(shown) > MAX_SHOWN:
+        shown = [*shown[:MAX_SHOWN - 4], None, *shown[-4:]]
+    for seg in shown:
+        if seg is None:
+            lines.append(f"  ... {len(run.segments) - MAX_SHOWN + 3} visits not shown "
+                         "(-o run.csv has them all)")
+            continue
         values = ", ".join(f"{v} = {time_text(x, exact)}"
                            for v, x in zip(a.variables, seg.entry, strict=True))
         end = f"line {seg.jump.line}: -> {seg.jump.target}" if seg.jump else "end"

@@ -43,7 +43,7 @@ from ..model.hybrid import (
 )
 from .timeset import Interval, TimeSet
 
-Stop = Literal["time", "jumps", "blocked", "no first instant"]
+Stop = Literal["time", "jumps", "blocked", "no first instant", "instant loop"]
 InputEvents = Sequence[tuple[Fraction, frozenset[str]]]
 
 # solve_ivp's tolerances for linear flows, and how close to 0 a comparison counts as 0
@@ -122,6 +122,7 @@ def simulate(automaton: HybridAutomaton, until: Fraction, max_jumps: int = 1000,
     values = automaton.initial_values
     segments: list[Segment] = []
     step = _closed_form if exact else _numerical
+    at_this_instant: set[tuple[str, tuple[Fraction, ...]]] = set()
     while True:
         outcome = step(automaton, mode, t, values, until, events)
         segments.append(outcome.segment)
@@ -133,6 +134,15 @@ def simulate(automaton: HybridAutomaton, until: Fraction, max_jumps: int = 1000,
         t = outcome.segment.end
         values = _reset(automaton, jump, outcome.segment.exit)
         mode = automaton.mode(jump.target)
+        if outcome.segment.dwell > 0:
+            at_this_instant.clear()
+        if (mode.name, values) in at_this_instant:  # deterministic: it would go on forever
+            segments.append(Segment(mode.name, t, t, values, values))
+            return HybridRun(automaton, tuple(segments), "instant loop",
+                             f"stopped at t = {time_text(t, exact)}: the jumps at this "
+                             f"instant come back to {mode.name} with the same values, and "
+                             "would go round without time passing forever", exact, events)
+        at_this_instant.add((mode.name, values))
         if len(segments) >= max_jumps:
             segments.append(Segment(mode.name, t, t, values, values))
             return HybridRun(automaton, tuple(segments), "jumps",
@@ -323,6 +333,12 @@ def _numerical(a: HybridAutomaton, mode: Mode, t0: Fraction, x0: tuple[Fraction,
                               _blocked(a, mode, Fraction(te), False))
         samples.extend(_dense(sol, t, stop))
         t, y = stop, sol.y[:, -1]
+        # an event exactly at the window's end is not a sign change inside it
+        jump = enabled(t, y)
+        if jump is not None:
+            return finish(t, y, jump)
+        if not invariant_ok(t, y):
+            return finish(t, y, None, "blocked", _blocked(a, mode, Fraction(t), False))
         window *= 2
     return finish(t_end, y, None, "time", f"reached the time bound t = {number_text(until)}")
 

@@ -30,7 +30,7 @@ from .simulate import HybridRun, Segment, simulate, time_text
 Matrix = list[list[Fraction]]
 
 EXACT_JUMPS = 64  # jumps simulated in closed form before the tail is read
-NUMERICAL_JUMPS = 120
+NUMERICAL_JUMPS = 30  # beyond, dwell times near the solver's tolerances
 HORIZON = Fraction(1000)
 
 
@@ -358,9 +358,9 @@ def check_zeno(a: HybridAutomaton) -> CheckResult:
     status = verdicts[report.zeno]
     if report.zeno:
         assert report.zeno_time is not None and report.ratio is not None
-        when = (number_text(report.zeno_time) if isinstance(report.zeno_time, Fraction)
+        when = (f"= {number_text(report.zeno_time)}" if isinstance(report.zeno_time, Fraction)
                 else f"≈ {report.zeno_time:.12g}")
-        message = (f"Zeno: jumps accumulate at t = {when}, mode cycle "
+        message = (f"Zeno: jumps accumulate at t {when}, mode cycle "
                    f"{_cycle_text(report.cycle)}, dwell-time ratio {ratio_text(report.ratio)}"
                    + ("" if report.exact else " (numerical)"))
     elif report.zeno is False:

@@ -269,7 +269,9 @@ def _jump(low: _Lowering, j: JumpAst, scope: _Scope) -> H.Jump:
         resets[var.text] = value
     text = " ".join(j.span.source.line_text(j.span.line).split("#", 1)[0].split())
     return H.Jump(j.source.text, j.target.text, guard, tuple(o.text for o in j.outputs),
-                  tuple(resets.items()), j.span.line, text)
+                  tuple(resets.items()), j.span.line, text,
+                  _source_text(j.guard) if j.guard is not None else "",
+                  tuple(f"{v.text} := {_source_text(e)}" for v, e in j.resets))
 
 
 def _check(low: _Lowering, c: HybridCheckAst, scope: _Scope) -> CheckSpec:

@@ -248,7 +248,9 @@ class Jump:
     outputs: tuple[str, ...] = ()
     resets: tuple[tuple[str, Affine], ...] = ()
     line: int = 0
-    text: str = ""
+    text: str = ""  # the transition's line as written
+    guard_text: str = ""  # the guard and the resets as written, for diagrams
+    reset_text: tuple[str, ...] = ()
 
     def reset(self, env: Mapping[str, Fraction]) -> dict[str, Fraction]:
         """The valuation after the jump (right-hand sides read the old values)."""

@@ -11,7 +11,8 @@ import csv
 import io
 from fractions import Fraction
 
-from ..hybrid.simulate import HybridRun
+from ..hybrid.simulate import HybridRun, time_text
+from .wave import STATE_ROW, Row, Wave
 
 
 def run_points(run: HybridRun) -> list[tuple[float, str, tuple[float, ...]]]:
@@ -83,3 +84,17 @@ def plot_run(run: HybridRun, fmt: str, zeno_time: Fraction | float | None = None
     fig.savefig(buf, format=fmt, metadata={"Date": None} if fmt == "svg" else None)
     plt.close(fig)
     return buf.getvalue()
+
+
+def jump_wave(run: HybridRun) -> Wave:
+    """The discrete side of a run as the timing diagram of :mod:`fsmcheck.render.wave`:
+    reaction ``i`` is the ``i``-th jump; the rows are the mode, the jump's time and the
+    output signals present at it."""
+    jumps = [s for s in run.segments if s.jump is not None]
+    modes = (*(s.mode for s in jumps), run.segments[-1].mode)
+    times = (*(time_text(s.end, run.exact) for s in jumps), time_text(run.end, run.exact))
+    rows = [Row(STATE_ROW, "data", "state", modes), Row("t", "data", "var", times)]
+    for out in run.automaton.outputs:
+        rows.append(Row(out, "bit", "output",
+                        tuple(s.jump is not None and out in s.jump.outputs for s in jumps)))
+    return Wave(f"{run.automaton.name}: jumps", len(jumps), tuple(rows))

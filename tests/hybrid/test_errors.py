@@ -66,3 +66,39 @@ def test_simulate_writes_csv_and_a_plot(tmp_path: object, capsys: pytest.Capture
     capsys.readouterr()
     assert main(["simulate", spec, "WaterTank", "--until", "1"]) == 2
     assert "did you mean 'WaterTanks'?" in capsys.readouterr().err
+
+
+def test_render_draws_flows_and_invariants_inside_the_modes(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    spec = str(DATA.parent.parent / "specs" / "water_tanks.fsm")
+    assert main(["render", spec, "WaterTanks"]) == 0
+    dot = capsys.readouterr().out
+    # Figure 1.12: each mode holds its name, its flows and its invariant
+    assert "q1\\lx1' = w - v1\\lx2' = -v2\\lx2 >= r2\\l" in dot
+    assert "x2 <= r2\\lx2 := x2\\l" in dot
+    assert 'label="x1 := 0, x2 := 1"' in dot
+
+
+def test_composing_a_hybrid_automaton_is_refused(tmp_path: object,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    from pathlib import Path
+
+    f = Path(str(tmp_path)) / "plant.fsm"
+    f.write_text("hybrid H {\n cont x : real = 0\n initial a\n mode a {\n  flow x' = 1\n }\n}\n"
+                 "machine M {\n initial s\n s -> s\n}\nsystem S {\n compose M, H\n}\n")
+    assert main(["check", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert "13:13: error: 'H' is a hybrid automaton: composing it with machines is not " \
+           "supported yet" in err
+
+
+def test_bounded_verification_of_linear_flows_is_an_error_at_the_line(
+        tmp_path: object, capsys: pytest.CaptureFixture[str]) -> None:
+    from pathlib import Path
+
+    f = Path(str(tmp_path)) / "lin.fsm"
+    f.write_text("hybrid L {\n cont x : real = 1\n initial a\n mode a {\n  flow x' = -x\n }\n"
+                 " check always x >= 0\n}\n")
+    assert main(["check", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert "7:2: error: bounded verification of L needs constant rates" in err

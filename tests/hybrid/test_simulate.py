@@ -80,9 +80,13 @@ def test_constant_rates_match_the_closed_form_at_every_event(
             a, b, mode = r1, b + (w - v2) * dwell, "q1"
         t += dwell
         assert (seg.end, seg.exit) == (t, (a, b))
-    assert run.stop in ("jumps", "time", "blocked")
+    assert run.stop in ("jumps", "time", "blocked", "instant loop")
     if run.stop == "jumps":
         assert run.jumps == 12
+    if run.stop == "instant loop":  # both at their thresholds: switching without end
+        last = run.segments[-1]
+        assert any((s.mode, s.entry, s.start) == (last.mode, last.entry, last.start)
+                   for s in run.segments[:-1])
 
 
 THERMOSTAT = """

@@ -117,3 +117,16 @@ hybrid Once {
     result = check_bounded_invariant(a, Compare(Affine.variable("x").minus(
         Affine.constant(Fraction(1))), "<="), 5)
     assert result.status == "holds" and "the run makes only 1 jumps" in result.message
+
+
+def test_a_linear_flow_is_zeno_numerically_where_the_analytic_answer_says() -> None:
+    ball = load_file(SPEC.parents[1] / "examples" / "bouncing_ball.fsm").hybrids["Ball"]
+    assert not ball.constant_rate
+    report = analyse_zeno(ball)
+    # By hand: x = 5 - 5t^2 lands at t = 1 with v = -10; a flight at speed u lasts
+    # 2u/g, and u halves at every bounce: 1 + (1 + 1/2 + 1/4 + ...) = 3.
+    assert report.zeno is True and not report.exact
+    assert isinstance(report.zeno_time, float) and abs(report.zeno_time - 3) < 1e-6
+    assert isinstance(report.ratio, float) and abs(report.ratio - 0.5) < 1e-5
+    assert report.cycle == ("fly",)
+    assert any("numerical" in line for line in report.lines)
