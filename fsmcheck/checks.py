@@ -57,6 +57,11 @@ def check_ltl_line(subject: Subject, check: CheckSpec) -> CheckResult:
     bounded model checking (:mod:`fsmcheck.symbolic.ltl_bmc`)."""
     assert check.formula is not None, "lowering rejects a formula it cannot parse"
     engine = current_engine()
+    if engine == "bdd":
+        from .symbolic.bdd_ltl import check_ltl_bdd  # loads dd
+
+        return check_ltl_bdd(subject, check.formula, Fairness(check.fairness),
+                             text=str(check.arg))
     if engine != "explicit":
         from .symbolic.ltl_bmc import check_ltl_symbolic  # loads z3
 
@@ -68,6 +73,11 @@ def check_ltl_line(subject: Subject, check: CheckSpec) -> CheckResult:
 def check_ctl_line(subject: Subject, check: CheckSpec) -> CheckResult:
     """The verdict on a ``check ctl FORMULA`` line (its block's ``fair`` guards apply)."""
     assert check.formula is not None, "lowering rejects a formula it cannot parse"
+    if current_engine() == "bdd":
+        from .symbolic.bdd_ctl import check_ctl_bdd  # loads dd
+
+        return check_ctl_bdd(subject, check.formula, Fairness(check.fairness),
+                             text=str(check.arg))
     return check_ctl(subject, check.formula, Fairness(check.fairness), text=str(check.arg))
 
 

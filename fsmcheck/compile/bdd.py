@@ -83,7 +83,10 @@ def manager(reordering: bool = True) -> Any:
     """A fresh BDD manager, dynamic reordering on (``reordering``)."""
     if _dd is None:
         raise Unsupported("--engine bdd needs the package dd (pip install 'fsmcheck[bdd]')")
-    bdd = _dd.BDD()
+    # CUDD's tables start small and grow (a large default cache takes 0.1 s to set up,
+    # longer than a small model's whole check); 256 MiB is its target, not a limit.
+    bdd = _dd.BDD(memory_estimate=1 << 28, initial_cache_size=1 << 12) \
+        if BACKEND == "cudd" else _dd.BDD()
     bdd.configure(reordering=reordering)
     return bdd
 
@@ -591,6 +594,10 @@ class Encoding:
 
     def count_states(self, states: Bdd) -> int:
         return self.count(states, self.state_vars)
+
+    def nodes(self) -> int:
+        """The live nodes of the manager now (cheap: for limits)."""
+        return len(self.bdd)
 
     def statistics(self) -> dict[str, object]:
         """The manager's figures: live and peak nodes, reorderings, the backend."""

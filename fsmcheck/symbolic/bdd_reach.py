@@ -73,16 +73,15 @@ class Session:
 
     def tick(self) -> None:
         """Raise :class:`Stopped` at a limit; report progress when it is due."""
-        stats = self.enc.statistics()
-        nodes = int(stats["nodes"])  # type: ignore[call-overload]
-        self.peak = max(self.peak, nodes, int(stats["peak_nodes"]))  # type: ignore[call-overload]
+        nodes = self.enc.nodes()
+        self.peak = max(self.peak, nodes)
         limits = self.budget.limits
         report = current_progress()
         if report is not None and limits.progress is not None:
             now = time.monotonic()
             if now >= self.next_report:
                 self.next_report = now + limits.progress_every
-                report(self.progress_text(stats))
+                report(self.progress_text(self.enc.statistics()))
         if limits.max_nodes is not None and nodes > limits.max_nodes:
             self.budget.reached = "max-nodes"
             raise Stopped("max-nodes")

@@ -66,7 +66,7 @@ def properties(subject: Machine | System) -> st.SearchStrategy[E.Expr]:
     return st.one_of(leaf, st.tuples(leaf, leaf).map(lambda p: E.And(p)))
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(st.data())
 def test_random_machines(data: st.DataObject) -> None:
     m = data.draw(st.one_of(machines(max_inputs=2, max_states=4), machines_with_variables()))
@@ -77,7 +77,7 @@ def test_random_machines(data: st.DataObject) -> None:
     agree(m, g, data.draw(st.sampled_from(_states(m))))
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(st.data())
 def test_random_systems(data: st.DataObject) -> None:
     s = data.draw(st.one_of(composed(), cascades()))

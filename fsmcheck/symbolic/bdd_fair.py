@@ -1,0 +1,178 @@
+"""The reaction graph on BDDs, for CTL and LTL: positions, their successors, fair
+``EG`` (Emerson and Lei) and evidence (shortest paths and fair lassos).
+
+A *position* is a reachable reaction with a next state (:class:`fsmcheck.compile.bdd
+.Encoding`: a state, the inputs, a choice per member); its successors are the reactions
+of the state it leads to. For LTL the positions are paired with the variables of a
+tableau (:class:`Tableau`): ``el`` at a position are the obligations it passes on to the
+next one, which must satisfy them (the constraint ``Tab(el_n; position, el)`` reads the
+predecessor's obligations as ``el_n``).
+
+- ``pre(Y)``: the positions with a successor in ``Y``: the states with a position in
+  ``Y``, into which the relation is taken backwards;
+- ``post(Y)``: the successors of the positions ``Y``;
+- fair ``EG g`` = νZ. g ∧ ⋀ₖ EX E[g U (Z ∧ Fₖ)] (Emerson and Lei), for fairness sets
+  ``Fₖ`` (guards that hold infinitely often on a fair path); without any, νZ. g ∧ EX Z;
+- a *path* to a goal is found breadth first (one BDD per layer), then read backwards,
+  a position per layer, so it is shortest; a *lasso* in fair ``EG g`` goes from its
+  start through each fairness set in turn, by shortest paths inside ``EG g``, and back to
+  where its cycle began; when it cannot get back, the cycle begins again where it is
+  (a strong component further down, which every fair path ends in).
+
+Every fixpoint iteration asks the session for its limits (time, memory, nodes).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..compile.bdd import Bdd
+from .bdd_reach import Assignment, Session
+
+
+@dataclass(frozen=True)
+class Tableau:
+    """The automaton's variables (``now``, and ``nxt`` read at the successor) and the
+    constraint between a position and the obligations of its predecessor."""
+
+    now: tuple[str, ...]
+    nxt: tuple[str, ...]
+    constraint: Bdd
+
+
+class Structure:
+    """The positions ``domain`` of session ``s`` (with a tableau for LTL) and the
+    fairness sets; :attr:`fair` are the positions that start a fair path."""
+
+    def __init__(self, s: Session, domain: Bdd, fairness: list[Bdd],
+                 tableau: Tableau | None = None):
+        self.s, self.enc = s, s.enc
+        self.tableau = tableau if tableau is not None and tableau.now else None
+        self.domain = domain
+        self.fair_sets = [f & domain for f in fairness]
+        self.local = (*self.enc.input_vars, *self.enc.choice_vars)
+        self.vars = (*self.enc.position_vars, *(tableau.now if tableau else ()))
+        if self.tableau is not None:
+            self.el_to_next = dict(zip(self.tableau.now, self.tableau.nxt, strict=True))
+            self.el_to_now = dict(zip(self.tableau.nxt, self.tableau.now, strict=True))
+        self.fair = self.eg(domain)
+
+    # -- steps -------------------------------------------------------------------------
+
+    def pre(self, y: Bdd) -> Bdd:
+        """The positions with a successor in ``y``."""
+        enc, t = self.enc, self.tableau
+        if t is None:
+            into = enc.exist(self.local, y)
+        else:  # the obligations ``y``'s predecessors passed on, as their own ``el``
+            into = enc.bdd.let(self.el_to_now, enc.and_exists(y, t.constraint,
+                                                               [*self.local, *t.now]))
+        self.s.tick()
+        return enc.pre(into) & self.domain
+
+    def post(self, y: Bdd) -> Bdd:
+        """The successors of the positions ``y``."""
+        enc, t = self.enc, self.tableau
+        states = enc.post(y)
+        if t is not None:
+            states = enc.and_exists(enc.bdd.let(self.el_to_next, states), t.constraint,
+                                    t.nxt)
+        self.s.tick()
+        return states & self.domain
+
+    # -- fixpoints ---------------------------------------------------------------------
+
+    def eu(self, a: Bdd, b: Bdd) -> Bdd:
+        """``E[a U b]`` on the plain graph: a path through ``a`` to ``b`` (μZ. b ∨ (a ∧
+        EX Z)); CTL asks for ``b`` fair itself."""
+        z = b
+        while True:
+            more = z | (a & self.pre(z))
+            if more == z:
+                return z
+            z = more
+
+    def eg(self, g: Bdd) -> Bdd:
+        """Fair ``EG g``: the positions from which a path stays in ``g`` forever and
+        meets every fairness set infinitely often (Emerson–Lei)."""
+        z = g & self.domain
+        while True:
+            if self.fair_sets:
+                more = z
+                for f in self.fair_sets:
+                    more &= self.pre(self.eu(g, z & f))
+                more &= g
+            else:
+                more = z & self.pre(z)
+            if more == z:
+                return z
+            z = more
+
+    # -- evidence ----------------------------------------------------------------------
+
+    def pick(self, u: Bdd) -> Assignment:
+        return self.enc.pick(u, self.vars)
+
+    def cube(self, a: Assignment) -> Bdd:
+        return self.enc.cube(a)
+
+    def path(self, start: Assignment, goal: Bdd, within: Bdd | None = None,
+             min_one: bool = False) -> list[Assignment] | None:
+        """A shortest path of positions from ``start`` to a ``goal`` position, every
+        position between them in ``within`` (the goal need not be); with ``min_one`` it
+        has at least one step. None when there is none."""
+        first = self.cube(start)
+        if not min_one and first & goal != self.enc.bdd.false:
+            return [start]
+        false = self.enc.bdd.false
+        within = self.domain if within is None else within
+        layers = [first]
+        seen = false if min_one else first
+        here = first
+        while True:
+            nxt = self.post(here) & ~seen
+            hit = nxt & goal
+            if hit != false:
+                break
+            here = nxt & within
+            if here == false:
+                return None
+            seen |= nxt
+            layers.append(here)
+        out = [self.pick(hit)]
+        for layer in reversed(layers[1:]):
+            out.append(self.pick(layer & self.pre(self.cube(out[-1]))))
+        out.append(start)
+        return out[::-1]
+
+    def lasso(self, start: Assignment, g: Bdd) -> tuple[list[Assignment], int]:
+        """A fair path from ``start`` (in fair ``EG g``) that stays in ``g`` forever:
+        its positions, and where its cycle begins."""
+        z = self.eg(g)
+        stem = [start]  # ends where the cycle is to begin
+        while True:
+            anchor = stem[-1]
+            here, seq = anchor, []
+            for f in self.fair_sets:
+                way = self.path(here, z & f, z, min_one=True)
+                assert way is not None, "a fair EG position reaches every fairness set"
+                seq += way[1:]
+                here = seq[-1]
+            back = self.path(here, self.cube(anchor), z, min_one=True)
+            if back is not None:
+                return [*stem, *seq, *back[1:-1]], len(stem) - 1
+            if not seq:  # no fairness: one step on, out of a position on no cycle
+                seq = [self.pick(self.post(self.cube(anchor)) & z)]
+            stem += seq  # no way back: begin the cycle again further down
+
+    def run(self, positions: list[Assignment], loop: int | None) -> tuple[
+            list[Assignment], Assignment]:
+        """The positions of a run and the state its last reaction leads to (the state at
+        ``loop`` for a lasso: checked)."""
+        enc = self.enc
+        final = enc.target_of(positions[-1])
+        if loop is not None:
+            at = {n: positions[loop][n] for n in enc.state_vars}
+            if final != at:
+                raise AssertionError("internal error: the BDD lasso does not close")
+        return positions, final
