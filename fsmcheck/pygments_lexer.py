@@ -29,13 +29,16 @@ from pygments.token import (
 
 # The language's words (fsmcheck.model.fsm_text.KEYWORDS), grouped by role.
 DECLARATIONS = ("machine", "system", "input", "output", "states", "initial", "stutter", "fair",
-                "var", "import", "compose", "hide")
-KEYWORDS = ("when", "else", "do", "async", "check", "not")
+                "var", "import", "compose", "hide",
+                # hybrid automata (docs/hybrid.md): keywords inside a hybrid block only
+                "hybrid", "param", "cont", "mode", "flow", "inv", "regularize")
+KEYWORDS = ("when", "else", "do", "async", "check", "not",
+            "up", "to", "jumps")  # `check always COND up to K jumps` (hybrid automata)
 CHECK_KINDS = ("deterministic", "receptive", "never", "always", "reachable", "refines",
-               "simulates", "equivalent")
+               "simulates", "equivalent", "zeno")
 TEMPORAL = ("ltl", "ctl")
 CONSTANTS = ("true", "false")
-TYPES = ("bool",)
+TYPES = ("bool", "real")
 
 
 class FsmLexer(RegexLexer):  # type: ignore[misc]  # pygments ships no type hints
@@ -61,9 +64,10 @@ class FsmLexer(RegexLexer):  # type: ignore[misc]  # pygments ships no type hint
             (words(KEYWORDS, suffix=r"\b"), Keyword),
             (words(CONSTANTS, suffix=r"\b"), Keyword.Constant),
             (words(TYPES, suffix=r"\b"), Keyword.Type),
+            (r"[0-9]+\.[0-9]+", Number.Float),
             (r"[0-9]+", Number.Integer),
             (r"[A-Za-z_][A-Za-z0-9_]*", Name),
-            (r"->|:=|\.\.|&&|\|\||==|!=|<=|>=|[<>!+\-*/=∧∨¬]", Operator),
+            (r"->|:=|\.\.|&&|\|\||==|!=|<=|>=|[<>!+\-*/=∧∨¬']", Operator),
             (r"[{}(),.:]", Punctuation),
         ],
     }

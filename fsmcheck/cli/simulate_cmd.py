@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..errors import Diagnostic, FsmUsageError, did_you_mean
 from ..hybrid.simulate import HybridRun, Segment, simulate, time_text
-from ..hybrid.zeno import analyse_zeno
+from ..hybrid.zeno import analyse_zeno, level_bounds
 from ..lang.loader import load_file
 from ..render.hybrid_plot import jump_wave, plot_run, run_csv
 from ..render.wave import to_svg
@@ -86,6 +86,9 @@ def execute(args: argparse.Namespace) -> int:
     elif fmt == "csv":
         write_output(args.output, run_csv(run), "csv")
     print(format_run(run))
+    if args.regularize is not None:  # what the minimum dwell time does to the levels
+        for line in level_bounds(automaton, run):
+            print(f"  up to t = {time_text(run.end, run.exact)}: {line}")
     return exit_codes.OK
 
 

@@ -282,8 +282,8 @@ def _regularised(a: HybridAutomaton, horizon: Fraction | None) -> ZenoReport:
 
 def level_bounds(a: HybridAutomaton, run: HybridRun) -> list[str]:
     """How far each variable compared with a threshold in a guard (``x1 <= r1``) falls
-    below it during ``run`` (the lowest value at a segment's ends: flows are monotone
-    between events for constant rates)."""
+    below it during ``run``: the lowest value at a visit's ends (a constant-rate flow is a
+    straight line) or at the solver's samples inside it."""
     out = []
     for v in a.variables:
         thresholds = {-c.lhs.const for j in a.jumps for c in comparisons(j.guard)
@@ -292,7 +292,8 @@ def level_bounds(a: HybridAutomaton, run: HybridRun) -> list[str]:
             continue
         r = thresholds.pop()
         i = a.variables.index(v)
-        lowest = min(min(s.entry[i], s.exit[i]) for s in run.segments)
+        lowest = min(min(s.entry[i], s.exit[i], *(Fraction(p[1][i]) for p in s.samples))
+                     for s in run.segments)
         name = _threshold_name(a, v, r)
         below = r - lowest
         if below > 0:

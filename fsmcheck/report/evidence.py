@@ -62,11 +62,13 @@ def trace_text(trace: Trace, machine: Machine | None, indent: str = "    ") -> s
 
 
 def evidence_text(outcome: CheckOutcome, spec: Spec | None, indent: str = "    ") -> str:
-    """The message, each witness in the seed's notation, and the counterexample's table."""
+    """The message, each witness in the seed's notation, the result's details and the
+    counterexample's table."""
     machine = subject_machine(spec, outcome.check.subject)
     lines = [outcome.message]
     order = machine.inputs if machine is not None else None
     lines += [indent + w.describe(order) for w in outcome.result.witnesses]
+    lines += [indent + d for d in outcome.result.details]  # a hybrid automaton's evidence
     trace = outcome.result.counterexample
     if trace is not None:
         lines.append(trace_text(trace, machine, indent))

@@ -104,14 +104,20 @@ def _earliest(a: HybridAutomaton, trace: TimedTrace, bad: Condition) -> TimedTra
     mode = a.mode(last.mode)
     start = dict(zip(a.variables, last.values, strict=True))
     slope = {v: mode.rate(v).const for v in a.variables}
-    first = condition_times(bad, start, slope).first(Fraction(0))
-    if first is None or last.time + first[0] > trace.time:
+    where = condition_times(bad, start, slope)
+    first = where.first(Fraction(0))
+    found = trace.time - last.time
+    if first is None or first[0] > found:
         return trace
-    s = first[0]
+    s, just_after = first[0], None
     if not first[1]:
-        return TimedTrace(trace.steps, trace.time, trace.values, last.time + s)
+        # violated on an open interval from s on: show the point halfway to z3's instant
+        # (or to the interval's end), which the run reaches since z3's instant is reached
+        end = where.parts[0].hi
+        just_after = last.time + s
+        s = (s + (found if end is None else min(found, end))) / 2
     values = tuple(start[v] + slope[v] * s for v in a.variables)
-    return TimedTrace(trace.steps, last.time + s, values)
+    return TimedTrace(trace.steps, last.time + s, values, just_after)
 
 
 def _replay(a: HybridAutomaton, trace: TimedTrace, bad: Condition) -> None:

@@ -80,14 +80,18 @@ def test_bmc_finds_a_too_strong_level_property_with_a_replayed_timed_trace() -> 
                                     _level("x1", Fraction(-1, 100)), 10)
     assert later.status == "fails" and "after 5 jumps" in later.message
     # the reported point, checked here against the exact run (independent of z3)
+    # x1 = 1/32 - (t - 31/8)/2 is -1/100 at t = 3.9575: violated just after, and the
+    # point shown is inside the violation
+    assert later.message == "violated from just after t = 3.9575 after 5 jumps"
     line = later.details[-2]
-    assert line.startswith("  t = 3.975: in q2, x1 = -0.01875")
+    shown = Fraction(line.split(":")[0].split("=")[1].strip())
     run = simulate(tanks.regularized(Fraction(1, 10)), Fraction(4), 100)
     seg = run.segments[5]
     assert (seg.mode, seg.start) == ("q2", Fraction(31, 8))
-    x1 = seg.entry[0] - Fraction(1, 2) * (Fraction(3975, 1000) - seg.start)
-    assert x1 == Fraction(-3, 160) and not holds(_level("x1", Fraction(-1, 100)), {"x1": x1,
-                                                                                   "x2": 0})
+    assert Fraction(39575, 10000) < shown <= seg.end
+    x1 = seg.entry[0] - Fraction(1, 2) * (shown - seg.start)
+    assert f": in q2, x1 = {float(x1):g}, " in line
+    assert not holds(_level("x1", Fraction(-1, 100)), {"x1": x1, "x2": Fraction(0)})
 
 
 def test_bmc_says_holds_up_to_k_jumps_for_a_true_property() -> None:
