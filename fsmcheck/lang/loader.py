@@ -9,6 +9,14 @@ line's paths and ``--allow-import``); a path that leaves them (``/etc/passwd``,
 ``../../x``, a symbolic link out) is an error that reads nothing. A file that is
 imported and does not parse (as ``.fsm`` text, KISS2 or DOT) is never quoted: its errors
 say where, not what the file holds, so that a report cannot carry a host's file.
+
+Python state machines (:mod:`fsmcheck.importers.pyclass`) load as one machine each: a
+command-line ``pkg.module:ClassName`` in place of a file (the user's own request), and
+``import "py:pkg.module:ClassName"`` in a ``.fsm`` file only inside
+:func:`allow_python_imports` (``--allow-python``): importing a module runs its code, and
+a ``.fsm`` file may come from anyone. What such an import could not read exactly (a
+condition computed by the class, so that the model over-approximates it) is collected in
+the list :func:`python_notes` returns.
 """
 
 from __future__ import annotations
@@ -41,6 +49,39 @@ from .lower_system import Machines, lower_system
 from .parser import parse_text
 
 _ROOTS: ContextVar[tuple[Path, ...]] = ContextVar("import_roots", default=())
+_ALLOW_PYTHON: ContextVar[bool] = ContextVar("allow_python", default=False)
+_NOTES: ContextVar[list[str] | None] = ContextVar("python_notes", default=None)
+PY_PREFIX = "py:"
+
+
+@contextlib.contextmanager
+def allow_python_imports(allowed: bool = True) -> Iterator[list[str]]:
+    """Let ``import "py:..."`` lines run Python modules (when ``allowed``), for the loads
+    inside the block; yields the list that collects the notes of Python imports."""
+    notes: list[str] = []
+    token, notes_token = _ALLOW_PYTHON.set(allowed), _NOTES.set(notes)
+    try:
+        yield notes
+    finally:
+        _ALLOW_PYTHON.reset(token)
+        _NOTES.reset(notes_token)
+
+
+def _python_spec(ref: str, span: Span | None = None) -> Spec:
+    """The spec of a Python state machine: its one machine, and the two checks its
+    import implies (``deterministic``, ``receptive``), located at the reference."""
+    from ..importers.pyclass import import_python
+
+    imported = import_python(ref)
+    machine = imported.machine
+    notes = _NOTES.get()
+    if notes is not None:
+        notes.extend(f"{ref}: {n}" for n in imported.notes)
+    source = span.source if span is not None else Source(ref, ref)
+    where = span or Span(source, 1, 1, 1, 1 + len(ref))
+    checks = tuple(CheckSpec(subject=machine.name, kind=kind, negated=False, arg=None,
+                             text=kind, span=where) for kind in ("deterministic", "receptive"))
+    return Spec(ref, source, {machine.name: machine}, (machine.name,), checks)
 
 
 @contextlib.contextmanager
@@ -141,6 +182,33 @@ class _Loader:
         self.cache[key] = spec
         return spec
 
+    def python_import(self, ref: str, span: Span, errors: list[Diagnostic],
+                      visible: dict[str, Machine], origin: dict[str, str]) -> None:
+        """``import "py:pkg.module:Name"``: refused without ``--allow-python``."""
+        from ..importers.pyclass import REFERENCE
+
+        if not REFERENCE.match(ref):
+            errors.append(Diagnostic(f"'py:{ref}' does not name a Python class: expected "
+                                     "py:pkg.module:ClassName", span))
+            return
+        if not _ALLOW_PYTHON.get():
+            errors.append(Diagnostic(
+                f"importing the Python class {ref} would run the code of its module: "
+                "refused", span, "pass --allow-python if you trust this file and the "
+                "module"))
+            return
+        try:
+            imported = _python_spec(ref, span)
+        except FsmError as err:
+            errors.extend(Diagnostic(d.message, span, d.hint) for d in err.diagnostics)
+            return
+        for name in imported.own:
+            if name in visible and origin[name] != ref:
+                errors.append(Diagnostic(f"machine '{name}' is defined both in "
+                                         f"{origin[name]} and in {ref}", span))
+            visible[name] = imported.machines[name]
+            origin[name] = ref
+
     def build(self, ast: FileAst, key: Path | None, stack: tuple[Path, ...]) -> Spec:
         errors: list[Diagnostic] = []
         visible: dict[str, Machine] = {}
@@ -148,6 +216,10 @@ class _Loader:
         origin: dict[str, str] = {}
         base = key.parent if key is not None else Path.cwd()
         for imp in ast.imports:
+            if imp.path.startswith(PY_PREFIX):
+                self.python_import(imp.path[len(PY_PREFIX):], imp.span, errors, visible,
+                                   origin)
+                continue
             target = (base / imp.path)
             resolved = target.resolve()
             if not inside(resolved, self.roots):
@@ -287,6 +359,10 @@ def load_file(path: str | os.PathLike[str]) -> Spec:
     FsmError
         Unreadable file, syntax error, or semantic errors (all of the file's at once).
     """
+    from ..importers.pyclass import is_reference
+
+    if is_reference(str(path)):  # pkg.module:ClassName, a Python state machine
+        return _python_spec(str(path))
     return _Loader(import_roots(path)).load(Path(path), str(path), ())
 
 
