@@ -11,6 +11,7 @@ from ..analyses.statespace import subject_of
 from ..checks import CheckOutcome, NotImplementedCheck, run_checks
 from ..engine.limits import use_limits
 from ..errors import Diagnostic, FsmError
+from ..importers.pyclass import is_reference
 from ..lang.loader import Spec, import_roots, inside, load_file
 from ..report import REPORT_FORMATS, FileReport, Item, write_report
 from ..symbolic.choice import ENGINES, use_engine, use_progress
@@ -53,7 +54,7 @@ def collect_files(paths: list[str]) -> tuple[list[str], list[Diagnostic]]:
                     problems.append(Diagnostic(
                         "a link to a file outside the directories given; not read", None,
                         path=f, hint="name it on the command line, or --allow-import DIR"))
-        elif p.exists():
+        elif p.exists() or is_reference(raw):  # a file, or pkg.module:Class
             files.append(raw)
         else:
             problems.append(Diagnostic("no such file or directory", None, path=raw))

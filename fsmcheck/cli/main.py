@@ -16,7 +16,7 @@ from typing import Any, TextIO
 
 from .. import __version__
 from ..errors import FsmError, visible
-from ..lang.loader import use_import_roots
+from ..lang.loader import allow_python_imports, use_import_roots
 from . import (
     check_cmd,
     compose_cmd,
@@ -79,6 +79,11 @@ def build_parser() -> argparse.ArgumentParser:
                 help="let `import` read below PATH too (a directory, or one file); without "
                      "it imports read only below the directories of the files given, the "
                      "directories given and the current directory")
+            command.add_argument(
+                "--allow-python", action="store_true",
+                help='let `import "py:pkg.module:Class"` lines in .fsm files import Python '
+                     "modules, which runs their code (a pkg.module:Class given on the "
+                     "command line is always read)")
     return p
 
 
@@ -121,9 +126,12 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _main(argv: Sequence[str] | None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        with use_import_roots(import_roots(args)):
+        with use_import_roots(import_roots(args)), \
+                allow_python_imports(getattr(args, "allow_python", False)) as notes:
             code: int = args.execute(args)
         sys.stdout.flush()
+        for note in dict.fromkeys(notes):
+            print(f"fsmcheck: note: {note}", file=sys.stderr)
         return code
     except FsmError as err:
         sys.stdout.flush()

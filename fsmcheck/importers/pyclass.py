@@ -14,7 +14,7 @@ The machine is read by introspection:
   outputs can be related to it by renaming;
 - its transitions, tried in order, each with its conditions (``cond``/``unless``,
   ``conditions``/``unless``): a condition that is a *known predicate* (transitions'
-  ``is_<state>``, python-statemachine's ``<state>.is_active``) is decided from the
+  ``is_<state>``, python-statemachine's ``In('state')``) is decided from the
   source state; a condition the class computes (a method name, a boolean expression of
   names, a callable) becomes a free input signal named after it, so the model lets the
   environment choose it and over-approximates the class, and the report says so;
@@ -33,7 +33,7 @@ from __future__ import annotations
 import importlib
 import re
 import sys
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -96,22 +96,30 @@ def import_python(ref: str) -> PyMachine:
     """
     obj = resolve(ref)
     name = _identifier(ref.partition(":")[2], "M")
-    try:
-        from statemachine import StateMachine
-    except ImportError:
-        StateMachine = None  # noqa: N806 (a class, when the library is installed)
-    if StateMachine is not None and isinstance(obj, type) and issubclass(obj, StateMachine):
+    if _is_statemachine_class(obj):
         return _from_statemachine(ref, name, obj)
-    try:
-        from transitions import Machine as TMachine
-    except ImportError:
-        TMachine = None  # noqa: N806
-    if TMachine is not None and isinstance(obj, TMachine):
+    if _is_transitions_machine(obj):
         return _from_transitions(ref, name, obj)
     raise _refuse(ref, f"{type(obj).__name__} {obj!r:.60} is neither a python-statemachine "
                   "StateMachine class nor a transitions Machine",
                   "pip install 'fsmcheck[statemachine]' or 'fsmcheck[transitions]' for the "
                   "libraries")
+
+
+def _is_statemachine_class(obj: object) -> bool:
+    try:
+        from statemachine import StateMachine
+    except ImportError:
+        return False
+    return isinstance(obj, type) and issubclass(obj, StateMachine)
+
+
+def _is_transitions_machine(obj: object) -> bool:
+    try:
+        from transitions import Machine as TMachine
+    except ImportError:
+        return False
+    return isinstance(obj, TMachine)
 
 
 def _identifier(text: str, fallback: str) -> str:
@@ -171,7 +179,7 @@ class _Builder:
     def _expression(self, text: str, source: str, where: str) -> E.Expr | None:
         """``a and not (b or c)`` over names, as python-statemachine reads condition
         strings; None when it is not one."""
-        tokens = re.findall(r"\(|\)|[A-Za-z_][\w.]*|\S", text)
+        tokens = re.findall(r"\(|\)|'[^']*'|\"[^\"]*\"|[A-Za-z_][\w.]*|\S", text)
         pos = 0
 
         def atom() -> E.Expr | None:
@@ -189,6 +197,13 @@ class _Builder:
                     return None
                 pos += 1
                 return inner
+            if tok == "In" and tokens[pos:pos + 1] == ["("] and pos + 2 < len(tokens) \
+                    and tokens[pos + 2] == ")" and tokens[pos + 1][:1] in "'\"":
+                state = f"In:{tokens[pos + 1][1:-1]}"
+                pos += 3
+                if state not in self.known:
+                    return None
+                return E.conj() if self.known[state] == source else E.disj()
             if tok in ("True", "False"):
                 return E.conj() if tok == "True" else E.disj()
             if tok in self.known:
@@ -203,7 +218,8 @@ class _Builder:
             while pos < len(tokens) and tokens[pos] in ("and", "&&"):
                 pos += 1
                 parts.append(atom())
-            return None if any(p is None for p in parts) else E.conj(*filter(None, parts))
+            kept = [p for p in parts if p is not None]
+            return E.conj(*kept) if len(kept) == len(parts) else None
 
         def disjunction() -> E.Expr | None:
             nonlocal pos
@@ -211,7 +227,8 @@ class _Builder:
             while pos < len(tokens) and tokens[pos] in ("or", "||"):
                 pos += 1
                 parts.append(conjunction())
-            return None if any(p is None for p in parts) else E.disj(*filter(None, parts))
+            kept = [p for p in parts if p is not None]
+            return E.disj(*kept) if len(kept) == len(parts) else None
 
         result = disjunction()
         return result if result is not None and pos == len(tokens) else None
@@ -267,7 +284,7 @@ def _from_statemachine(ref: str, name: str, cls: Any) -> PyMachine:
                           "import a flat machine")
     ids = [_identifier(st.id, "s") for st in states]
     events = [_identifier(e.id, "e") for e in cls.events]
-    known = {f"{st.id}.is_active": i for st, i in zip(states, ids, strict=True)}
+    known = {f"In:{st.id}": i for st, i in zip(states, ids, strict=True)}
     b = _Builder(ref, ids, events, known)
     id_of = {st.id: i for st, i in zip(states, ids, strict=True)}
     moves: list[_Move] = []
