@@ -65,6 +65,10 @@ class TransitionAst:
     else_span: Span | None = None  # the word `else`, for errors about it
     # One entry per output: the value after `=` (`/ y = p`), or None (`/ y`).
     output_values: tuple[Name | None, ...] = ()
+    # Hierarchical machines (docs/statecharts.md): the words `history` and `preemptive`
+    # after the target, where written.
+    history: Span | None = None
+    preemptive: Span | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -88,6 +92,34 @@ class MachineAst:
     checks: tuple[CheckAst, ...]
     span: Span
     fairness: tuple[Node, ...] = ()  # `fair GUARD` declarations
+    refinements: tuple[RefinementAst, ...] = ()  # `STATE { ... }` (docs/statecharts.md)
+
+
+@dataclass(frozen=True, slots=True)
+class RegionAst:
+    """The body of a refinement, or one ``region NAME { ... }`` of an AND-state.
+
+    It is written like a machine without signal declarations: ``decls`` holds its
+    ``states``, ``initial`` and ``final`` lines. ``name`` is None for the body of an
+    OR-state (one machine written directly inside the refined state).
+    """
+
+    name: Name | None
+    decls: tuple[Decl, ...]
+    variables: tuple[VarDecl, ...]
+    transitions: tuple[TransitionAst, ...]
+    refinements: tuple[RefinementAst, ...]
+    regions: tuple[RegionAst, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class RefinementAst:
+    """``STATE { ... }``: the state ``state`` refined by ``body``."""
+
+    state: Name
+    body: RegionAst
+    span: Span
 
 
 @dataclass(frozen=True, slots=True)

@@ -43,7 +43,9 @@ from ..model.hybrid import HybridAutomaton
 from ..model.machine import Machine
 from ..model.system import System
 from .ast import FileAst
+from .hierarchy import Flattened
 from .lower import CheckSpec, lower_machine
+from .lower_hierarchy import is_hierarchical, lower_hierarchical
 from .lower_hybrid import lower_hybrid
 from .lower_system import Machines, lower_system
 from .parser import parse_text
@@ -125,6 +127,8 @@ class Spec:
     checks: tuple[CheckSpec, ...]
     systems: Mapping[str, System] = field(default_factory=dict)  # by name; also in machines
     hybrids: Mapping[str, HybridAutomaton] = field(default_factory=dict)  # this file's
+    # Hierarchical machines of this file by name (their flat machines are in machines).
+    hierarchies: Mapping[str, Flattened] = field(default_factory=dict)
 
     def machine(self, name: str) -> Machine:
         """The machine called ``name``; an :class:`FsmUsageError` naming the choices if none."""
@@ -260,6 +264,7 @@ class _Loader:
 
         own: list[str] = []
         checks: list[CheckSpec] = []
+        hierarchies: dict[str, Flattened] = {}
         seen_spans: dict[str, int] = {}
         names_in_file = [m.name.text for m in ast.machines] + [s.name.text for s in ast.systems]
         all_visible = [*visible, *systems, *names_in_file]
@@ -276,7 +281,13 @@ class _Loader:
                                          m.name.span))
                 continue
             seen_spans[name] = m.name.span.line
-            machine, mchecks = lower_machine(m, errors, all_visible)
+            if is_hierarchical(m):
+                flat, mchecks = lower_hierarchical(m, errors, all_visible)
+                machine = flat.machine if flat is not None else None
+                if flat is not None:
+                    hierarchies[name] = flat
+            else:
+                machine, mchecks = lower_machine(m, errors, all_visible)
             if machine is not None:
                 visible[name] = machine
                 own.append(name)
@@ -315,7 +326,7 @@ class _Loader:
         if errors:
             raise FsmSemanticError(_dedupe(errors))
         return Spec(ast.source.path, ast.source, Machines(visible, systems), tuple(own),
-                    tuple(checks), systems, hybrids)
+                    tuple(checks), systems, hybrids, hierarchies)
 
 
 def _not_parsed(err: FsmError, path: Path) -> bool:

@@ -6,7 +6,7 @@ gets three diagnostics in one run.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, replace
 
 from ..errors import Diagnostic, ModelError, Span, did_you_mean
@@ -64,16 +64,20 @@ class _Scope:
     enums: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     # The enumerated outputs, read or not (a guard may not read them: said once).
     output_enums: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    # `in(State)` in a guard of a hierarchical machine (lang/lower_hierarchy.py); None:
+    # `in(...)` reads a state name like a check's atom, and is no guard's.
+    in_state: Callable[[Node, _Errors], E.Expr] | None = None
 
 
 def make_scope(machine: str, inputs: tuple[str, ...], outputs: tuple[str, ...],
                variables: Mapping[str, Variable], states: tuple[str, ...] = (),
                for_check: bool = False,
-               members: Mapping[str, tuple[str, ...]] | None = None) -> _Scope:
+               members: Mapping[str, tuple[str, ...]] | None = None,
+               in_state: Callable[[Node, _Errors], E.Expr] | None = None) -> _Scope:
     """A scope, with the enumerated signals read off the valued names."""
     readable = inputs + outputs if for_check else inputs
     return _Scope(machine, inputs, outputs, variables, states, for_check, members,
-                  groups(readable), groups(outputs))
+                  groups(readable), groups(outputs), in_state)
 
 
 def _enum_signal(node: Node, scope: _Scope) -> str | None:
@@ -124,6 +128,8 @@ def _lower_expr(node: Node, scope: _Scope, errors: _Errors, want: str = "bool") 
         return E.IntLit(int(node.value))  # type: ignore[call-overload]
     if kind == "name":
         return _lower_name(node, scope, errors, want)
+    if kind == "in":
+        return _lower_in(node, scope, errors, want)
     if kind == "not":
         return E.Not(_lower_expr(node.children[0], scope, errors, "bool"))
     if kind == "neg":
@@ -168,6 +174,26 @@ def _lower_expr(node: Node, scope: _Scope, errors: _Errors, want: str = "bool") 
         right = _lower_expr(right_node, scope, errors, side)
         return E.Compare(op, left, right)  # type: ignore[arg-type]
     raise AssertionError(kind)  # pragma: no cover
+
+
+def _lower_in(node: Node, scope: _Scope, errors: _Errors, want: str) -> E.Expr:
+    """``in(State)``: the current state is ``State`` (docs/statecharts.md)."""
+    if want == "int":
+        errors.add("expected a number, found a condition", node.span)
+    if scope.in_state is not None:
+        return scope.in_state(node, errors)
+    if not scope.for_check:
+        errors.add(f"'in(...)' in a guard reads a state of a hierarchical machine; "
+                   f"{scope.machine} has no refined state", node.span,
+                   "a guard of a flat machine reads its inputs and variables")
+        return E.FALSE
+    as_name = Node("name", node.span, node.value)
+    atom = _lower_name(as_name, scope, errors, "bool")
+    if not isinstance(atom, (E.InState, E.Const)):
+        errors.add(f"'{'.'.join(node.value)}' is not a state of "  # type: ignore[arg-type]
+                   f"{scope.machine}", node.span)
+        return E.FALSE
+    return atom
 
 
 def _is_boolean(node: Node, scope: _Scope) -> bool:

@@ -26,6 +26,8 @@ from .ast import (
     MachineAst,
     Name,
     Node,
+    RefinementAst,
+    RegionAst,
     SystemAst,
     TransitionAst,
     VarDecl,
@@ -417,11 +419,14 @@ class _Builder:
         transitions: list[TransitionAst] = []
         checks: list[CheckAst] = []
         fairness: list[Node] = []
+        refinements: list[RefinementAst] = []
         for m in members:
             if not isinstance(m, Tree):
                 continue
             kind = m.data
-            if kind in ("input_decl", "output_decl"):
+            if kind == "refinement":
+                refinements.append(self.refinement(m))
+            elif kind in ("input_decl", "output_decl"):
                 sigs = [c for c in m.children if isinstance(c, Tree)]
                 names = tuple(self.name(c.children[0]) for c in sigs)
                 values = tuple(tuple(self.value(v) for v in c.children[1:]) or None
@@ -442,7 +447,42 @@ class _Builder:
             elif kind == "check":
                 checks.append(self.check(m))
         return MachineAst(self.name(name_tok), tuple(decls), tuple(variables),
-                          tuple(transitions), tuple(checks), self.span(tree), tuple(fairness))
+                          tuple(transitions), tuple(checks), self.span(tree), tuple(fairness),
+                          tuple(refinements))
+
+    def refinement(self, tree: Any) -> RefinementAst:
+        """``STATE { ... }`` (docs/statecharts.md)."""
+        name_tok, *members = tree.children
+        return RefinementAst(self.name(name_tok), self.region_body(None, members, tree),
+                             self.span(tree))
+
+    def region(self, tree: Any) -> RegionAst:
+        name_tok, *members = tree.children
+        return self.region_body(self.name(name_tok), members, tree)
+
+    def region_body(self, name: Name | None, members: list[Any], tree: Any) -> RegionAst:
+        decls: list[Decl] = []
+        variables: list[VarDecl] = []
+        transitions: list[TransitionAst] = []
+        refinements: list[RefinementAst] = []
+        regions: list[RegionAst] = []
+        for m in members:
+            if not isinstance(m, Tree):
+                continue
+            kind = m.data
+            if kind in ("states_decl", "initial_decl", "final_decl"):
+                names = tuple(self.name(t) for t in m.children if isinstance(t, Token))
+                decls.append(Decl(str(kind).removesuffix("_decl"), names, self.span(m)))
+            elif kind == "var_decl":
+                variables.append(self.var_decl(m))
+            elif kind == "transition":
+                transitions.append(self.transition(m))
+            elif kind == "refinement":
+                refinements.append(self.refinement(m))
+            elif kind == "region":
+                regions.append(self.region(m))
+        return RegionAst(name, tuple(decls), tuple(variables), tuple(transitions),
+                         tuple(refinements), tuple(regions), self.span(tree))
 
     def value(self, tree: Any) -> Name:
         """A value of an enumerated signal: a name, a number or a quoted string."""
@@ -484,8 +524,12 @@ class _Builder:
         outputs: tuple[Name, ...] = ()
         output_values: tuple[Name | None, ...] = ()
         assignments: list[tuple[Name, Node]] = []
+        marks: dict[str, Span] = {}
         for p in parts:
-            if p.data == "when":
+            if p.data == "transition_mark":
+                tok = p.children[0]
+                marks.setdefault(str(tok.type).lower(), self.span(tok))
+            elif p.data == "when":
                 guard = self.expr(p.children[0])
             elif p.data == "otherwise":
                 is_else = True
@@ -498,7 +542,8 @@ class _Builder:
                 for a in p.children:
                     assignments.append((self.name(a.children[0]), self.expr(a.children[1])))
         return TransitionAst(self.name(src), self.name(dst), guard, is_else, outputs,
-                             tuple(assignments), self.span(tree), else_span, output_values)
+                             tuple(assignments), self.span(tree), else_span, output_values,
+                             marks.get("history"), marks.get("preemptive"))
 
     def check(self, tree: Any) -> CheckAst:
         children = list(tree.children)
@@ -567,6 +612,9 @@ class _Builder:
         ch = item.children
         if kind == "qualified":
             return Node("name", span, tuple(str(t) for t in ch))
+        if kind == "in_state":  # `in(Region.state)` (docs/statecharts.md)
+            path = ch[-1]
+            return Node("in", span, tuple(str(t) for t in path.children))
         if kind == "int_lit":
             return Node("int", span, int(ch[0]))
         if kind == "str_lit":
