@@ -29,7 +29,8 @@ OUTPUTS = ("x", "y", "z", "w")
 class T:
     src: str
     dst: str
-    guard: tuple[object, ...]  # ("true",) ("sig", a) ("not", g) ("and", g, h) ("in", key, s) ("done",)
+    # ("true",) ("sig", a) ("not", g) ("and", g, h) ("or", g, h) ("in", key, s) ("done",)
+    guard: tuple[object, ...]
     outputs: tuple[str, ...]
     is_else: bool = False
     history: bool = False
