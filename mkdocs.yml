@@ -29,6 +29,7 @@ nav:
       - Checking and running machines: checking.md
       - Pictures: pictures.md
       - Systems (Exercise 5): systems.md
+      - Statecharts: statecharts.md
       - Refinement: refinement.md
       - Temporal logic: temporal.md
       - Symbolic engines: symbolic.md

@@ -79,6 +79,14 @@ def _cycle() -> str:
     return to_svg(wave_of_trace(m, trace, ["sigR", "sigY", "sigG", "pedG", "pedR"]))
 
 
+def _statechart_cycle() -> str:
+    # docs/statecharts.md: fsmcheck wave specs/intersection_statechart.fsm
+    #     IntersectionChart --inputs ";;;;;;;;" --signals sigR,sigY,sigG,pedG,pedR
+    m = _machine("intersection_statechart.fsm", "IntersectionChart")
+    trace = run(m, parse_inputs(";;;;;;;;"))
+    return to_svg(wave_of_trace(m, trace, ["sigR", "sigY", "sigG", "pedG", "pedR"]))
+
+
 FIGURE_LIST = (
     Figure("traffic_light", "Figure 1.5: the traffic light controller", "dot",
            _diagram("traffic_light.fsm", "TrafficLight")),
@@ -93,6 +101,8 @@ FIGURE_LIST = (
     Figure("traffic_light_wave", "Example 1.10 as a timing diagram", "svg", _wave),
     Figure("intersection-cycle", "Exercise 5: the intersection over one cycle", "svg",
            _cycle),
+    Figure("statechart-cycle", "Exercise 5 as one statechart: one cycle", "svg",
+           _statechart_cycle),
 )
 
 

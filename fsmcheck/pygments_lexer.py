@@ -31,9 +31,12 @@ from pygments.token import (
 DECLARATIONS = ("machine", "system", "input", "output", "states", "initial", "stutter", "fair",
                 "var", "import", "compose", "hide",
                 # hybrid automata (docs/hybrid.md): keywords inside a hybrid block only
-                "hybrid", "param", "cont", "mode", "flow", "inv", "regularize")
+                "hybrid", "param", "cont", "mode", "flow", "inv", "regularize",
+                # hierarchical machines (docs/statecharts.md): inside a refinement only
+                "region", "final")
 KEYWORDS = ("when", "else", "do", "async", "check", "not",
-            "up", "to", "jumps")  # `check always COND up to K jumps` (hybrid automata)
+            "up", "to", "jumps",  # `check always COND up to K jumps` (hybrid automata)
+            "history", "preemptive")  # marks of a transition (docs/statecharts.md)
 CHECK_KINDS = ("deterministic", "receptive", "never", "always", "reachable", "refines",
                "simulates", "equivalent", "zeno")
 TEMPORAL = ("ltl", "ctl")

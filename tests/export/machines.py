@@ -41,12 +41,14 @@ machine Sleepy {
 
 
 def spec_machines() -> list[Machine]:
-    """Every machine defined by a file of ``specs/`` (systems excluded)."""
+    """Every machine defined by a file of ``specs/`` (systems and hierarchical machines,
+    whose states are configurations such as ``run.{A: a, B: b}``, excluded)."""
     out = []
     for f in SPEC_FILES:
         spec = load_file(f)
         out.extend(spec.machines[n] for n in spec.own
-                   if n not in spec.systems and not spec.machines[n].variables)
+                   if n not in spec.systems and n not in spec.hierarchies
+                   and not spec.machines[n].variables)
     return out
 
 
