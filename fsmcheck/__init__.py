@@ -18,39 +18,55 @@ True
 
 __version__ = "0.1.0"
 
+import importlib
 import sys
-from typing import TYPE_CHECKING
-
-from .analyses.determinacy import check_deterministic, check_receptive
-from .analyses.simulate import (
-    all_traces,
-    behaviors,
-    is_trace,
-    possible_updates,
-    random_trace,
-    run,
-    update,
-)
-from .errors import FsmError
-from .lang.loader import Spec, load_file, load_text
-from .model.machine import ABSENT, Machine, Transition
-from .model.trace import Step, Trace
-from .results import CheckResult, Witness
+from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from .analyses.determinacy import check_deterministic, check_receptive
     from .checks import CheckOutcome, run_check, run_checks
+    from .analyses.simulate import (
+        all_traces,
+        behaviors,
+        is_trace,
+        possible_updates,
+        random_trace,
+        run,
+        update,
+    )
+    from .errors import FsmError
+    from .lang.loader import Spec, load_file, load_text
+    from .model.machine import ABSENT, Machine, Transition
+    from .model.trace import Step, Trace
+    from .results import CheckResult, Witness
 
-_CHECKS = ("CheckOutcome", "run_check", "run_checks")
+# The public names and the modules they live in, imported when first used (PEP 562):
+# `import fsmcheck` (and `fsmcheck --version`) stays cheap, since the loader brings lark
+# and the composition brings networkx.
+_LAZY = {
+    "check_deterministic": "analyses.determinacy", "check_receptive": "analyses.determinacy",
+    "all_traces": "analyses.simulate", "behaviors": "analyses.simulate",
+    "is_trace": "analyses.simulate", "possible_updates": "analyses.simulate",
+    "random_trace": "analyses.simulate", "run": "analyses.simulate",
+    "update": "analyses.simulate", "FsmError": "errors", "Spec": "lang.loader",
+    "load_file": "lang.loader", "load_text": "lang.loader", "ABSENT": "model.machine",
+    "Machine": "model.machine", "Transition": "model.machine", "Step": "model.trace",
+    "Trace": "model.trace", "CheckResult": "results", "Witness": "results",
+    "CheckOutcome": "checks", "run_check": "checks", "run_checks": "checks",
+}
 
 
-def __getattr__(name: str) -> object:
-    """``run_checks``, ``run_check`` and ``CheckOutcome`` load the analyses of every kind
-    of check line only when asked for (``import fsmcheck`` stays quick)."""
-    if name in _CHECKS:
-        from . import checks
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'fsmcheck' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
 
-        return getattr(checks, name)
-    raise AttributeError(f"module 'fsmcheck' has no attribute {name!r}")
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_LAZY])
 
 
 def load_ipython_extension(shell: object) -> None:

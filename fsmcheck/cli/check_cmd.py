@@ -23,7 +23,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p = sub.add_parser("check", help="run every check in .fsm files (directories: all *.fsm)",
                        description="Run every `check` line of the given files; directories "
                                    "are searched for *.fsm files.")
-    p.add_argument("paths", nargs="+", metavar="PATH")
+    p.add_argument("paths", nargs="+", metavar="PATH",
+                   help="a .fsm file (FILE:LINE: only the check on that line), or a "
+                        "directory (every *.fsm below it)")
     p.add_argument("--format", choices=["text", "json", *REPORT_FORMATS], default="text")
     add_limit_options(p)
     p.add_argument("--engine", choices=ENGINES, default="explicit",

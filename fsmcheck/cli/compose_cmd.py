@@ -9,6 +9,7 @@ from ..errors import Diagnostic, FsmUsageError, did_you_mean
 from ..lang.loader import load_file
 from . import exit_codes
 from .render_cmd import check_writable, write_output
+from .subject import FILE_HELP, add_machine_argument, subject_name
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -16,8 +17,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                        description="Print SYSTEM of FILE flattened into one machine, as "
                                    ".fsm text that loads back to a machine with the same "
                                    "behaviors.")
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("system", metavar="SYSTEM")
+    p.add_argument("file", metavar="FILE", help=FILE_HELP)
+    add_machine_argument(p, "system", "SYSTEM", "a system of FILE (default: its only system)")
     p.add_argument("--all-states", action="store_true",
                    help="every combination of member states, reachable or not")
     p.add_argument("-o", "--output", metavar="OUT", default=None,
@@ -27,6 +28,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
 
 def execute(args: argparse.Namespace) -> int:
     spec = load_file(args.file)
+    args.system = subject_name(spec, args.system, "compose", "flatten", systems_only=True)
     system = spec.systems.get(args.system)
     if system is None:
         hint = did_you_mean(args.system, spec.systems) or (

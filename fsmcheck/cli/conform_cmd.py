@@ -10,6 +10,7 @@ from typing import Any
 from ..analyses.conformance import check_conformance, read_log
 from ..lang.loader import load_file
 from . import exit_codes
+from .subject import FILE_HELP, add_machine_argument, subject_name
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -18,9 +19,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                                    "against SPEC: CSV with a header of signal names and 0/1 "
                                    'cells, or JSON lines {"input": [...], "output": [...]}. '
                                    "The log streams: its length does not matter.")
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("spec", metavar="SPEC")
-    p.add_argument("log", metavar="LOG")
+    p.add_argument("file", metavar="FILE", help=FILE_HELP)
+    add_machine_argument(p, "spec", "SPEC", "the machine or system of FILE the log is "
+                         "checked against (default: the file's only system, else its only "
+                         "machine)")
+    p.add_argument("log", metavar="LOG", help="the recorded reactions: CSV (.csv) or JSON "
+                                              "lines")
     p.add_argument("--ignore", default="", metavar="COLUMNS",
                    help="CSV columns that are not signals (comma-separated), e.g. time")
     p.add_argument("--format", choices=["text", "json"], default="text")
@@ -28,7 +32,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
 
 
 def execute(args: argparse.Namespace) -> int:
-    spec = load_file(args.file).machine(args.spec)
+    spec_file = load_file(args.file)
+    spec = spec_file.machine(subject_name(spec_file, args.spec, "conform",
+                                          "check the log against"))
     ignore = [c.strip() for c in args.ignore.split(",") if c.strip()]
     r = check_conformance(spec, read_log(spec, args.log, ignore))
     if args.format == "json":

@@ -1,9 +1,12 @@
-"""``fsmcheck explore FILE [MACHINE] -o OUT.html``: the interactive trace explorer.
+"""``fsmcheck explore FILE [MACHINE] [-o OUT.html]``: the interactive trace explorer.
 
 Without MACHINE the subject is the file's only system, else its only machine (or the
-subject of the counterexamples given). Exit code 1 when a check asked for with
-``--check`` or ``--all-failures`` fails, else 3 when ``--max-states``, ``--timeout`` or
-``--max-memory`` ended the exploration (the page is written all the same).
+subject of the counterexamples given). Without ``-o`` the page is ``NAME.html`` in the
+current directory, NAME the subject's (``-o -`` writes it to stdout).
+
+Exit code 1 when a check asked for with ``--check`` or ``--all-failures`` fails, else 3
+when ``--max-states``, ``--timeout`` or ``--max-memory`` ended the exploration
+(the page is written all the same).
 """
 
 from __future__ import annotations
@@ -26,6 +29,8 @@ from ..model import expr as E
 from . import exit_codes
 from .limits import add_limit_options, limits_of
 from .render_cmd import check_writable, write_output
+from .subject import FILE_HELP, add_machine_argument, subject_name
+from .terminal import verbosity
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -34,11 +39,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                        description="Write one HTML file (no network, no server) with the "
                                    "state diagrams, input toggles, history, trace table, "
                                    "waveform and watch expressions of MACHINE.")
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("machine", metavar="MACHINE", nargs="?",
-                   help="machine or system (default: the file's only system or machine)")
+    p.add_argument("file", metavar="FILE", help=FILE_HELP)
+    add_machine_argument(p)
     p.add_argument("-o", "--output", metavar="OUT.html",
-                   help="the page to write (default: stdout)")
+                   help="the page to write (default: NAME.html in the current directory, "
+                        "NAME the subject's; '-' for stdout)")
     p.add_argument("--trace", action="append", default=[], metavar="FILE.json",
                    help="a trace to replay: 'run --format json' output, an exported trace, "
                         "or a 'check --format json' result (its counterexamples); "
@@ -56,9 +61,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
 
 
 def execute(args: argparse.Namespace) -> int:
-    if args.output is not None and Path(args.output).suffix.lower() not in (".html", ".htm"):
+    if args.output not in (None, "-") and \
+            Path(args.output).suffix.lower() not in (".html", ".htm"):
         raise FsmUsageError(Diagnostic(f"-o {args.output}: the explorer is an .html file"))
-    check_writable(args.output)
+    if args.output != "-":
+        check_writable(args.output)
     # --max-states bounds the page; the checks asked for share its time and memory limits.
     with use_limits(replace(limits_of(args), max_states=None)):
         return _execute(args)
@@ -90,8 +97,11 @@ def _execute(args: argparse.Namespace) -> int:
                                    "counterexample" if o.status == "fails" else "witness"),
                        o.check.subject))
     owners = [owner for _t, owner in traces if owner]
-    name = args.machine or (owners[0] if owners else _default_subject(spec))
+    name = args.machine or (owners[0] if owners else subject_name(spec, None, "explore"))
     subject = subject_of(spec, name)
+    output = None if args.output == "-" else args.output or f"{_file_name(subject.name)}.html"
+    if args.output is None:
+        check_writable(output)
     kept = []
     for t, owner in traces:
         if owner and owner != subject.name:
@@ -100,9 +110,9 @@ def _execute(args: argparse.Namespace) -> int:
             continue
         kept.append(t)
     data = build_data(subject, max_states=args.max_states, traces=kept)
-    write_output(args.output, page_of(subject, data, args.file), "html")
-    if args.output is not None:
-        print(f"wrote {args.output} ({subject.name}, {len(kept)} trace"
+    write_output(output, page_of(subject, data, args.file), "html")
+    if output is not None and verbosity() >= 0:
+        print(f"wrote {output} ({subject.name}, {len(kept)} trace"
               f"{'' if len(kept) == 1 else 's'})", file=sys.stderr)
     bound = data["bound"]
     if not bound["complete"]:
@@ -114,17 +124,9 @@ def _execute(args: argparse.Namespace) -> int:
     return exit_codes.OK if bound["complete"] else exit_codes.INCONCLUSIVE
 
 
-def _default_subject(spec: Spec) -> str:
-    systems = [n for n in spec.own if n in spec.systems]
-    if len(systems) == 1:
-        return systems[0]
-    if len(spec.own) == 1:
-        return spec.own[0]
-    if not spec.own:
-        raise FsmUsageError(Diagnostic(f"{spec.path} defines no machine to explore"))
-    raise FsmUsageError(Diagnostic(
-        f"{spec.path} defines {', '.join(spec.own)}: name the one to explore", None,
-        f"for example 'fsmcheck explore {spec.path} {spec.own[-1]}'"))
+def _file_name(name: str) -> str:
+    """``name`` as a file name: a system's instance names may hold dots, never slashes."""
+    return "".join(c if c.isalnum() or c in "._-" else "_" for c in name)
 
 
 def _checks_at(spec: Spec, line: int) -> list[CheckSpec]:

@@ -9,6 +9,7 @@ from pathlib import Path
 from ..export import FORMATS, export_machine
 from ..lang.loader import load_file
 from . import exit_codes
+from .subject import FILE_HELP, add_machine_argument, subject_name
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -16,15 +17,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                                       "NuSMV or SCXML",
                        description="Write machine NAME of FILE in another tool's format.")
     p.add_argument("--format", choices=list(FORMATS), required=True)
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("name", metavar="NAME")
+    p.add_argument("file", metavar="FILE", help=FILE_HELP)
+    add_machine_argument(p, "name", "NAME")
     p.add_argument("-o", "--output", metavar="OUT", default=None,
                    help="write to OUT instead of stdout")
     p.set_defaults(execute=execute)
 
 
 def execute(args: argparse.Namespace) -> int:
-    machine = load_file(args.file).machine(args.name)
+    spec = load_file(args.file)
+    machine = spec.machine(subject_name(spec, args.name, "export"))
     text = export_machine(machine, args.format)
     if args.output:
         Path(args.output).write_text(text, encoding="utf-8")

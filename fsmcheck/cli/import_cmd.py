@@ -18,7 +18,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                                    "a Mealy/Moore machine or DFA in Graphviz DOT) and print "
                                    "it as a .fsm machine block.")
     p.add_argument("format", choices=["kiss2", "dot"], help="the format of FILE")
-    p.add_argument("file", metavar="FILE")
+    p.add_argument("file", metavar="FILE", help="the KISS2 or DOT file to read")
     p.add_argument("--dont-care", choices=["absent", "choice"], default="absent",
                    help="kiss2: read a '-' output bit as absent (default) or as a "
                         "non-deterministic choice of both values")

@@ -10,6 +10,7 @@ from ..analyses.statespace import subject_of
 from ..lang.loader import load_file
 from . import exit_codes, jsonout
 from .limits import add_limit_options, limits_of
+from .subject import FILE_HELP, add_machine_argument, subject_name
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -17,8 +18,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                        description="Explore the state space of a machine or system and "
                                    "print its size: declared states, reachable states "
                                    "(modes with valuations), transitions and diameter.")
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("name", metavar="NAME", help="a machine or a system of FILE")
+    p.add_argument("file", metavar="FILE", help=FILE_HELP)
+    add_machine_argument(p, "name", "NAME")
     p.add_argument("--format", choices=["text", "json"], default="text")
     add_limit_options(p, states="stop exploring after N states (exit 3)")
     p.set_defaults(execute=execute)
@@ -26,7 +27,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
 
 def execute(args: argparse.Namespace) -> int:
     limits = limits_of(args)
-    subject = subject_of(load_file(args.file), args.name)
+    spec = load_file(args.file)
+    subject = subject_of(spec, subject_name(spec, args.name, "info", "describe"))
     info = describe(subject, limits)
     if args.format == "json":
         jsonout.dump(info.to_json(), sys.stdout)

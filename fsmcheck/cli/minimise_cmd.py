@@ -12,6 +12,7 @@ from ..model.fsm_text import to_fsm_text
 from . import exit_codes
 from .limits import add_limit_options, limits_of, stopped_text
 from .render_cmd import check_writable, write_output
+from .subject import FILE_HELP, add_machine_argument, subject_name
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -20,8 +21,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                        description="Print MACHINE with its unreachable states dropped and "
                                    "its bisimilar states merged (for a deterministic machine: "
                                    "the minimal machine), as .fsm text.")
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("machine", metavar="MACHINE")
+    p.add_argument("file", metavar="FILE", help=FILE_HELP)
+    add_machine_argument(p)
     p.add_argument("-o", "--output", metavar="OUT", help="write the .fsm text to OUT")
     add_limit_options(p, states="stop after N reachable states (nothing written, exit 3)")
     p.set_defaults(execute=execute)
@@ -29,7 +30,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
 
 def execute(args: argparse.Namespace) -> int:
     limits = limits_of(args)
-    machine = load_file(args.file).machine(args.machine)
+    spec = load_file(args.file)
+    machine = spec.machine(subject_name(spec, args.machine, "minimise"))
     check_writable(args.output or None)
     try:
         result = minimise(machine, limits)

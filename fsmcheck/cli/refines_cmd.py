@@ -19,6 +19,7 @@ from ..results import Status
 from . import exit_codes
 from .limits import add_limit_options, limits_of
 from .run_cmd import format_trace
+from .subject import FILE_HELP
 
 _RELATIONS = {"trace": "trace containment", "simulation": "simulation",
               "bisimulation": "bisimulation"}
@@ -30,9 +31,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                                    "trace containment (default), simulation (SPEC simulates "
                                    "IMPL) or bisimulation. A failure prints the "
                                    "implementation's counterexample trace.")
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("impl", metavar="IMPL")
-    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("file", metavar="FILE", help=FILE_HELP)
+    p.add_argument("impl", metavar="IMPL", help="the implementation: a machine of FILE")
+    p.add_argument("spec", metavar="SPEC",
+                   help="the specification: a machine of FILE or of a file it imports")
     p.add_argument("--relation", choices=list(_RELATIONS), default="trace")
     p.add_argument("--format", choices=["text", "json"], default="text")
     p.add_argument("--show-relation", action="store_true",

@@ -23,6 +23,7 @@ from ..render.diagram import machine_dot, reachable_dot, render_dot
 from ..render.hybrid_diagram import hybrid_dot
 from . import exit_codes
 from .limits import add_limit_options, limits_of
+from .subject import FILE_HELP, add_machine_argument, subject_name
 
 FORMATS = ("dot", "svg", "png", "pdf")
 BINARY = ("png", "pdf")
@@ -35,8 +36,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                                    "'guard / outputs'. SVG, PNG and PDF need Graphviz's "
                                    "'dot' (or 'graphviz-pure' for SVG and PNG); DOT does "
                                    "not.")
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("machine", metavar="MACHINE")
+    p.add_argument("file", metavar="FILE", help=FILE_HELP)
+    add_machine_argument(p)
     p.add_argument("-o", "--output", metavar="OUT",
                    help="output file; its extension (.svg .png .pdf .dot) picks the format "
                         "(default: DOT text on stdout)")
@@ -57,11 +58,15 @@ def execute(args: argparse.Namespace) -> int:
     fmt = output_format(args.output, args.format, FORMATS, default="dot")
     check_writable(args.output)
     spec = load_file(args.file)
-    if args.machine in spec.hybrids and not (args.reachable or args.highlight_trace):
-        dot = hybrid_dot(spec.hybrids[args.machine])  # flows and invariants in the modes
+    name = args.machine
+    if name is None and not spec.own and len(spec.hybrids) == 1:
+        name = next(iter(spec.hybrids))
+    name = subject_name(spec, name, "render")
+    if name in spec.hybrids and not (args.reachable or args.highlight_trace):
+        dot = hybrid_dot(spec.hybrids[name])  # flows and invariants in the modes
         write_output(args.output, dot if fmt == "dot" else render_dot(dot, fmt), fmt)
         return exit_codes.OK
-    machine = spec.machine(args.machine)
+    machine = spec.machine(name)
     if args.reachable:
         if args.highlight_trace:
             raise FsmUsageError(Diagnostic("--highlight-trace draws on the modes; it cannot "

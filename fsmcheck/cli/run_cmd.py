@@ -13,6 +13,7 @@ from ..model.machine import Machine, ProductState, Symbol
 from ..model.trace import Trace, format_symbol, trace_table
 from . import exit_codes, jsonout
 from .inputs import parse_inputs, read_inputs_file, validate_inputs
+from .subject import FILE_HELP, add_machine_argument, subject_name
 from .table import format_table
 
 
@@ -20,8 +21,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p = sub.add_parser("run", help="the trace of a machine on an input sequence",
                        description="Simulate MACHINE on an input sequence and print its "
                                    "trace: step, state, input, output, variables.")
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("machine", metavar="MACHINE")
+    p.add_argument("file", metavar="FILE", help=FILE_HELP)
+    add_machine_argument(p)
     add_input_arguments(p)
     choice = p.add_mutually_exclusive_group()
     choice.add_argument("--all", action="store_true",
@@ -53,7 +54,8 @@ def read_sequence(args: argparse.Namespace, machine: Machine) -> list[Symbol]:
 def execute(args: argparse.Namespace) -> int:
     if args.max_traces < 1:
         raise FsmUsageError(Diagnostic(f"--max-traces must be at least 1, got {args.max_traces}"))
-    machine = load_file(args.file).machine(args.machine)
+    spec = load_file(args.file)
+    machine = spec.machine(subject_name(spec, args.machine, "run"))
     inputs = read_sequence(args, machine)
     if args.all and args.format == "vcd":
         raise FsmUsageError(Diagnostic("--format vcd writes one trace, and --all asks for "

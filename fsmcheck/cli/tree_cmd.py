@@ -16,6 +16,7 @@ from . import exit_codes
 from .limits import add_max_memory, limits_of
 from .render_cmd import check_writable, output_format, write_output
 from .run_cmd import add_input_arguments, read_sequence
+from .subject import FILE_HELP, add_machine_argument, subject_name
 
 FORMATS = ("text", "json", "dot", "svg", "png")
 _EXTENSIONS = {"txt": "text", "text": "text", "json": "json", "dot": "dot", "gv": "dot",
@@ -28,8 +29,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                                    "nodes are states, edges 'input / output' (Figure 1.8). "
                                    "Exit 3 when --max-nodes, --timeout or --max-memory "
                                    "cuts the tree (the partial tree is still written).")
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("machine", metavar="MACHINE")
+    p.add_argument("file", metavar="FILE", help=FILE_HELP)
+    add_machine_argument(p)
     add_input_arguments(p)
     p.add_argument("--format", choices=FORMATS, default=None,
                    help="text (default), json, dot, svg or png; -o's extension also picks it")
@@ -52,7 +53,8 @@ def execute(args: argparse.Namespace) -> int:
             output_format(args.output, None, FORMATS, "text")  # raises the usual message
     fmt = args.format or "text"
     check_writable(args.output)
-    machine = load_file(args.file).machine(args.machine)
+    spec = load_file(args.file)
+    machine = spec.machine(subject_name(spec, args.machine, "tree", "unfold"))
     inputs = read_sequence(args, machine)
     limits = limits_of(args)
     tree = computation_tree(machine, inputs, args.max_nodes, limits)

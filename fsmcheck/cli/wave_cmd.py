@@ -23,6 +23,7 @@ from ..render.wave import Wave, to_svg, wave_of_trace, wavedrom_text, write_vcd
 from . import exit_codes
 from .render_cmd import check_writable, output_format, write_output
 from .run_cmd import read_sequence
+from .subject import FILE_HELP, add_machine_argument, subject_name
 
 FORMATS = ("svg", "vcd", "json")
 
@@ -33,8 +34,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                                    "(high when present), a row for the state, a reaction "
                                    "axis. .svg is drawn by fsmcheck, .vcd opens in "
                                    "GTKWave, .json is WaveDrom.")
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("machine", metavar="MACHINE")
+    p.add_argument("file", metavar="FILE", help=FILE_HELP)
+    add_machine_argument(p)
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--inputs", metavar="SEQ",
                    help='reactions separated by ";", e.g. "timeR; timeR isCar; absent"')
@@ -63,7 +64,8 @@ def execute(args: argparse.Namespace) -> int:
     check_writable(args.output)
     if args.steps is not None and args.steps < 1:
         raise FsmUsageError(Diagnostic(f"--steps must be at least 1, got {args.steps}"))
-    machine = load_file(args.file).machine(args.machine)
+    spec = load_file(args.file)
+    machine = spec.machine(subject_name(spec, args.machine, "wave", "draw"))
     signals = None
     if args.signals is not None:
         signals = [s.strip() for s in args.signals.split(",") if s.strip()]

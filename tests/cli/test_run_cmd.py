@@ -196,7 +196,8 @@ def test_bad_file(name: str) -> None:
      "--max-traces must be at least 1, got 0"),
     (["run", TL, "TrafficLight", "--inputs-file", "/nonexistent/in.txt"],
      "cannot read inputs file"),
-    (["run", TL, "TrafficLight", "--inputs", "timeR", "--format", "xml"], "invalid choice"),
+    (["run", TL, "TrafficLight", "--inputs", "timeR", "--format", "xml"],
+     "--format: 'xml' is not one of text, json, csv, vcd"),
     ([], "the following arguments are required: COMMAND"),
 ])
 def test_usage_errors_exit_2(args: list[str], message: str) -> None:
