@@ -24,7 +24,6 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from .analyses.determinacy import check_deterministic, check_receptive
-    from .checks import CheckOutcome, run_check, run_checks
     from .analyses.simulate import (
         all_traces,
         behaviors,
@@ -34,6 +33,7 @@ if TYPE_CHECKING:
         run,
         update,
     )
+    from .checks import CheckOutcome, run_check, run_checks
     from .errors import FsmError
     from .lang.loader import Spec, load_file, load_text
     from .model.machine import ABSENT, Machine, Transition
