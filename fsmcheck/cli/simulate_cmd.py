@@ -33,8 +33,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                                    "initial state up to time T (or --max-jumps jumps) and "
                                    "print its mode visits; -o writes a plot (.svg, .png) or "
                                    "the run as CSV.")
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("name", metavar="NAME")
+    p.add_argument("file", metavar="FILE", help="the .fsm file")
+    p.add_argument("name", metavar="NAME", help="a hybrid automaton of FILE")
     p.add_argument("--until", type=_number, required=True, metavar="T",
                    help="the time bound")
     p.add_argument("--max-jumps", type=int, default=1000, metavar="N",

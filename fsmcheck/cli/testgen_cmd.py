@@ -36,8 +36,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                                    "with at most M more states than the minimal SPEC that "
                                    "does not conform to it (m-completeness). SPEC must be "
                                    "deterministic and receptive.")
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("file", metavar="FILE", help="the .fsm file")
+    p.add_argument("spec", metavar="SPEC", help="the machine of FILE to test against")
     p.add_argument("--method", choices=METHODS, default="w",
                    help="w: Chow's W-method; wp: Fujiwara's partial W; hsi: harmonised "
                         "state identifiers (default w)")
