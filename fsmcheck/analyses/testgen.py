@@ -284,14 +284,20 @@ def identification_sets(m: Mealy, w_set: Sequence[Word]) -> list[list[Word]]:
 
 
 def harmonised_identifiers(m: Mealy, sep: dict[tuple[int, int], Word]) -> list[list[Word]]:
-    """For each state s, H_s: the separating sequence of every pair that contains s,
-    without sequences that are prefixes of others. Since a pair's sequence is in both of
-    its states' sets, H_s and H_t share a sequence that separates s and t."""
-    out: list[list[Word]] = []
-    for s in range(m.size):
-        mine = [w for (a, b), w in sorted(sep.items()) if s in (a, b)]
-        out.append(_maximal(mine) or [()])
-    return out
+    """For each state s, H_s: for every pair that contains s, one sequence that separates
+    the pair (a sequence already chosen for another pair when one does, else the pair's
+    own), without sequences that are prefixes of others. Since a pair's sequence is in
+    both of its states' sets, H_s and H_t share a sequence that separates s and t."""
+    pool: list[Word] = []
+    mine: list[list[Word]] = [[] for _ in range(m.size)]
+    for (a, b), w in sorted(sep.items()):
+        chosen = next((v for v in pool if _separates(m, v, a, b)), None)
+        if chosen is None:
+            chosen = w
+            pool.append(w)
+        mine[a].append(chosen)
+        mine[b].append(chosen)
+    return [_maximal(ws) or [()] for ws in mine]
 
 
 def _words(length: int, p: int) -> Iterable[Word]:
