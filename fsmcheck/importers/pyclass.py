@@ -24,7 +24,11 @@ The machine is read by introspection:
   transitions event whose conditions fail does nothing), which the model reads as
   staying.
 
-Compound and parallel states are refused: the language has no hierarchy yet. Callbacks
+Compound and parallel states are refused: the libraries give them SCXML's semantics
+(an event fires the innermost enabled transition only; ``done.state`` events), while in
+the ``.fsm`` language's hierarchical machines (docs/statecharts.md) the refinement and
+the refined state both react to one input; no translation between the two is written
+yet. Callbacks
 (``on_enter``, ``after``, ...) are actions, not part of the machine, and are not read.
 """
 
@@ -280,8 +284,9 @@ def _from_statemachine(ref: str, name: str, cls: Any) -> PyMachine:
         if getattr(st, "parallel", False) or list(getattr(st, "states", []) or []):
             kind = "parallel" if st.parallel else "compound"
             raise _refuse(ref, f"state {st.id!r} is {kind}: compound and parallel states "
-                          "are not supported", "the .fsm language has no hierarchy yet; "
-                          "import a flat machine")
+                          "are not supported", "their semantics (SCXML's) is not translated "
+                          "to the .fsm language's hierarchical machines yet; import a flat "
+                          "machine")
     ids = [_identifier(st.id, "s") for st in states]
     events = [_identifier(e.id, "e") for e in cls.events]
     known = {f"In:{st.id}": i for st, i in zip(states, ids, strict=True)}
@@ -312,8 +317,8 @@ def _from_transitions(ref: str, name: str, m: Any) -> PyMachine:
     for s in m.states.values():
         if getattr(s, "states", None):
             raise _refuse(ref, f"state {s.name!r} is compound: nested states are not "
-                          "supported", "the .fsm language has no hierarchy yet; import a "
-                          "flat machine")
+                          "supported", "their semantics is not translated to the .fsm "
+                          "language's hierarchical machines yet; import a flat machine")
     names = list(m.states)
     ids = [_identifier(n, "s") for n in names]
     id_of = dict(zip(names, ids, strict=True))
