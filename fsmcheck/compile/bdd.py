@@ -22,7 +22,8 @@ The view of the model is that of :mod:`fsmcheck.compile.z3system`, written in bi
   difference. An assignment outside its variable's range gives no next state: the
   reaction is a *violation* (:attr:`Encoding.violation`), as for the explicit engine.
 
-Variable order (a heuristic, then CUDD's dynamic reordering by sifting, on by default):
+Variable order (a heuristic, then CUDD's dynamic reordering by sifting, on by default and
+bounded by :data:`REORDER_SWAPS` and :data:`REORDER_VARS` per run):
 the members in dependency order (:attr:`System.order`: an emitter before its readers),
 and for each member the system inputs it reads that have no place yet, its choice bits,
 then its state bits, each bit followed at once by its next copy. Members that talk to
@@ -67,6 +68,9 @@ except ImportError:  # pragma: no cover - the wheels for this project's machines
         BACKEND = None
 
 Bdd = Any  # a node of the manager (dd.cudd.Function or dd.autoref.Function)
+CLUSTER_NODES = 5000  # the largest conjunction of members' relations made at once
+REORDER_SWAPS = 1000  # CUDD's dynamic reordering: swaps per sifting run
+REORDER_VARS = 100  # and the variables sifted
 
 
 class Unsupported(Exception):
@@ -85,9 +89,14 @@ def manager(reordering: bool = True) -> Any:
         raise Unsupported("--engine bdd needs the package dd (pip install 'fsmcheck[bdd]')")
     # CUDD's tables start small and grow (a large default cache takes 0.1 s to set up,
     # longer than a small model's whole check); 256 MiB is its target, not a limit.
-    bdd = _dd.BDD(memory_estimate=1 << 28, initial_cache_size=1 << 12) \
-        if BACKEND == "cudd" else _dd.BDD()
-    bdd.configure(reordering=reordering)
+    if BACKEND != "cudd":
+        bdd = _dd.BDD()
+        bdd.configure(reordering=reordering)
+        return bdd
+    bdd = _dd.BDD(memory_estimate=1 << 28, initial_cache_size=1 << 12)
+    # Sifting bounded: a full sift of hundreds of variables each time the nodes double
+    # costs more than it saves on these models (token lights 32: minutes, against 5 s).
+    bdd.configure(reordering=reordering, max_swaps=REORDER_SWAPS, max_vars=REORDER_VARS)
     return bdd
 
 
@@ -378,7 +387,14 @@ class Encoding:
             self.parts.append(part)
             bad |= broken
         self.violation = self.react & bad
-        self._schedule()
+        # The relation as conjuncts: in a synchronous system each member's reactions and
+        # next state together (its choice is read by its readers' guards only); in an
+        # interleaving one the reactions first (one member reacts: a disjunction).
+        if self.asynchronous:
+            self._schedule(react & exclusive & valid, self.parts)
+        else:
+            self._schedule(exclusive & valid,
+                           [r & p for r, p in zip(reacts, self.parts, strict=True)])
 
     @staticmethod
     def _or(items: Iterable[Bdd]) -> Bdd:
@@ -441,10 +457,24 @@ class Encoding:
             part &= below(self._bits(f.next), f.size, bdd)
         return part, broken
 
-    def _schedule(self) -> None:
-        """Which variables each conjunct of :meth:`post` may quantify: those that no
-        later conjunct reads (early quantification)."""
-        sup = [set(self.bdd.support(p)) for p in [self.react, *self.parts]]
+    def _schedule(self, first: Bdd, parts: list[Bdd]) -> None:
+        """The members' conjuncts in clusters (consecutive ones conjoined while the
+        result has at most :data:`CLUSTER_NODES` nodes: fewer, larger steps), and which
+        variables each step of :meth:`post` may quantify: those that no later step reads
+        (early quantification)."""
+        self.first = first
+        self.clusters: list[tuple[Bdd, tuple[str, ...]]] = []
+        for j, part in enumerate(parts):
+            fields = [self.modes[j], *self.variables[j].values()]
+            nxt = tuple(n for f in fields for n in f.next)
+            if self.clusters:
+                last, names = self.clusters[-1]
+                both = last & part
+                if both.dag_size <= CLUSTER_NODES:
+                    self.clusters[-1] = (both, (*names, *nxt))
+                    continue
+            self.clusters.append((part, nxt))
+        sup = [set(self.bdd.support(p)) for p in [first, *(c for c, _ in self.clusters)]]
         gone = set(self.position_vars)
         self.post_quantify: list[set[str]] = []
         for i in range(len(sup)):
@@ -538,20 +568,26 @@ class Encoding:
         return self.bdd.exist(qs, u) if qs else u
 
     def post(self, positions: Bdd) -> Bdd:
-        """The states the reactions ``positions`` lead to (other variables, such as an
-        automaton's, are kept)."""
+        """The states the reactions ``positions`` (or the reactions of the states
+        ``positions``) lead to; other variables, such as an automaton's, are kept."""
         u = positions
-        for part, qs in zip([self.react, *self.parts], self.post_quantify, strict=True):
+        steps = [self.first, *(c for c, _ in self.clusters)]
+        for part, qs in zip(steps, self.post_quantify, strict=True):
             u = self.and_exists(u, part, qs)
-        return self.bdd.let(self.to_now, u)
+        return self.rename(u, self.to_now)
+
+    def rename(self, u: Bdd, names: dict[str, str]) -> Bdd:
+        """``u`` with the variables renamed (``u`` reads none of the new names)."""
+        if BACKEND == "cudd":
+            return self.bdd._swap(u, names)  # a swap of neighbours: cheaper than compose
+        return self.bdd.let(names, u)
 
     def pre(self, states: Bdd) -> Bdd:
         """The reactions that lead into ``states``."""
-        u = self.bdd.let(self.to_next, states)
-        for j, part in enumerate(self.parts):
-            fields = [self.modes[j], *self.variables[j].values()]
-            u = self.and_exists(u, part, [n for f in fields for n in f.next])
-        return u & self.react
+        u = self.rename(states, self.to_next)
+        for part, nxt in self.clusters:
+            u = self.and_exists(u, part, nxt)
+        return u & self.first
 
     def moves(self) -> Bdd:
         """The reactions that have a next state (every variable in its range)."""
@@ -593,18 +629,26 @@ class Encoding:
             memo.clear()  # the closure outlives the call: let go of the nodes now
 
     def count_states(self, states: Bdd) -> int:
+        if BACKEND == "cudd":  # CUDD's count is a double: exact below 2^52
+            approx = self.bdd.count(states, nvars=len(self.state_vars))
+            if approx < 2.0 ** 52:
+                return int(approx)
         return self.count(states, self.state_vars)
 
     def nodes(self) -> int:
-        """The live nodes of the manager now (cheap: for limits)."""
-        return len(self.bdd)
+        """The live nodes of the manager now, as CUDD keeps count (without the garbage
+        collection an exact count costs: seconds on a large manager)."""
+        nodes = self.statistics()["nodes"]
+        assert isinstance(nodes, int)
+        return nodes
 
     def statistics(self) -> dict[str, object]:
         """The manager's figures: live and peak nodes, reorderings, the backend."""
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            raw = self.bdd.statistics()
-        nodes = int(raw.get("n_nodes", len(self.bdd)))
+            raw = self.bdd.statistics(exact_node_count=False) if BACKEND == "cudd" \
+                else {}
+        nodes = int(raw["n_nodes"]) if "n_nodes" in raw else len(self.bdd)
         return {"backend": BACKEND, "nodes": nodes,
                 "peak_nodes": int(raw.get("peak_live_nodes", nodes)),
                 "reorderings": int(raw.get("n_reorderings", 0)),

@@ -55,7 +55,31 @@ class Structure:
         if self.tableau is not None:
             self.el_to_next = dict(zip(self.tableau.now, self.tableau.nxt, strict=True))
             self.el_to_now = dict(zip(self.tableau.nxt, self.tableau.now, strict=True))
-        self.fair = self.eg(domain)
+        self._fair: Bdd | None = None
+
+    @property
+    def fair(self) -> Bdd:
+        """The positions that start a fair path (fair ``EG true``), computed once."""
+        if self._fair is None:
+            self._fair = self.eg(self.domain)
+        return self._fair
+
+    def restrict(self, starts: Bdd) -> None:
+        """Keep only the positions reachable from ``starts`` that start an infinite path
+        (fair ``EG`` then iterates over far fewer positions: a product's guesses that
+        break their obligations are gone before it starts)."""
+        seen = frontier = starts & self.domain
+        while frontier != self.enc.bdd.false:
+            frontier = self.post(frontier) & ~seen
+            seen |= frontier
+        self.domain = seen
+        while True:
+            alive = self.domain & self.pre(self.domain)
+            if alive == self.domain:
+                break
+            self.domain = alive
+        self.fair_sets = [f & self.domain for f in self.fair_sets]
+        self._fair = None
 
     # -- steps -------------------------------------------------------------------------
 

@@ -43,6 +43,7 @@ from ..results import CheckResult
 from .choice import current_progress
 
 Assignment = dict[str, bool]
+NODE_COUNT_EVERY = 0.5  # seconds between two readings of the live node count (--max-nodes)
 
 
 class Stopped(Exception):
@@ -66,6 +67,7 @@ class Session:
     depth: int = 0
     phase: str = "reachability"
     next_report: float = 0.0
+    next_count: float = 0.0
 
     def __post_init__(self) -> None:
         self.enc = Encoding(self.subject)
@@ -73,18 +75,21 @@ class Session:
 
     def tick(self) -> None:
         """Raise :class:`Stopped` at a limit; report progress when it is due."""
-        nodes = self.enc.nodes()
-        self.peak = max(self.peak, nodes)
         limits = self.budget.limits
+        now = time.monotonic()
+        if now >= self.next_count:  # reading the node count costs a garbage collection
+            self.next_count = now + NODE_COUNT_EVERY
+            nodes = self.enc.nodes()
+            self.peak = max(self.peak, nodes)
+            if limits.max_nodes is not None and nodes > limits.max_nodes:
+                self.budget.reached = "max-nodes"
+                raise Stopped("max-nodes")
         report = current_progress()
         if report is not None and limits.progress is not None:
             now = time.monotonic()
             if now >= self.next_report:
                 self.next_report = now + limits.progress_every
                 report(self.progress_text(self.enc.statistics()))
-        if limits.max_nodes is not None and nodes > limits.max_nodes:
-            self.budget.reached = "max-nodes"
-            raise Stopped("max-nodes")
         if limits.max_states is not None and self.states >= limits.max_states:
             self.budget.reached = "max-states"
             raise Stopped("max-states")
@@ -224,6 +229,7 @@ def reach(s: Session, goal: Goal | None = None, stop_on_violation: bool = True) 
     frontier = enc.init & enc.valid
     reached = frontier
     layers = [frontier]
+    counting = s.budget.limits.max_states is not None  # else counted once, at the end
     s.depth, s.states = 0, enc.count_states(frontier)
     while frontier != false:
         if goal is not None:
@@ -235,13 +241,15 @@ def reach(s: Session, goal: Goal | None = None, stop_on_violation: bool = True) 
             if broken != false:
                 return Reach(layers, reached, False, ("violation", s.depth, broken))
         s.tick()
-        frontier = enc.post(frontier & enc.react) & ~reached
+        frontier = enc.post(frontier) & ~reached
         if frontier == false:
             break
         reached |= frontier
         layers.append(frontier)
         s.depth += 1
-        s.states += enc.count_states(frontier)
+        if counting:
+            s.states += enc.count_states(frontier)
+    s.states = enc.count_states(reached)
     s.tick()
     return Reach(layers, reached, True)
 
