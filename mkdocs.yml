@@ -45,4 +45,5 @@ nav:
   - Reports:
       - KISS2 corpus: kiss2-report.md
       - DOT corpus: dot-report.md
+      - SCXML corpus: scxml-report.md
   - Development: development.md

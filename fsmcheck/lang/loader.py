@@ -147,14 +147,18 @@ class Spec:
 
 
 def _format_spec(path: str) -> Spec:
-    """The spec a ``.kiss2`` or ``.dot`` file stands for: its one machine, and the two
+    """The spec a ``.kiss2``, ``.dot`` or ``.scxml`` file stands for: its one machine, and the two
     checks the format raises, located at its first row or edge, since such a file states
     no properties: ``check deterministic`` (rows or edges may overlap; an ONFSM is not)
     and ``check receptive`` (an incompletely specified or partial machine is not)."""
-    from ..importers import dot, kiss2
+    from ..importers import dot, kiss2, scxml
 
     source = read_source(path)
-    if path.endswith(".kiss2"):
+    if path.endswith(".scxml"):
+        machine = scxml.load_scxml(source, kiss2.machine_name(path))
+        line = next((i for i, text in enumerate(source.text.split("\n"), start=1)
+                     if "<scxml" in text), 1)
+    elif path.endswith(".kiss2"):
         k = kiss2.read_kiss2(source)
         machine = kiss2.to_machine(k, kiss2.machine_name(path))
         line = k.rows[0].line if k.rows else 1
@@ -178,7 +182,7 @@ class _Loader:
         key = path.resolve()
         if key in self.cache:
             return self.cache[key]
-        if path.suffix in (".kiss2", ".dot"):  # other formats load as one machine
+        if path.suffix in (".kiss2", ".dot", ".scxml"):  # other formats: one machine
             self.cache[key] = _format_spec(shown)
             return self.cache[key]
         source = read_source(shown)
@@ -333,14 +337,14 @@ def _not_parsed(err: FsmError, path: Path) -> bool:
     """Whether ``err`` may say what an imported file holds that is not text of its
     format (or cannot be read as text): then no line of it is shown. KISS2 and DOT
     errors are never quoted; a ``.fsm`` file's are once it parsed (semantic errors)."""
-    return path.suffix in (".kiss2", ".dot") or isinstance(err, (FsmSyntaxError,
+    return path.suffix in (".kiss2", ".dot", ".scxml") or isinstance(err, (FsmSyntaxError,
                                                                  FsmUsageError))
 
 
 def _unquoted(err: FsmError, path: Path) -> list[Diagnostic]:
     """Where ``err`` starts, without the text: a message that holds nothing read from
     the file (the first error only: the others would be guesses about text not shown)."""
-    kind = {".kiss2": "KISS2", ".dot": "DOT"}.get(path.suffix, ".fsm")
+    kind = {".kiss2": "KISS2", ".dot": "DOT", ".scxml": "SCXML"}.get(path.suffix, ".fsm")
     first = err.diagnostics[0]
     if first.span is None:  # a file that cannot be read as text: nothing of it is shown
         return [Diagnostic(first.message, None, path=first.path)]
