@@ -1,4 +1,5 @@
-"""``fsmcheck render FILE MACHINE -o OUT``: the state diagram as .svg, .png, .pdf or .dot.
+"""``fsmcheck render FILE MACHINE -o OUT``: the state diagram as .svg, .png, .pdf or .dot;
+for a system, its members as boxes wired by their signals (``--flat``: its product).
 
 Also the helpers the picture commands (``render``, ``tree``, ``wave``) share: choosing
 the format from ``-o``'s extension, and writing the result.
@@ -19,6 +20,7 @@ from ..engine.limits import limit_text
 from ..errors import Diagnostic, FsmUsageError, json_too_deep
 from ..lang.loader import load_file
 from ..model.trace import Trace
+from ..render.blocks import system_dot
 from ..render.diagram import machine_dot, reachable_dot, render_dot
 from ..render.hybrid_diagram import hybrid_dot
 from . import exit_codes
@@ -33,9 +35,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p = sub.add_parser("render", help="the state diagram of a machine (.svg .png .pdf .dot)",
                        description="Draw the state diagram of MACHINE: left to right, an "
                                    "arrow into each initial state, edges labelled "
-                                   "'guard / outputs'. SVG, PNG and PDF need Graphviz's "
-                                   "'dot' (or 'graphviz-pure' for SVG and PNG); DOT does "
-                                   "not.")
+                                   "'guard / outputs'. A system is drawn as a block "
+                                   "diagram: one box per member holding its state "
+                                   "diagram, arrows for the signals between them, its "
+                                   "inputs from the left and outputs to the right (--flat, "
+                                   "--reachable and --highlight-trace draw its product "
+                                   "machine). SVG, PNG and PDF need Graphviz's 'dot' (or "
+                                   "'graphviz-pure' for SVG and PNG); DOT does not.")
     p.add_argument("file", metavar="FILE", help=FILE_HELP)
     add_machine_argument(p)
     p.add_argument("-o", "--output", metavar="OUT",
@@ -49,6 +55,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.add_argument("--reachable", action="store_true",
                    help="draw the reachable states (mode and variable values) instead of "
                         "the modes: useful for systems and machines with variables")
+    p.add_argument("--flat", action="store_true",
+                   help="for a system: draw its flattened product machine instead of its "
+                        "members as boxes wired by their signals")
     add_limit_options(p, states="with --reachable: draw at most N states (default 500; "
                                 "exit 3 when cut)", default_states=500)
     p.set_defaults(execute=execute)
@@ -67,6 +76,11 @@ def execute(args: argparse.Namespace) -> int:
         write_output(args.output, dot if fmt == "dot" else render_dot(dot, fmt), fmt)
         return exit_codes.OK
     machine = spec.machine(name)
+    system = spec.systems.get(name)
+    if system is not None and not (args.flat or args.reachable or args.highlight_trace):
+        dot = system_dot(system)  # the members, wired by their signals
+        write_output(args.output, dot if fmt == "dot" else render_dot(dot, fmt), fmt)
+        return exit_codes.OK
     if args.reachable:
         if args.highlight_trace:
             raise FsmUsageError(Diagnostic("--highlight-trace draws on the modes; it cannot "

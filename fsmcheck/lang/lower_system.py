@@ -21,6 +21,7 @@ from ..model.system import (
     align_enumerations,
     composition_problems,
     rename_machine,
+    rename_system,
 )
 from .ast import SystemAst
 from .lower import CheckSpec, _Errors, _lower_check, make_scope, with_fairness
@@ -33,6 +34,11 @@ class Machines(Mapping[str, Machine]):
         self._plain = dict(plain)
         self._systems = dict(systems)
         self._flat: dict[str, Machine] = {}
+
+    @property
+    def systems(self) -> Mapping[str, System]:
+        """The systems among the machines, by name (not flattened)."""
+        return self._systems
 
     def __getitem__(self, name: str) -> Machine:
         if name in self._plain:
@@ -102,7 +108,7 @@ def _not_constructive(system: System) -> str | None:
     return None
 
 
-def lower_system(s: SystemAst, visible: Mapping[str, Machine], errors_out: list[Diagnostic],
+def lower_system(s: SystemAst, visible: Machines, errors_out: list[Diagnostic],
                  names: list[str]) -> tuple[System | None, list[CheckSpec]]:
     """Build the :class:`System` of one ``system`` block (None if it has errors).
 
@@ -151,7 +157,10 @@ def lower_system(s: SystemAst, visible: Mapping[str, Machine], errors_out: list[
                            inst.span)
                 continue
             alias = inst.alias.text if inst.alias else base.name
-            members.append(Member(alias, rename_machine(base, alias, renames), inst.span))
+            inner = visible.systems.get(inst.machine.text)
+            members.append(Member(alias, rename_machine(base, alias, renames), inst.span,
+                                  None if inner is None
+                                  else rename_system(inner, alias, renames)))
     emitted = groups(o for m in members for o in m.machine.outputs)
     hidden = frozenset(n for h in s.hides
                        for n in emitted.get(h.text, (h.text,)))  # `hide y`: all its values

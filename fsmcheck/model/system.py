@@ -10,7 +10,7 @@ dependencies. In the interleaving (``async``) composition one member reacts per 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..errors import Span
 from . import expr as E
@@ -23,12 +23,15 @@ class Member:
     """One instance in a system: ``name = Machine(old -> new, ...)``.
 
     ``machine`` is the instance with its signals already renamed; its ``name`` is the
-    member's name.
+    member's name. When the member is itself a system, ``machine`` is its flattened
+    product and ``system`` the system with the same renaming (what a picture draws as
+    nested blocks; None for a plain machine).
     """
 
     name: str
     machine: Machine
     span: Span | None = field(default=None, compare=False, hash=False)
+    system: System | None = field(default=None, compare=False, hash=False, repr=False)
 
 
 @dataclass(frozen=True, slots=True)
@@ -109,6 +112,19 @@ def rename_machine(machine: Machine, name: str, renames: Mapping[str, str]) -> M
                    transitions, machine.stutter, machine.variables, machine.span)
 
 
+def rename_system(system: System, name: str, renames: Mapping[str, str]) -> System | None:
+    """``system`` with the signals of its interface renamed (``old -> new``) and called
+    ``name``, as :func:`rename_machine` renames its flattened machine; None when a new
+    name is one of its hidden signals (the renamed wire would meet that one)."""
+    if system.hidden & set(renames.values()):
+        return None
+    members = tuple(replace(m, machine=rename_machine(m.machine, m.name, renames),
+                            system=None if m.system is None
+                            else rename_system(m.system, m.name, renames))
+                    for m in system.members)
+    return replace(system, name=name, members=members)
+
+
 def without_inputs(machine: Machine, absent: frozenset[str]) -> Machine:
     """``machine`` with the inputs ``absent`` removed: every guard and assignment reads
     them as absent (for values of an enumerated input that its driver never emits)."""
@@ -181,7 +197,7 @@ def align_enumerations(members: tuple[Member, ...]
                                  f"{members[emitted[pure][0]].name} but a pure input of "
                                  f"{m.name}", j))
         if dropped:
-            out[j] = Member(m.name, without_inputs(m.machine, frozenset(dropped)), m.span)
+            out[j] = replace(m, machine=without_inputs(m.machine, frozenset(dropped)))
     return tuple(out), problems
 
 

@@ -90,13 +90,32 @@ class DotEdge:
     attrs: tuple[tuple[str, str], ...] = ()
 
 
+@dataclass(frozen=True, slots=True)
+class DotCluster:
+    """A box drawn around part of a graph (Graphviz's ``cluster_`` subgraphs): its title
+    lines, its nodes and edges, default node attributes, and clusters nested in it.
+    With ``box=False`` it is drawn as nothing: a subgraph that only groups its nodes
+    (with ``rank=max``, say)."""
+
+    id: str
+    title: tuple[str, ...]
+    nodes: tuple[DotNode, ...] = ()
+    edges: tuple[DotEdge, ...] = ()
+    clusters: tuple[DotCluster, ...] = ()
+    attrs: tuple[tuple[str, str], ...] = ()
+    node_attrs: tuple[tuple[str, str], ...] = ()
+    box: bool = True
+
+
 def graph_dot(name: str, nodes: Sequence[DotNode], edges: Sequence[DotEdge], *,
               title: Sequence[str] = (), graph_attrs: Iterable[tuple[str, str]] = (),
-              node_attrs: Iterable[tuple[str, str]] = ()) -> str:
+              node_attrs: Iterable[tuple[str, str]] = (),
+              clusters: Sequence[DotCluster] = ()) -> str:
     """DOT text for a directed graph; every name and label is escaped here.
 
     Labels are plain text: backslashes, quotes and ``<...>`` are shown as written, and a
-    label of several lines is left-justified.
+    label of several lines is left-justified. ``clusters`` are drawn as boxes (their
+    subgraphs are called ``cluster_ID``); an edge may join nodes of different clusters.
 
     >>> dot = graph_dot("g", [DotNode("<x>", ("<x>",))], [DotEdge("<x>", "<x>", ('a"b',))])
     >>> print(dot.splitlines()[-2].strip())
@@ -110,6 +129,26 @@ def graph_dot(name: str, nodes: Sequence[DotNode], edges: Sequence[DotEdge], *,
     g.attr("graph", **gattrs)
     g.attr("node", fontname=_FONT, **dict(node_attrs))
     g.attr("edge", fontname=_FONT, fontsize="11")
+    for c in clusters:
+        _add_cluster(g, c)
+    _add_elements(g, nodes, edges)
+    source: str = g.source
+    return source
+
+
+def _add_cluster(g: Any, cluster: DotCluster) -> None:
+    with g.subgraph(name=_escape(f"cluster_{cluster.id}" if cluster.box else cluster.id)
+                    ) as sub:
+        title = {"label": _label(cluster.title)} if cluster.title else {}
+        sub.attr("graph", **title, **dict(cluster.attrs))
+        if cluster.node_attrs:
+            sub.attr("node", **dict(cluster.node_attrs))
+        for inner in cluster.clusters:
+            _add_cluster(sub, inner)
+        _add_elements(sub, cluster.nodes, cluster.edges)
+
+
+def _add_elements(g: Any, nodes: Iterable[DotNode], edges: Iterable[DotEdge]) -> None:
     for n in nodes:
         g.node(_escape(n.id), label=_label(n.lines), **_plain(n.attrs))
     for e in edges:
@@ -117,8 +156,6 @@ def graph_dot(name: str, nodes: Sequence[DotNode], edges: Sequence[DotEdge], *,
         if e.lines:
             attrs["label"] = _label(e.lines)
         g.edge(_escape(e.tail), _escape(e.head), **attrs)
-    source: str = g.source
-    return source
 
 
 def _label(lines: Sequence[str], justify: bool = True) -> str:
@@ -174,6 +211,26 @@ def machine_dot(machine: Machine, highlight: Trace | None = None) -> str:
     FsmUsageError
         When ``highlight`` is not a trace of ``machine``.
     """
+    d = state_diagram(machine, highlight)
+    return graph_dot(machine.name, d.nodes, d.edges, title=d.title,
+                     graph_attrs=[("nodesep", "0.35"), ("ranksep", "0.5")],
+                     node_attrs=d.node_attrs)
+
+
+@dataclass(frozen=True, slots=True)
+class StateDiagram:
+    """The parts of a state diagram: nodes (states, and a point per initial state),
+    edges, title lines (the name first) and the node attributes of its states."""
+
+    nodes: tuple[DotNode, ...]
+    edges: tuple[DotEdge, ...]
+    title: tuple[str, ...]
+    node_attrs: tuple[tuple[str, str], ...]
+
+
+def state_diagram(machine: Machine, highlight: Trace | None = None) -> StateDiagram:
+    """What :func:`machine_dot` draws, before it becomes DOT text (state ids are the
+    states' names; the initial points are ``_init``, ``_init1``, ...)."""
     taken: dict[int, list[int]] = {}
     visited: set[str] = set()
     if highlight is not None:
@@ -236,9 +293,7 @@ def machine_dot(machine: Machine, highlight: Trace | None = None) -> str:
                      f"final state {highlight.final}")
     shape = [("shape", "circle"), ("margin", "0.04")] if short else [
         ("shape", "box"), ("style", "rounded"), ("margin", "0.1,0.05")]
-    return graph_dot(machine.name, nodes, edges, title=title,
-                     graph_attrs=[("nodesep", "0.35"), ("ranksep", "0.5")],
-                     node_attrs=shape)
+    return StateDiagram(tuple(nodes), tuple(edges), tuple(title), tuple(shape))
 
 
 def state_lines(state: str) -> tuple[str, ...]:
