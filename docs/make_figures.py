@@ -68,6 +68,13 @@ def _wave() -> str:
     return to_svg(wave_of_trace(m, run(m, parse_inputs(EXAMPLE_1_10))))
 
 
+def _blocks() -> str:
+    # docs/pictures.md: fsmcheck render specs/intersection.fsm Intersection -o x.svg
+    from fsmcheck.render.blocks import system_dot
+
+    return system_dot(load_file(SPECS / "intersection.fsm").systems["Intersection"])
+
+
 def _cycle() -> str:
     # README (systems): fsmcheck wave specs/intersection.fsm Intersection --steps 8
     #     --signals sigR,sigY,sigG,pedG,pedR -o docs/figures/intersection-cycle.svg
@@ -103,6 +110,8 @@ FIGURE_LIST = (
            _cycle),
     Figure("statechart-cycle", "Exercise 5 as one statechart: one cycle", "svg",
            _statechart_cycle),
+    Figure("intersection_blocks", "Exercise 5: the intersection as a block diagram", "dot",
+           _blocks),
 )
 
 

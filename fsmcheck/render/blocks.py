@@ -185,15 +185,15 @@ def _room_for_loops(title: tuple[str, ...], edges: tuple[DotEdge, ...]
     Graphviz sizes a box by its nodes and title, not by its self-loops' labels, so a
     label of several lines (a counter's ``count == 1 / timeR do count := count + 1``
     ...) would stick out of its top and sides. The title gets blank lines for the
-    label's height and its last line no-break spaces for its width.
+    label's height and its last line spaces for its width.
     """
     loops = [e.lines for e in edges if e.tail == e.head]
     lines = max(map(len, loops), default=1)
     widest = max((len(line) for ls in loops for line in ls), default=0)
-    # A no-break space is about half as wide as an average character, and the title's
-    # 13-point font is larger than the edges' 11 points.
+    # A space is about half as wide as an average character, and the title's 13-point
+    # font is larger than the edges' 11 points.
     padded = [*title, *[""] * (lines // 2)]
-    padded[-1] = padded[-1].ljust(int(widest * 1.7), "\u00a0")
+    padded[-1] = padded[-1].ljust(int(widest * 1.7))
     return tuple(padded)
 
 
