@@ -207,7 +207,7 @@ class Component:
         if self.machine.stutter:
             # member_transitions: the self-loop on "no input present", then the mode's
             # own transitions in order, each restricted to "some input present".
-            ts = member_transitions(self.machine, mode)
+            ts = self._plain_stutter(member_transitions(self.machine, mode))
             origins = [None, *own]
         else:  # what member_transitions gives without stuttering: the mode's own, in order
             ts = own
@@ -217,6 +217,29 @@ class Component:
                  for t in ts]
         found = self._by_mode[mode] = (ts, reads, origins)
         return found
+
+    def _plain_stutter(self, ts: list[Transition]) -> list[Transition]:
+        """``member_transitions``' stuttering in literals where it can be: the self-loop's
+        "no input present" as ``!a && !b && ...``, and "some input present" dropped from a
+        guard that already requires a signal present (``a && (a || b || ...)`` is ``a``).
+        The same input symbols, and guards :meth:`_literal_rows` reads by bit operations:
+        a Mealy machine of 120 letters no longer splits on every letter in every state."""
+        inputs = self.machine.inputs
+        some = E.disj(*(E.Signal(s) for s in inputs))
+        loop = ts[0]
+        plain = [Transition(loop.source, loop.target,
+                            E.conj(*(E.Not(E.Signal(s)) for s in inputs)), loop.outputs,
+                            loop.is_else, loop.assignments, loop.line, loop.span)]
+        for t in ts[1:]:
+            g = t.guard
+            if isinstance(g, E.And) and g.args[-1] == some:
+                own = E.conj(*g.args[:-1])
+                if any(isinstance(a, E.Signal) and a.name in inputs
+                       for a in (own.args if isinstance(own, E.And) else (own,))):
+                    t = Transition(t.source, t.target, own, t.outputs, t.is_else,
+                                   t.assignments, t.line, t.span)
+            plain.append(t)
+        return plain
 
     def _build(self, code: int) -> tuple[Cube, ...]:
         """The input cubes of one local state, by splitting on one signal at a time until

@@ -4,10 +4,13 @@ signal by signal), and its per-mode transitions are member_transitions'."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 from hypothesis import given, settings
 
 from fsmcheck.engine.component import Component
+from fsmcheck.model import expr as E
 from fsmcheck.model.machine import Machine, member_transitions
 
 from ..refine.strategies import machines
@@ -54,6 +57,15 @@ def test_the_literal_path_keeps_one_value_per_signal(m: Machine) -> None:
 @settings(max_examples=200, deadline=None)
 @given(machines(max_states=4))
 def test_transitions_by_mode_are_member_transitions(m: Machine) -> None:
+    """The same transitions as ``member_transitions``, with guards that hold on the same
+    input symbols (stuttering is written in literals: ``!a && !b`` for ``!(a || b)``)."""
     c = Component(m, {s: i for i, s in enumerate((*m.inputs, *m.outputs))})
+    symbols = [frozenset(s for k, s in enumerate(m.inputs) if n >> k & 1)
+               for n in range(1 << len(m.inputs))]
     for mode in m.states:
-        assert c.transitions(mode)[0] == member_transitions(m, mode)
+        ours, theirs = c.transitions(mode)[0], member_transitions(m, mode)
+        assert [replace(t, guard=E.TRUE) for t in ours] == \
+            [replace(t, guard=E.TRUE) for t in theirs]
+        for t, u in zip(ours, theirs, strict=True):
+            assert [E.holds(t.guard, x, {}) for x in symbols] == \
+                [E.holds(u.guard, x, {}) for x in symbols]
