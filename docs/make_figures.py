@@ -94,6 +94,15 @@ def _statechart_cycle() -> str:
     return to_svg(wave_of_trace(m, trace, ["sigR", "sigY", "sigG", "pedG", "pedR"]))
 
 
+def _statechart() -> str:
+    # docs/statecharts.md: fsmcheck render specs/maintenance_light.fsm MaintainedLight
+    from fsmcheck.render.statechart import statechart_dot
+
+    flat = load_file(SPECS / "maintenance_light.fsm").hierarchies["MaintainedLight"]
+    assert flat.source is not None
+    return statechart_dot(flat.source)
+
+
 FIGURE_LIST = (
     Figure("traffic_light", "Figure 1.5: the traffic light controller", "dot",
            _diagram("traffic_light.fsm", "TrafficLight")),
@@ -112,6 +121,8 @@ FIGURE_LIST = (
            _statechart_cycle),
     Figure("intersection_blocks", "Exercise 5: the intersection as a block diagram", "dot",
            _blocks),
+    Figure("maintenance_light", "A statechart: the light with a maintenance mode", "dot",
+           _statechart),
 )
 
 

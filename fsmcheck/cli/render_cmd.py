@@ -23,6 +23,7 @@ from ..model.trace import Trace
 from ..render.blocks import system_dot
 from ..render.diagram import machine_dot, reachable_dot, render_dot
 from ..render.hybrid_diagram import hybrid_dot
+from ..render.statechart import statechart_dot
 from . import exit_codes
 from .limits import add_limit_options, limits_of
 from .subject import FILE_HELP, add_machine_argument, subject_name
@@ -73,6 +74,12 @@ def execute(args: argparse.Namespace) -> int:
     name = subject_name(spec, name, "render")
     if name in spec.hybrids and not (args.reachable or args.highlight_trace):
         dot = hybrid_dot(spec.hybrids[name])  # flows and invariants in the modes
+        write_output(args.output, dot if fmt == "dot" else render_dot(dot, fmt), fmt)
+        return exit_codes.OK
+    hier = spec.hierarchies.get(name)
+    if hier is not None and hier.source is not None and not (args.reachable or
+                                                              args.highlight_trace):
+        dot = statechart_dot(hier.source)  # refinements as clusters (docs/statecharts.md)
         write_output(args.output, dot if fmt == "dot" else render_dot(dot, fmt), fmt)
         return exit_codes.OK
     machine = spec.machine(name)

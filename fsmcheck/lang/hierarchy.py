@@ -117,6 +117,7 @@ class Flattened:
 
     machine: Machine
     active: Mapping[str, Mapping[str, str]]
+    source: HierarchicalMachine | None = None  # what was flattened (for pictures)
 
     def states_where(self, key: str, state: str) -> list[str]:
         """The flat states (configurations) in which region ``key`` is in ``state``."""
@@ -152,7 +153,7 @@ def flatten_hierarchy(h: HierarchicalMachine) -> Flattened:
         assert not any(isinstance(x, E.InState) for x in E.walk(t.guard)), t
     machine = Machine(h.name, h.inputs, h.outputs, m.states, m.initial, m.transitions,
                       h.stutter, m.variables, h.span)
-    return Flattened(machine, level.active)
+    return Flattened(machine, level.active, h)
 
 
 # -- one level ---------------------------------------------------------------------------
