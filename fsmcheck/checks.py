@@ -73,11 +73,20 @@ def check_ltl_line(subject: Subject, check: CheckSpec) -> CheckResult:
 def check_ctl_line(subject: Subject, check: CheckSpec) -> CheckResult:
     """The verdict on a ``check ctl FORMULA`` line (its block's ``fair`` guards apply)."""
     assert check.formula is not None, "lowering rejects a formula it cannot parse"
-    if current_engine() == "bdd":
-        from .symbolic.bdd_ctl import check_ctl_bdd  # loads dd
+    formula, fairness, text = check.formula, Fairness(check.fairness), str(check.arg)
+    engine = current_engine()
+    if engine in ("bdd", "auto"):
+        from .symbolic.portfolio import check_ctl_auto
 
-        return check_ctl_bdd(subject, check.formula, Fairness(check.fairness),
-                             text=str(check.arg))
+        def bdd() -> CheckResult:
+            from .symbolic.bdd_ctl import check_ctl_bdd  # loads dd
+
+            return check_ctl_bdd(subject, formula, fairness, text=text)
+
+        if engine == "bdd":
+            return bdd()
+        return check_ctl_auto(subject, lambda: check_ctl(subject, formula, fairness,
+                                                         text=text), bdd)
     return check_ctl(subject, check.formula, Fairness(check.fairness), text=str(check.arg))
 
 

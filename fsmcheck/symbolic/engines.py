@@ -35,6 +35,13 @@ BMC_DEPTH = 50  # `bmc`: the default bound
 AUTO_DEPTH = 20  # `auto` on a large system: the bound of its first, quick search
 
 
+def bdd_available() -> bool:
+    """Whether the BDD engine can run here (the package dd is installed)."""
+    import importlib.util
+
+    return importlib.util.find_spec("dd") is not None
+
+
 def with_auto_note(r: CheckResult, note: str) -> CheckResult:
     """``r`` with what ``--engine auto`` picked said at the end of its message."""
     return CheckResult(r.status, f"{r.message} [auto: {note}]", r.witnesses, r.counterexample)
@@ -164,15 +171,17 @@ def _samples(p: _Problem, budget: Budget) -> list[list[int]]:
 
 
 def check_never_symbolic(subject: Subject, guard: E.Expr, engine: Engine,
-                         limits: Limits | Budget | None = None, text: str | None = None
-                         ) -> CheckResult:
+                         limits: Limits | Budget | None = None, text: str | None = None,
+                         portfolio: bool = True) -> CheckResult:
     """Whether no reachable reaction (or state) satisfies ``guard``, by ``engine``
     (``bmc``, ``induction``, ``pdr`` or ``auto``; ``explicit`` is
     :func:`fsmcheck.analyses.invariants.check_never`).
 
     ``limits`` (by default the current ones): the timeout bounds every solver call; the
     limits are checked between two depths of an unrolling (progress reports the depth);
-    IC3 gets the deadline."""
+    IC3 gets the deadline. Under ``auto`` on a state space too large to enumerate,
+    BDD reachability and (bmc, then pdr) run as a portfolio
+    (:mod:`fsmcheck.symbolic.portfolio`), unless ``portfolio`` is False."""
     shown = text or E.to_text(guard)
     budget = as_budget(limits)
     start = budget.start
@@ -189,6 +198,11 @@ def check_never_symbolic(subject: Subject, guard: E.Expr, engine: Engine,
         if engine == "auto":
             return with_auto_note(r, f"explicit, at most {p.enc.state_size:,} states")
         return r
+    if engine == "auto" and portfolio and bdd_available():
+        from .portfolio import check_never_portfolio  # bdd and (bmc, then pdr) at once
+
+        return check_never_portfolio(subject, guard, budget, text, lambda: (
+            check_never_symbolic(subject, guard, "auto", budget, text, portfolio=False)))
     picked = "" if engine != "auto" else (f" [auto: bmc to depth {AUTO_DEPTH}, then pdr, "
                                           f"for {p.enc.state_size:.2e} states]")
 

@@ -43,7 +43,7 @@ from ..results import CheckResult
 from ..temporal.fairness import Fairness
 from ..temporal.ltl import check_ltl, holds_on_lasso, is_cosafe, simplify, to_buchi
 from .choice import Engine
-from .engines import AUTO_DEPTH, BMC_DEPTH, EXPLICIT_LIMIT, with_auto_note
+from .engines import AUTO_DEPTH, BMC_DEPTH, EXPLICIT_LIMIT, bdd_available, with_auto_note
 
 Letter = tuple[frozenset[str], dict[str, int | bool], dict[str | None, str]]
 
@@ -101,6 +101,11 @@ def check_ltl_symbolic(subject: Subject, formula: Formula, fairness: Fairness | 
     safety = not fairness and is_safety(formula)
     if not safety:
         why = "fairness constraints" if fairness else "a formula that is not a safety formula"
+        if engine == "auto" and bdd_available():
+            from .bdd_ltl import check_ltl_bdd  # loads dd
+
+            return with_auto_note(check_ltl_bdd(subject, formula, fairness, limits, text),
+                                  f"bdd for {why}, {enc.state_size:.2e} states")
         if engine == "auto":
             return _explicit(subject, formula, fairness, limits, text,
                              f"explicit for {why}, {enc.state_size:.2e} states")
