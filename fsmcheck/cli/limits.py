@@ -11,7 +11,6 @@ swapping.
 from __future__ import annotations
 
 import argparse
-import sys
 
 from ..engine.limits import (
     AVAILABLE_VARIABLE,
@@ -23,6 +22,7 @@ from ..engine.limits import (
     parse_size,
 )
 from ..errors import Diagnostic, FsmError
+from .terminal import progress
 
 MEMORY_HELP = (
     "stop when the process's resident memory passes SIZE (K, M, G suffixes; verdict "
@@ -80,9 +80,10 @@ def limits_of(args: argparse.Namespace) -> Limits:
 
 
 def print_progress(states: int, depth: int, seconds: float) -> None:
+    """A progress report on stderr: one line rewritten in place on a terminal, a line
+    each time in a log (``-q``: none)."""
     rate = states / seconds if seconds > 0 else 0.0
-    print(f"fsmcheck: exploring: {states:,} states, depth {depth}, {rate:,.0f} states/s",
-          file=sys.stderr, flush=True)
+    progress(f"fsmcheck: exploring: {states:,} states, depth {depth}, {rate:,.0f} states/s")
 
 
 def stopped_text(stop: LimitReached) -> str:
