@@ -254,12 +254,17 @@ def print_outcome(o: CheckOutcome, spec: Spec, seconds: float) -> None:
     sys.stdout.flush()
 
 
+_PROPERTIES = ("never", "always", "ltl", "ctl")
+
+
 def format_outcome(o: CheckOutcome, spec: Spec, verbose: bool = False) -> str:
     """``file:line: Subject: check ... holds`` and, below, the evidence."""
     c = o.check
     verdict = {"holds": "holds", "fails": "FAILS", "unknown": "unknown"}[o.status]
     lines = [f"{c.path}:{c.line}: {c.subject}: check {c.text} ... {verdict}"]
-    evidence = c.negated and o.result.counterexample is not None
+    # The evidence of a `check not P` that holds, P a property of the subject's own runs:
+    # P's counterexample (docs/cli.md: its entry carries P's witness).
+    evidence = c.negated and c.kind in _PROPERTIES and o.result.counterexample is not None
     if o.status != "holds" or o.result.witnesses or o.result.details or verbose or evidence:
         lines.append(f"    {o.message}")
     order = subject_of(spec, c.subject).inputs if c.subject in spec.machines else None
@@ -267,9 +272,7 @@ def format_outcome(o: CheckOutcome, spec: Spec, verbose: bool = False) -> str:
         lines.append(f"    {w.describe(order)}")
     lines.extend(f"    {d}" for d in o.result.details)
     trace = o.result.counterexample
-    # A failure's counterexample, or the evidence of a `check not P` that holds: P's
-    # counterexample (docs/cli.md: its entry carries P's witness).
-    if trace is not None and (o.status == "fails" or (c.negated and o.status == "holds")):
+    if trace is not None and (o.status == "fails" or (evidence and o.status == "holds")):
         from .run_cmd import format_trace
 
         lines.append(format_trace(spec.machines[c.subject], trace, indent="    "))

@@ -1,10 +1,12 @@
-"""Graphs of fsmcheck's model: the only module of fsmcheck that imports networkx."""
+"""Graphs of fsmcheck's model: the only module of fsmcheck that imports networkx.
+
+networkx is imported by the functions that use it (its import takes longer than a small
+check): loading a spec imports this module, and a file without a system never calls it.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Hashable, Iterable, Sequence
-
-import networkx as nx
 
 
 def find_cycles(nodes: Sequence[Hashable],
@@ -16,6 +18,8 @@ def find_cycles(nodes: Sequence[Hashable],
     >>> find_cycles("abc", [("a", "b"), ("b", "a"), ("b", "c")])
     [['a', 'b']]
     """
+    import networkx as nx
+
     g = nx.DiGraph()
     g.add_nodes_from(nodes)
     g.add_edges_from(edges)
@@ -43,6 +47,8 @@ def topological_order(nodes: Sequence[Hashable],
     >>> topological_order("abc", [("c", "a")])
     ['b', 'c', 'a']
     """
+    import networkx as nx
+
     g = nx.DiGraph()
     g.add_nodes_from(nodes)
     g.add_edges_from(edges)

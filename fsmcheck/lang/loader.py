@@ -48,7 +48,7 @@ from .lower import CheckSpec, lower_machine
 from .lower_hierarchy import is_hierarchical, lower_hierarchical
 from .lower_hybrid import lower_hybrid
 from .lower_system import Machines, lower_system
-from .parser import parse_text
+from .parser import PartialSyntaxError, parse_text
 
 _ROOTS: ContextVar[tuple[Path, ...]] = ContextVar("import_roots", default=())
 _ALLOW_PYTHON: ContextVar[bool] = ContextVar("allow_python", default=False)
@@ -186,7 +186,7 @@ class _Loader:
             self.cache[key] = _format_spec(shown)
             return self.cache[key]
         source = read_source(shown)
-        spec = self.build(parse_text(source.text, shown), key, (*stack, key))
+        spec = self.build(self.parse(source.text, shown, key, stack), key, (*stack, key))
         self.cache[key] = spec
         return spec
 
@@ -216,6 +216,26 @@ class _Loader:
                                          f"{origin[name]} and in {ref}", span))
             visible[name] = imported.machines[name]
             origin[name] = ref
+
+    def parse(self, text: str, shown: str, key: Path | None, stack: tuple[Path, ...]
+              ) -> FileAst:
+        """The syntax tree of ``text``. After a syntax error, the blocks that parsed are
+        lowered too, so that one run reports their semantic errors beside the syntax
+        errors (those that name a block left out are not: they are consequences)."""
+        try:
+            return parse_text(text, shown)
+        except PartialSyntaxError as err:
+            if err.partial is None:
+                raise FsmSyntaxError(err.diagnostics) from None
+            more: tuple[Diagnostic, ...] = ()
+            try:
+                self.build(err.partial, key, (*stack, key) if key is not None else stack)
+            except FsmError as semantic:
+                more = tuple(d for d in semantic.diagnostics
+                             if not any(f"'{name}'" in d.message for name in err.dropped))
+            found = sorted((*err.diagnostics, *more),
+                           key=lambda d: (d.span.line, d.span.column) if d.span else (0, 0))
+            raise FsmSyntaxError(found) from None
 
     def build(self, ast: FileAst, key: Path | None, stack: tuple[Path, ...]) -> Spec:
         errors: list[Diagnostic] = []
@@ -383,4 +403,5 @@ def load_file(path: str | os.PathLike[str]) -> Spec:
 
 def load_text(text: str, path: str = "<string>") -> Spec:
     """Load ``.fsm`` text; imports are relative to the current directory."""
-    return _Loader(import_roots(None)).build(parse_text(text, path), None, ())
+    loader = _Loader(import_roots(None))
+    return loader.build(loader.parse(text, path, None, ()), None, ())

@@ -166,6 +166,13 @@ def _lower_expr(node: Node, scope: _Scope, errors: _Errors, want: str = "bool") 
                 errors.add(f"'{parts[0]}' is an output of {scope.machine}; a guard reads "
                            "inputs only", a.span)
                 return E.FALSE
+        pure = _pure_signal_against_number(left_node, right_node, scope)
+        if pure is not None:
+            errors.add(f"'{pure}' is a pure signal: it is present or absent, with no value "
+                       "to compare", node.span,
+                       f"test that it is present by naming it ('{pure}'), absent with "
+                       f"'!{pure}'")
+            return E.FALSE
         side = "int"
         if op in ("==", "!=") and (_is_boolean(left_node, scope) or
                                    _is_boolean(right_node, scope)):
@@ -174,6 +181,19 @@ def _lower_expr(node: Node, scope: _Scope, errors: _Errors, want: str = "bool") 
         right = _lower_expr(right_node, scope, errors, side)
         return E.Compare(op, left, right)  # type: ignore[arg-type]
     raise AssertionError(kind)  # pragma: no cover
+
+
+def _pure_signal_against_number(left: Node, right: Node, scope: _Scope) -> str | None:
+    """The pure signal a comparison compares with a number (``timeR == 1``), if it
+    does: a mistake worth its own message, since such a signal has no value."""
+    for a, b in ((left, right), (right, left)):
+        parts = a.value if a.kind == "name" else ()
+        if b.kind == "int" and isinstance(parts, tuple) and len(parts) == 1:
+            name = str(parts[0])
+            readable = name in scope.inputs or (scope.for_check and name in scope.outputs)
+            if readable and name not in scope.variables and name not in scope.enums:
+                return name
+    return None
 
 
 def _lower_in(node: Node, scope: _Scope, errors: _Errors, want: str) -> E.Expr:

@@ -8,14 +8,26 @@ and, for the usual mistakes, a plain-words label from :data:`SYNTAX_CATALOGUE`.
 from __future__ import annotations
 
 import functools
+import hashlib
+import os
 import re
+import sys
 from importlib import resources
+from pathlib import Path
 from typing import Any
 
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from ..errors import MAX_NESTING, Diagnostic, FsmSyntaxError, Source, Span, first_control
+from ..errors import (
+    MAX_NESTING,
+    Diagnostic,
+    FsmSyntaxError,
+    Source,
+    Span,
+    did_you_mean,
+    first_control,
+)
 from .ast import (
     CheckAst,
     Decl,
@@ -38,10 +50,33 @@ from .hybrid_parse import build_hybrid
 @functools.cache
 def _parser() -> Lark:
     grammar = resources.files("fsmcheck.lang").joinpath("fsm.lark").read_text(encoding="utf-8")
-    # cache=True keeps the LALR tables in the temp directory (keyed by the grammar's
-    # hash), which saves building them again on every start of the command line.
+    # The LALR tables are kept in the user's cache directory: building them costs more
+    # than the rest of a small check's start-up. lark checks the file's hash of the
+    # grammar, options and versions before using it, and rebuilds it when they differ.
     return Lark(grammar, parser="lalr", lexer="contextual", propagate_positions=True,
-                maybe_placeholders=False, cache=True)
+                maybe_placeholders=False, cache=grammar_cache(grammar) or False)
+
+
+def grammar_cache(grammar: str) -> str | None:
+    """Where the compiled grammar is cached: ``$FSMCHECK_CACHE_DIR``, else
+    ``$XDG_CACHE_HOME/fsmcheck``, else ``~/.cache/fsmcheck``; a file per grammar (other
+    versions of fsmcheck keep theirs). None (no cache) when the directory cannot be
+    made, or ``FSMCHECK_CACHE_DIR=none``.
+
+    Not lark's ``cache=True``, which writes to the shared temp directory: the cache is
+    a pickle, and a pickle planted there by another user would run their code here.
+    """
+    chosen = os.environ.get("FSMCHECK_CACHE_DIR")
+    if chosen is not None and chosen.strip().lower() in ("", "none"):
+        return None
+    base = Path(chosen) if chosen else Path(
+        os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "fsmcheck"
+    try:
+        base.mkdir(mode=0o700, parents=True, exist_ok=True)
+    except OSError:
+        return None
+    digest = hashlib.sha256(grammar.encode("utf-8")).hexdigest()[:16]
+    return str(base / f"grammar-{digest}-py{sys.version_info[0]}{sys.version_info[1]}.lark")
 
 
 _FLOW_LABEL = "a flow gives each variable's derivative, written with a prime: x' = RATE"
@@ -226,6 +261,9 @@ def _syntax_error(source: Source, err: UnexpectedInput) -> FsmSyntaxError:
         unclosed = _unclosed_block(source)
         if unclosed is not None:
             return FsmSyntaxError(unclosed)
+    slip = _keyword_slip(source, err)
+    if slip is not None:
+        return FsmSyntaxError(slip)
     label = _catalogue_label(err)
 
     if isinstance(err, UnexpectedToken) and err.token.type == "FORMULA":
@@ -273,6 +311,53 @@ def _syntax_error(source: Source, err: UnexpectedInput) -> FsmSyntaxError:
         return _bad_character(source, err.line, err.column, err.pos_in_stream or 0, label)
 
     return FsmSyntaxError(Diagnostic(str(err).splitlines()[0], _span_at(source, 1, 1)))
+
+
+# The words that start a declaration or a block: a misspelled one (`inital red`) reads
+# as a state name, and the parser stumbles on the next word.
+_LEADING_KEYWORDS = ("machine", "system", "import", "input", "output", "states", "initial",
+                     "stutter", "var", "check", "fair", "compose", "hide")
+
+# Words from other languages for a keyword of this one, wherever they are written.
+_SYNONYMS = {
+    "otherwise": "else", "default": "else", "if": "when", "where": "when",
+    "init": "initial", "start": "initial", "inputs": "input", "outputs": "output",
+    "state": "states", "signal": "input", "variable": "var", "assert": "check",
+}
+
+
+def _keyword_slip(source: Source, err: UnexpectedInput) -> Diagnostic | None:
+    """A misspelled keyword, or another language's word for one, at the error or at the
+    start of its line: ``inital red`` (did you mean 'initial'?), ``red -> red
+    otherwise`` ('else')."""
+    if not isinstance(err, UnexpectedToken) or err.token.type in ("$END", "_NL"):
+        return None
+    pos = int(err.token.start_pos or 0)
+    line, col = err.token.line or 1, err.token.column or 1
+    word = _WORD.match(source.text, pos)
+    if word is not None:
+        meant = _SYNONYMS.get(word.group().lower())
+        if meant is None:
+            accepted = [k for t in (err.accepts or err.expected)
+                        if (k := _pattern_of(t)) and _WORD.fullmatch(k)]
+            hint = did_you_mean(word.group(), accepted) if word.group() not in accepted \
+                else None
+            meant = hint.split("'")[1] if hint else None
+        if meant is not None:
+            return Diagnostic(f"unknown word '{word.group()}'",
+                              _span_at(source, line, col, len(word.group())),
+                              f"did you mean '{meant}'?")
+    text = source.line_text(line)
+    first = re.match(r"[ \t]*([A-Za-z_][A-Za-z0-9_]*)[ \t]+", text)
+    if first is None or first.end() != col - 1 or first.group(1) in _LEADING_KEYWORDS:
+        return None
+    if len(re.findall(rf"\b{first.group(1)}\b", source.text)) > 1:
+        return None  # a name used elsewhere too (a state): '->' is what is missing
+    hint = did_you_mean(first.group(1), _LEADING_KEYWORDS)
+    if hint is None:
+        return None
+    return Diagnostic(f"unknown keyword '{first.group(1)}'",
+                      _span_at(source, line, first.start(1) + 1, len(first.group(1))), hint)
 
 
 def _bad_character(
@@ -681,8 +766,65 @@ def parse_text(text: str, path: str = "<string>") -> FileAst:
     try:
         tree = _parser().parse(source.text)
     except UnexpectedInput as err:
-        raise _collect_syntax_errors(source, err) from None
+        found = _collect_syntax_errors(source, err)
+        raise PartialSyntaxError(found.diagnostics, *_rest_of(source, found)) from None
     return _Builder(source).file(tree)
+
+
+class PartialSyntaxError(FsmSyntaxError):
+    """Syntax errors, and the syntax tree of the blocks without any (``partial``: None
+    when no block is whole), whose semantic errors the loader reports too; ``dropped``
+    names the blocks left out (errors about them elsewhere are consequences)."""
+
+    def __init__(self, diagnostics: tuple[Diagnostic, ...], partial: FileAst | None,
+                 dropped: tuple[str, ...]):
+        super().__init__(diagnostics)
+        self.partial = partial
+        self.dropped = dropped
+
+
+_BLOCK_HEAD = re.compile(r"[ \t]*[A-Za-z_]+[ \t]+([A-Za-z_][A-Za-z0-9_]*)")
+
+
+def _rest_of(source: Source, err: FsmSyntaxError) -> tuple[FileAst | None, tuple[str, ...]]:
+    """The file's syntax tree with every top-level block that holds a syntax error
+    blanked out (line numbers kept), and the names of those blocks; (None, ()) when the
+    braces do not pair up or the rest does not parse either."""
+    lines = source.text.split("\n")
+    blocks: list[tuple[int, int]] = []  # first and last line (0-based) of each block
+    depth, start = 0, 0
+    for i, line in enumerate(lines):
+        code = re.sub(r'"(?:[^"\\\n]|\\.)*"', "", line.split("#", 1)[0])
+        for ch in code:
+            if ch == "{":
+                depth += 1
+                if depth == 1:
+                    start = i
+            elif ch == "}":
+                depth -= 1
+                if depth == 0:
+                    blocks.append((start, i))
+                elif depth < 0:
+                    return None, ()
+    bad = {d.span.line - 1 for d in err.diagnostics if d.span is not None}
+    if depth != 0 or len(bad) < len(err.diagnostics):
+        return None, ()
+    dropped: list[str] = []
+    for first, last in blocks:
+        if any(first <= b <= last for b in bad):
+            head = _BLOCK_HEAD.match(lines[first])
+            dropped.append(head.group(1) if head else "")
+            lines[first: last + 1] = [""] * (last - first + 1)
+            bad -= set(range(first, last + 1))
+    if bad:  # an error outside every block
+        return None, ()
+    rest = Source(source.path, "\n".join(lines))
+    try:
+        tree = _parser().parse(rest.text)
+    except UnexpectedInput:
+        return None, ()
+    ast = _Builder(source).file(tree)
+    return (ast if ast.machines or ast.systems else None), tuple(dropped)
 
 
 def _collect_syntax_errors(source: Source, first: UnexpectedInput) -> FsmSyntaxError:

@@ -45,9 +45,11 @@ def test_golden_diagnostic(name: str, capsys: pytest.CaptureFixture[str],
 
 
 def test_every_bad_file_has_a_golden_test() -> None:
+    from ..cli.test_messages import FILES as MESSAGE_FILES
     from .test_syntax_errors import SYNTAX_FILES, UNREADABLE_FILES
 
-    listed = set(LANGUAGE_MD_FILES + OTHER_FILES + SYNTAX_FILES + UNREADABLE_FILES)
+    listed = set(LANGUAGE_MD_FILES + OTHER_FILES + SYNTAX_FILES + UNREADABLE_FILES
+                 + MESSAGE_FILES)
     on_disk = {p.name for p in BAD.glob("*.fsm")}
     assert listed == on_disk
     assert {p.stem for p in BAD.glob("*.expected")} == {n.removesuffix(".fsm") for n in listed}

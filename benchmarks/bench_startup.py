@@ -1,0 +1,121 @@
+"""Start-up: what a user waits for before fsmcheck answers, beside ``python -c pass``.
+
+Every figure is the best of 5 runs of a fresh process, measured from outside
+(``time.perf_counter`` around ``subprocess.run``), in the same run:
+
+- ``python -c pass``: the interpreter alone, the floor every Python tool pays;
+- ``fsmcheck --version``: the command line's own start-up (no library is imported);
+- ``fsmcheck check specs/traffic_light.fsm``: a small spec's seven checks (lark, z3
+  for determinacy, numpy and scipy for LTL and CTL);
+- lights 3 8 (13,824 states, ``benchmarks/bench_lights.py``'s workload) end to end:
+  ``fsmcheck info`` on the system, beside SPIN's ``spin -a`` + ``gcc -O2`` + ``./pan``
+  on the same model in Promela (``bench_engine.py``'s ``cubes`` model), when ``spin``
+  and ``gcc`` are on PATH.
+
+The console script is the one installed beside this interpreter, with ``PYTHONPATH``
+set to this checkout (so that it runs this tree's code). The targets (issue 18, on an
+idle machine): ``--version`` within 2.5 times ``python -c pass``, ``check`` within 8
+times, lights 3 8 at least twice as fast as SPIN. The load average is printed before
+and after: on a shared machine the ratios are the figures to read, not the seconds.
+
+Run: ``python benchmarks/bench_startup.py [--runs N] [--no-spin]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_engine import promela  # noqa: E402  (the workload, beside this script)
+from bench_lights import lights_text  # noqa: E402
+
+N, K = 3, 8
+
+
+def console_script() -> list[str]:
+    """The ``fsmcheck`` script installed beside this interpreter (not a shim that
+    starts a shell first), else ``python -m fsmcheck``."""
+    script = Path(sys.executable).parent / "fsmcheck"
+    return [str(script)] if script.is_file() else [sys.executable, "-m", "fsmcheck"]
+
+
+def timed(argv: list[str], cwd: Path, env: dict[str, str], ok: tuple[int, ...] = (0,)
+          ) -> float:
+    start = time.perf_counter()
+    r = subprocess.run(argv, cwd=cwd, env=env, capture_output=True, text=True, check=False)
+    seconds = time.perf_counter() - start
+    if r.returncode not in ok:
+        raise SystemExit(f"{' '.join(argv)} exited {r.returncode}:\n{r.stderr}")
+    return seconds
+
+
+def best(runs: int, argv: list[str], cwd: Path, env: dict[str, str]) -> float:
+    return min(timed(argv, cwd, env) for _ in range(runs))
+
+
+def spin_once(work: Path, rep: int) -> float:
+    d = work / f"spin{rep}"
+    d.mkdir()
+    (d / "lights.pml").write_text(promela(N, K, "cubes"))
+    start = time.perf_counter()
+    subprocess.run(["spin", "-a", "lights.pml"], cwd=d, check=True, capture_output=True)
+    subprocess.run(["gcc", "-O2", "-DSAFETY", "-DNOREDUCE", "-o", "pan", "pan.c"], cwd=d,
+                   check=True, capture_output=True)
+    out = subprocess.run(["./pan", f"-m{2 * (3 * K) ** N + 100}"], cwd=d, check=True,
+                         capture_output=True, text=True).stdout
+    seconds = time.perf_counter() - start
+    if f"{(3 * K) ** N} states, stored" not in out:
+        raise SystemExit(f"pan did not store {(3 * K) ** N} states:\n{out}")
+    return seconds
+
+
+def load() -> str:
+    one, five, _fifteen = os.getloadavg()
+    return f"load average {one:.2f} (1 min), {five:.2f} (5 min), {os.cpu_count()} cores"
+
+
+def main(argv: list[str]) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--runs", type=int, default=5, help="best of RUNS (default 5)")
+    ap.add_argument("--no-spin", action="store_true")
+    args = ap.parse_args(argv)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    env.pop("FSMCHECK_DEBUG", None)
+    fsm = console_script()
+    spin = not args.no_spin and shutil.which("spin") and shutil.which("gcc")
+    print(f"python {sys.version.split()[0]}; {load()}; best of {args.runs}")
+    floor = best(args.runs, [sys.executable, "-c", "pass"], ROOT, env)
+    print(f"  python -c pass                          {floor:6.3f} s")
+    version = best(args.runs, [*fsm, "--version"], ROOT, env)
+    print(f"  fsmcheck --version                      {version:6.3f} s  "
+          f"{version / floor:5.2f}x python (target 2.5x)")
+    timed([*fsm, "check", "specs/traffic_light.fsm"], ROOT, env)  # fills the grammar cache
+    check = best(args.runs, [*fsm, "check", "specs/traffic_light.fsm"], ROOT, env)
+    print(f"  fsmcheck check specs/traffic_light.fsm  {check:6.3f} s  "
+          f"{check / floor:5.2f}x python (target 8x)")
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        spec = work / "lights.fsm"
+        spec.write_text(lights_text(N, K))
+        ours = best(args.runs, [*fsm, "info", str(spec), "Lights"], ROOT, env)
+        line = f"  lights {N} {K} ({(3 * K) ** N:,} states): fsmcheck info {ours:6.3f} s"
+        if spin:
+            theirs = min(spin_once(work, rep) for rep in range(args.runs))
+            line += (f"; spin+gcc+pan {theirs:6.3f} s; fsmcheck {theirs / ours:4.2f}x faster "
+                     "(target 2x)")
+        else:
+            line += " (spin or gcc not found)"
+        print(line)
+    print(f"after: {load()}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
