@@ -19,6 +19,7 @@ from ..report import REPORT_FORMATS, FileReport, Item, write_report
 from ..symbolic.choice import ENGINES, use_engine, use_progress
 from . import exit_codes, jsonout
 from .limits import add_limit_options, limits_of
+from .run_cmd import add_changes_option
 from .terminal import VERDICT_STYLE, print_diagnostic, print_parts, progress, verbosity
 
 
@@ -33,6 +34,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.add_argument("-k", metavar="PATTERN", dest="select", default=None,
                    help="run only the checks whose 'Subject: check ...' text contains "
                         "PATTERN (case does not matter; 'not PATTERN' runs the others)")
+    add_changes_option(p)
     add_limit_options(p)
     p.add_argument("--engine", choices=ENGINES, default="explicit",
                    help="how `never`/`always` are decided: explicit enumeration (default), "

@@ -1,7 +1,8 @@
 """Input sequences as users write them on the command line (docs/cli.md).
 
 ``"timeR; timeR isCar; absent; timeG"``: reactions separated by ``;``, present signals
-separated by spaces or commas, ``absent`` (or nothing) for the empty input. An
+separated by spaces or commas, optionally in braces as fsmcheck prints them
+(``{timeR, isCar}``), ``absent`` (or nothing, or ``{}``) for the empty input. An
 enumerated signal is written with its value: ``x=a``, or ``x="SYN(V,V,0)"`` when the
 value is not a plain word (a quoted value may contain ``;``, ``,`` and spaces).
 """
@@ -31,8 +32,8 @@ from ..model.signals import (
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 # One item of a reaction: a name, optionally `=` (or `==`) and a bare or quoted value;
 # or a separator.
-_ITEM = re.compile(r'\s*(?:(?P<sep>[;,])|(?P<name>[^\s,;="]+)'
-                   r'(?:\s*==?\s*(?:"(?P<quoted>(?:[^"\\]|\\.)*)"|(?P<bare>[^\s,;"]+)))?'
+_ITEM = re.compile(r'\s*(?:(?P<sep>[;,])|(?P<brace>[{}])|(?P<name>[^\s,;="{}]+)'
+                   r'(?:\s*==?\s*(?:"(?P<quoted>(?:[^"\\]|\\.)*)"|(?P<bare>[^\s,;"{}]+)))?'
                    r'|(?P<bad>\S))')
 
 
@@ -46,14 +47,30 @@ def _split_reactions(text: str, where: str) -> list[list[str]]:
         raise FsmUsageError(Diagnostic(f"{where}: a quoted value is not closed (a '\"' "
                                        "is missing)"))
     reactions: list[list[str]] = [[]]
+    braces = "none"  # around the current reaction: none, open, closed
     pos = 0
     while pos < len(text):
         m = _ITEM.match(text, pos)
         if m is None:  # only trailing blanks are left
             break
         pos = m.end()
-        if m.group("sep") == ";":
+        brace = m.group("brace")
+        if brace is not None or (m.group("name") is not None and braces == "closed"):
+            # `{timeR, isCar}` as fsmcheck prints a reaction: braces around all of it.
+            expected = "{" if braces == "none" and not reactions[-1] else \
+                "}" if braces == "open" else None
+            if brace is None or brace != expected:
+                shown = brace or m.group("name")
+                column = m.start("brace" if brace else "name") + 1
+                raise FsmUsageError(Diagnostic(
+                    f"{where}: unexpected {shown!r} at column {column}",
+                    None, "braces go around one reaction: '{timeR, isCar}; {}; timeG'"))
+            braces = "open" if brace == "{" else "closed"
+        elif m.group("sep") == ";":
+            if braces == "open":
+                raise FsmUsageError(Diagnostic(f"{where}: a '{{' is not closed before ';'"))
             reactions.append([])
+            braces = "none"
         elif m.group("name") is not None:
             name = m.group("name")
             if m.group("quoted") is not None:
@@ -64,6 +81,8 @@ def _split_reactions(text: str, where: str) -> list[list[str]]:
         elif m.group("bad") is not None:
             raise FsmUsageError(Diagnostic(
                 f"{where}: unexpected {m.group('bad')!r} at column {m.start('bad') + 1}"))
+    if braces == "open":
+        raise FsmUsageError(Diagnostic(f"{where}: a '{{' is not closed"))
     return reactions
 
 
@@ -93,6 +112,8 @@ def parse_inputs(text: str) -> list[Symbol]:
 
     >>> [sorted(x) for x in parse_inputs("timeR; timeR isCar; absent; ")]
     [['timeR'], ['isCar', 'timeR'], [], []]
+    >>> [sorted(x) for x in parse_inputs("{timeR, isCar}; {}; absent")]
+    [['isCar', 'timeR'], [], []]
     >>> [sorted(x) for x in parse_inputs('x=a go; x="SYN(V,V,0); y"')]
     [['go', 'x=a'], ['x=SYN(V,V,0); y']]
     """

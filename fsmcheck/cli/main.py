@@ -185,7 +185,8 @@ def _main(argv: Sequence[str] | None) -> int:
         return exit_codes.ERROR
     args = build_parser(command).parse_args(words)
     terminal.configure(getattr(args, "color", "auto"),
-                       getattr(args, "verbose", 0) - getattr(args, "quiet", 0))
+                       getattr(args, "verbose", 0) - getattr(args, "quiet", 0),
+                       getattr(args, "changes", False))
     try:
         from ..lang.loader import allow_python_imports, use_import_roots
 

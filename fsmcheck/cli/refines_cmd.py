@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Mapping
 from typing import Any
@@ -11,14 +12,14 @@ from typing import Any
 from ..analyses.bisimulation import check_bisimulation
 from ..analyses.refinement import check_containment
 from ..analyses.simulation import check_simulation
-from ..errors import Diagnostic, FsmUsageError
-from ..lang.loader import load_file
+from ..errors import Diagnostic, FsmUsageError, did_you_mean
+from ..lang.loader import Spec, load_file
 from ..model.machine import Machine
 from ..model.trace import Trace
 from ..results import Status
 from . import exit_codes
 from .limits import add_limit_options, limits_of
-from .run_cmd import format_trace
+from .run_cmd import add_changes_option, format_trace
 from .subject import FILE_HELP
 
 _RELATIONS = {"trace": "trace containment", "simulation": "simulation",
@@ -39,6 +40,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.add_argument("--format", choices=["text", "json"], default="text")
     p.add_argument("--show-relation", action="store_true",
                    help="with --relation simulation: print the greatest simulation relation")
+    add_changes_option(p)
     add_limit_options(p, states="stop after N explored pairs, or N states of each machine "
                                 "for bisimulation (verdict unknown, exit 3)")
     p.set_defaults(execute=execute)
@@ -49,7 +51,7 @@ def execute(args: argparse.Namespace) -> int:
     if args.show_relation and args.relation != "simulation":
         raise FsmUsageError(Diagnostic("--show-relation needs --relation simulation"))
     spec_file = load_file(args.file)
-    impl, spec = spec_file.machine(args.impl), spec_file.machine(args.spec)
+    impl, spec = spec_file.machine(args.impl), _specification(spec_file, args.spec)
     entry: dict[str, Any] = {"file": args.file, "subject": impl.name,
                              "check": f"refines {spec.name}", "relation": args.relation}
     relation: list[tuple[str, str]] | None = None
@@ -97,6 +99,21 @@ def execute(args: argparse.Namespace) -> int:
                     relation))
     return {"holds": exit_codes.OK, "fails": exit_codes.FAILS,
             "unknown": exit_codes.INCONCLUSIVE}[status]
+
+
+def _specification(spec_file: Spec, name: str) -> Machine:
+    """The machine SPEC names, looked up in FILE and the files it imports; when it is
+    not there, the error says how to bring another file's machine in (``import``)."""
+    if name in spec_file.machines:
+        return spec_file.machines[name]
+    known = sorted(spec_file.machines)
+    other = (f"'import \"{os.path.relpath(name, os.path.dirname(spec_file.path) or '.')}\"'"
+             if name.endswith(".fsm") else "'import \"other.fsm\"'")  # relative to FILE
+    hint = did_you_mean(name, known) or (
+        f"SPEC is a machine of {spec_file.path} or of a file it imports: to refine a "
+        f"machine of another file, add {other} at the top of {spec_file.path}")
+    raise FsmUsageError(Diagnostic(f"no machine '{name}' in {spec_file.path} or the files "
+                                   "it imports", None, hint))
 
 
 def _text(impl: Machine, spec: Machine, relation_kind: str, status: Status, message: str,

@@ -11,10 +11,10 @@ from ..errors import Diagnostic, FsmUsageError
 from ..lang.loader import load_file
 from ..model.machine import Machine, ProductState, Symbol
 from ..model.trace import Trace, format_symbol, trace_table
-from . import exit_codes, jsonout
+from . import exit_codes, jsonout, terminal
 from .inputs import parse_inputs, read_inputs_file, validate_inputs
 from .subject import FILE_HELP, add_machine_argument, subject_name
-from .table import format_table
+from .table import format_table, only_changes
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -24,6 +24,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.add_argument("file", metavar="FILE", help=FILE_HELP)
     add_machine_argument(p)
     add_input_arguments(p)
+    add_changes_option(p)
     choice = p.add_mutually_exclusive_group()
     choice.add_argument("--all", action="store_true",
                         help="non-deterministic machine: every trace (see --max-traces)")
@@ -34,6 +35,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.add_argument("--format", choices=["text", "json", "csv", "vcd"], default="text",
                    help="vcd: a Value Change Dump for GTKWave (one trace)")
     p.set_defaults(execute=execute)
+
+
+def add_changes_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--changes", action="store_true",
+                   help="in a trace, write '·' for what did not change since the row above "
+                        "(a system's member states one by one; only the variables that "
+                        "changed)")
 
 
 def add_input_arguments(p: argparse.ArgumentParser) -> None:
@@ -112,6 +120,8 @@ def format_trace(machine: Machine, trace: Trace, indent: str = "") -> str:
     names = [v.name for v in machine.variables]
     header = ["step", "state", "input", "output"] + (["vars"] if names else [])
     rows = trace_table(trace, names, machine.inputs, machine.outputs)
+    if terminal.changes_only() and len(rows) > 1:
+        rows = only_changes(rows, 1, 4 if names else None)
     out = [format_table(header, rows, indent)] if rows else [f"{indent}(no reactions)"]
     if isinstance(trace.final, ProductState):  # a system: say whose states the tuples hold
         out.insert(0, f"{indent}state = ({', '.join(m for m, _s in trace.final.parts)})")

@@ -35,22 +35,30 @@ VERDICT_STYLE = {"holds": "green", "FAILS": "red", "fails": "red", "unknown": "y
 class _Settings:
     color: str = "auto"
     verbosity: int = 0
+    changes: bool = False
     progress_open: TextIO | None = None  # the raw stream a progress line is shown on
 
 
 _SETTINGS = _Settings()
 
 
-def configure(color: str = "auto", verbosity: int = 0) -> None:
-    """Set the colour choice and verbosity of this run (the command line's options)."""
+def configure(color: str = "auto", verbosity: int = 0, changes: bool = False) -> None:
+    """Set the colour choice, verbosity and trace display of this run (the command
+    line's options)."""
     _SETTINGS.color = color
     _SETTINGS.verbosity = verbosity
+    _SETTINGS.changes = changes
     _SETTINGS.progress_open = None
 
 
 def verbosity() -> int:
     """-1 with ``-q``, 1 with ``-v``, else 0."""
     return _SETTINGS.verbosity
+
+
+def changes_only() -> bool:
+    """Whether traces show only what changed from one step to the next (``--changes``)."""
+    return _SETTINGS.changes
 
 
 def _raw(stream: Any) -> TextIO:

@@ -612,7 +612,8 @@ def _lower_check(c: CheckAst, subject: str, scope: _Scope, errors: _Errors,
         if c.arg.text not in pool:
             errors.add(f"unknown machine '{c.arg.text}'", c.arg.span,
                        did_you_mean(c.arg.text, pool) or
-                       "define it in this file or import the file that defines it")
+                       "define it in this file, or import the file that defines it: "
+                       "'import \"other.fsm\"' at the top of this file")
         arg = c.arg.text
     elif c.kind in ("ltl", "ctl"):
         arg = str(c.arg)
