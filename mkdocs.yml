@@ -40,6 +40,7 @@ nav:
       - Performance: performance.md
   - Reference:
       - The .fsm language: language.md
+      - Command-line conventions: cli.md
       - Exit codes and JSON: exit-codes.md
       - Python API: api.md
   - Reports:
