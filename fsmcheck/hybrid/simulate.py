@@ -38,7 +38,6 @@ from ..model.hybrid import (
     Truth,
     compare,
     comparisons,
-    holds,
     number_text,
 )
 from .timeset import Interval, TimeSet
@@ -362,25 +361,3 @@ def _dense(sol: Any, lo: float, hi: float, points: int = 24) -> list[tuple[float
         t = lo + (hi - lo) * i / points
         out.append((t, tuple(float(v) for v in sol.sol(t))))
     return out
-
-
-def values_at(run: HybridRun, t: Fraction) -> tuple[str, dict[str, Fraction]] | None:
-    """The mode and the values of the run at instant ``t`` (the later segment at a jump),
-    exact for a constant-rate run; None outside the run."""
-    a = run.automaton
-    for seg in reversed(run.segments):
-        if seg.start <= t <= seg.end:
-            if not run.exact:
-                raise ValueError("values_at is exact only for constant-rate runs")
-            mode = a.mode(seg.mode)
-            s = t - seg.start
-            return seg.mode, {v: x + mode.rate(v).const * s
-                              for v, x in zip(a.variables, seg.entry, strict=True)}
-    return None
-
-
-def check_values(run: HybridRun, condition: Condition, at: Fraction) -> bool | None:
-    """Whether ``condition`` holds in the run at ``at`` (None: outside the run)."""
-    found = values_at(run, at)
-    return None if found is None else holds(condition, found[1])
-

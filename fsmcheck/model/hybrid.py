@@ -207,16 +207,6 @@ def comparisons(c: Condition) -> list[Compare]:
     return []
 
 
-def signals_read(c: Condition) -> set[str]:
-    if isinstance(c, Present):
-        return {c.name}
-    if isinstance(c, Not):
-        return signals_read(c.arg)
-    if isinstance(c, AllOf | AnyOf):
-        return {s for a in c.args for s in signals_read(a)}
-    return set()
-
-
 # -- the automaton ---------------------------------------------------------------------
 
 
