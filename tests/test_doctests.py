@@ -24,6 +24,9 @@ MODULES = [
     "fsmcheck.cli.table",
     "fsmcheck.analyses.testgen",
     "fsmcheck.testing",
+    "fsmcheck.model.hybrid",
+    "fsmcheck.hybrid.timeset",
+    "fsmcheck.symbolic.hybrid_bmc",
 ]
 
 
