@@ -103,6 +103,31 @@ def _statechart() -> str:
     return statechart_dot(flat.source)
 
 
+def _hybrid_diagram() -> str:
+    from fsmcheck.render.hybrid_diagram import hybrid_dot
+
+    return hybrid_dot(load_file(SPECS / "water_tanks.fsm").hybrids["WaterTanks"])
+
+
+def _hybrid_run(name: str, title: str) -> Callable[[], str]:
+    """A run of the water tanks up to t = 5 as plotted by ``fsmcheck simulate -o``, with
+    the Zeno point marked when there is one (matplotlib)."""
+    def make() -> str:
+        from fractions import Fraction
+
+        from fsmcheck.hybrid.simulate import simulate
+        from fsmcheck.hybrid.zeno import analyse_zeno
+        from fsmcheck.render.hybrid_plot import plot_run
+
+        automaton = load_file(SPECS / "water_tanks.fsm").hybrids[name]
+        report = analyse_zeno(automaton)
+        zeno = report.zeno_time if report.zeno else None
+        run_ = simulate(automaton, Fraction(5), 200)  # beyond, finer than a pixel
+        return plot_run(run_, "svg", zeno, title).decode("utf-8")
+
+    return make
+
+
 FIGURE_LIST = (
     Figure("traffic_light", "Figure 1.5: the traffic light controller", "dot",
            _diagram("traffic_light.fsm", "TrafficLight")),
@@ -123,6 +148,13 @@ FIGURE_LIST = (
            _blocks),
     Figure("maintenance_light", "A statechart: the light with a maintenance mode", "dot",
            _statechart),
+    Figure("water_tanks", "Figure 1.12: the water tanks, flows and invariants in the modes",
+           "dot", _hybrid_diagram),
+    Figure("water_tanks_zeno", "Exercise 7 (a): x1 and x2 up to the Zeno point", "svg",
+           _hybrid_run("WaterTanks", "WaterTanks: the switches accumulate at t = 4 (Zeno)")),
+    Figure("water_tanks_regularized", "Exercise 7 (b): regularised with EPS = 0.1", "svg",
+           _hybrid_run("WaterTanksRegularized",
+                       "WaterTanksRegularized: every mode lasts at least 0.1")),
 )
 
 
