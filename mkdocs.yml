@@ -33,6 +33,7 @@ nav:
       - Refinement: refinement.md
       - Temporal logic: temporal.md
       - Symbolic engines: symbolic.md
+      - Choosing an engine (BDDs): engines.md
       - The trace explorer: explorer.md
       - Imports, exports, CI, pytest: ecosystem.md
       - Implementations, tests, learning: implementations.md

@@ -68,6 +68,7 @@ class Session:
     phase: str = "reachability"
     next_report: float = 0.0
     next_count: float = 0.0
+    reached: Bdd | None = None  # the states reached so far, while reachability runs
 
     def __post_init__(self) -> None:
         self.enc = Encoding(self.subject)
@@ -98,6 +99,8 @@ class Session:
             raise Stopped(limit)
 
     def progress_text(self, stats: dict[str, object]) -> str:
+        if self.reached is not None and self.phase == "reachability":
+            self.states = self.enc.count_states(self.reached)
         return (f"bdd: {self.phase}, depth {self.depth}, {self.states:,} states, "
                 f"{stats['nodes']:,} nodes (peak {self.peak:,}), {stats['reorderings']} "
                 f"reorderings, {self.budget.elapsed:.1f} s")
@@ -114,12 +117,10 @@ class Session:
         return base
 
     def figures(self) -> str:
-        """``bdd on CUDD (dd.cudd): 16 states, depth 15, peak 284 nodes, 0 reorderings,
-        0.01 s``: the end of a message."""
-        stats = self.enc.statistics()
-        self.peak = max(self.peak, int(stats["peak_nodes"]))  # type: ignore[call-overload]
+        """``bdd on CUDD (dd.cudd): 16 states, depth 15, 0.01 s``: the end of a message
+        (the node counts, which vary a little with Python's garbage collection, are in
+        :meth:`statistics`)."""
         return (f"bdd on {backend_name()}: {self.states:,} states, depth {self.depth}, "
-                f"peak {self.peak:,} nodes, {stats['reorderings']} reorderings, "
                 f"{self.budget.elapsed:.2f} s")
 
     def stopped(self, limit: str, what: str) -> CheckResult:
@@ -245,11 +246,13 @@ def reach(s: Session, goal: Goal | None = None, stop_on_violation: bool = True) 
         if frontier == false:
             break
         reached |= frontier
+        s.reached = reached
         layers.append(frontier)
         s.depth += 1
         if counting:
             s.states += enc.count_states(frontier)
     s.states = enc.count_states(reached)
+    s.reached = None
     s.tick()
     return Reach(layers, reached, True)
 
