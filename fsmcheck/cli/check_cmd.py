@@ -47,7 +47,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.set_defaults(execute=execute)
 
 
-SPEC_SUFFIXES = (".fsm", ".kiss2", ".dot")
+SPEC_SUFFIXES = (".fsm", ".kiss2", ".dot", ".scxml")  # what the loader reads
 _AT_LINE = re.compile(r"(?P<path>.+):(?P<line>[0-9]+)\Z")
 
 

@@ -97,7 +97,7 @@ def test_a_file_that_is_no_spec_is_refused(spec: Path,
                                            capsys: pytest.CaptureFixture[str]) -> None:
     (spec / "README.md").write_text("# machine M {\n")
     assert check(capsys, "README.md") == (2, "", (
-        "README.md: error: not a spec: fsmcheck checks .fsm, .kiss2, .dot files\n"
+        "README.md: error: not a spec: fsmcheck checks .fsm, .kiss2, .dot, .scxml files\n"
         "hint: name the .fsm files, or a directory to check every *.fsm below it\n"))
 
 
