@@ -788,7 +788,7 @@ _BLOCK_HEAD = re.compile(r"[ \t]*[A-Za-z_]+[ \t]+([A-Za-z_][A-Za-z0-9_]*)")
 
 def _rest_of(source: Source, err: FsmSyntaxError) -> tuple[FileAst | None, tuple[str, ...]]:
     """The file's syntax tree with every top-level block that holds a syntax error
-    blanked out (line numbers kept), and the names of those blocks; (None, ()) when the
+    blanked out (lines and offsets kept), and the names of those blocks; (None, ()) when the
     braces do not pair up or the rest does not parse either."""
     lines = source.text.split("\n")
     blocks: list[tuple[int, int]] = []  # first and last line (0-based) of each block
@@ -814,7 +814,9 @@ def _rest_of(source: Source, err: FsmSyntaxError) -> tuple[FileAst | None, tuple
         if any(first <= b <= last for b in bad):
             head = _BLOCK_HEAD.match(lines[first])
             dropped.append(head.group(1) if head else "")
-            lines[first: last + 1] = [""] * (last - first + 1)
+            # spaces, not empty lines: the rest keeps every offset, so the builder
+            # reads each node's text from the original source at the same place
+            lines[first: last + 1] = [" " * len(ln) for ln in lines[first: last + 1]]
             bad -= set(range(first, last + 1))
     if bad:  # an error outside every block
         return None, ()

@@ -100,6 +100,10 @@ def test_a_missing_file(tmp_path: Path, capsys: pytest.CaptureFixture[str],
     "machine M {\n a -> b when ((((((a\n}", "machine M {\n check ltl\n}", "import",
     'import "', "machine M {\n var x : 1.. = 0\n}", "\ufeffmachine M {\n}", "machine M {\r\n}",
     "machine M {\n a -> b when a ∧∧ b\n}", "machine M {\n a -> b when ¬\n}",
+    # a block with a syntax error on a long line, then one that parses: the rest is
+    # read at the original offsets (the fuzzer's case: an IndexError once)
+    "machine M {\n input x : {always}" + " " * 300 + "\n}\n"
+    "machine N {\n initial s\n check deterministic\n}\n",
 ])
 def test_malformed_text_never_escapes_as_another_exception(text: str) -> None:
     """Whatever the text, parsing either succeeds or raises a located FsmSyntaxError."""
