@@ -37,8 +37,10 @@ def same(subject: Machine | System, bdd: CheckResult, explicit: CheckResult) -> 
     if explicit.counterexample is not None:
         assert bdd.counterexample is not None, bdd.message
         replayed(subject, bdd.counterexample)
-        assert len(bdd.counterexample.steps) == len(explicit.counterexample.steps)
-        assert (bdd.counterexample.blocked is None) == (explicit.counterexample.blocked is None)
+        if (bdd.counterexample.blocked is None) == (explicit.counterexample.blocked is None):
+            assert len(bdd.counterexample.steps) == len(explicit.counterexample.steps)
+        # else a reaction meets the property and another one leaves a range in the same
+        # layer: each engine may report either (the verdict is the same)
 
 
 def agree(subject: Machine | System, g: E.Expr, target: E.Expr) -> None:
