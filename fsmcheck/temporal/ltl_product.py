@@ -49,6 +49,7 @@ CHUNK = 1 << 16  # frontier product states expanded at once by numpy
 TEMPORARIES = 600  # bytes of numpy temporaries per product state of a chunk, at most
 TABLE = 1 << 16  # largest automaton table over (node, letter) kept; bit tests beyond
 DENSE_INDEX = 1 << 27  # largest packed product space numbered by a dense table (int32)
+KEY_LIMIT = (1 << 63) - 1  # product keys (packed state * nodes + node) are int64
 MAX_NUMBER = (1 << 31) - 1  # state numbers and edge targets are int32 (scipy's indices)
 
 
@@ -175,6 +176,10 @@ class Product:
         reason = _vector_reason(space)
         if reason is not None and space.observe_mask:
             reason = _vector_reason(StateSpace(subject))  # the split is done here
+        if reason is None and space.size * self.nq > KEY_LIMIT:
+            # numpy's int64 keys would wrap; the per-state path stops at the first key
+            # that does not fit (_add)
+            reason = "product keys beyond 63 bits"
         self.vector_reason = reason
         self._arrays: _Arrays | None = None
 
@@ -300,6 +305,11 @@ class Product:
         n = g.count
         if n >= MAX_NUMBER:
             raise ProductLimit(f"more than {MAX_NUMBER:,} product states")
+        if key > KEY_LIMIT:
+            raise ProductLimit(
+                f"a state's key needs {key.bit_length()} bits (its packed state times "
+                f"{self.nq} automaton nodes), more than the 63 the explicit product "
+                "numbers; --engine bdd checks LTL symbolically")
         self.index[key] = n
         g.keys.append(key)
         g.parent.append(parent)

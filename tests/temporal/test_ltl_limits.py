@@ -127,3 +127,22 @@ def test_the_command_line_stops_a_large_automaton(tmp_path: Path) -> None:
     proc = fsmcheck("check", str(spec), "--timeout", "1")
     assert proc.returncode == 3, proc.stdout + proc.stderr
     assert "the automaton of its negation was stopped at the time limit" in proc.stdout
+
+
+@pytest.mark.parametrize("order", ["Wide, Toggle", "Toggle, Wide"])
+def test_a_product_too_wide_for_its_keys_is_unknown_not_a_crash(order: str) -> None:
+    """A counter of 2^62 values beside a toggle: the second reaction's state, times the
+    automaton's nodes, does not fit the product's int64 keys. The check says so (and
+    what to use instead) rather than crash, or wrap around in numpy."""
+    from fsmcheck.lang.loader import load_text
+
+    spec = load_text(
+        "machine Wide {\n input a\n output y\n var x : 0..4611686018427387904 = 0\n"
+        " initial s\n s -> s when a / y do x := x + 1\n s -> s else\n}\n"
+        "machine Toggle {\n output t\n initial p\n p -> q / t\n q -> p\n}\n"
+        f"system S {{\n compose {order}\n}}\n")
+    for vector in (None, True):
+        r = check_ltl(spec.machine("S"), T.parse("G F y"), vector=vector)
+        assert r.status == "unknown"
+        assert "more than the 63 the explicit product numbers" in r.message
+        assert "--engine bdd" in r.message
