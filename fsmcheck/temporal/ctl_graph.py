@@ -4,7 +4,9 @@ The positions are the reactions of a :class:`~fsmcheck.engine.graph.ReactionGrap
 of positions is a boolean array with one entry per reaction. Since the successors of a
 position are *all* the reactions of the state it leads to, every operator is computed on
 the states-by-states graph, in C (numpy and ``scipy.sparse.csgraph``), and read back at
-the positions with one gather:
+the positions with one gather (a graph of at most :data:`SMALL` states is searched in
+Python instead, visiting successors in the same order, so that a small spec's check does
+not wait for scipy to load):
 
 - ``EX x``: the states with a fair reaction in ``x``, at each position's target;
 - ``E[a U b]``: a breadth-first search backwards along the ``a`` reactions from the
@@ -24,7 +26,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy.sparse.csgraph import breadth_first_order, connected_components
 
 from ..engine.graph import ReactionGraph
 from ..engine.limits import Budget
@@ -49,6 +50,91 @@ from ..model import expr as E
 Sat = Any  # numpy bool arrays, one entry per reaction (or per state)
 
 ATOM_CHUNK = 1 << 18  # reactions whose atoms are evaluated at once
+
+
+SMALL = 2_000  # states of a graph searched in Python (scipy is loaded beyond)
+
+
+def _successors(g: ReactionGraph, keep: Sat, reverse: bool = False) -> list[list[int]]:
+    """Per state, its successors along the ``keep`` reactions (predecessors when
+    ``reverse``), ascending and without repeats: the order of the rows of
+    :meth:`ReactionGraph.matrix`, which scipy's searches follow."""
+    ok = keep & (g.target >= 0)
+    src, tgt = g.source[ok].tolist(), g.target[ok].tolist()
+    rows: list[set[int]] = [set() for _ in range(g.count)]
+    for a, b in zip(*((tgt, src) if reverse else (src, tgt)), strict=True):
+        rows[a].add(b)
+    return [sorted(r) for r in rows]
+
+
+def _breadth_first(succ: list[list[int]], starts: list[int]) -> tuple[list[int], list[int]]:
+    """The states in breadth-first order from ``starts`` (in that order) and each one's
+    predecessor in the search (-1 for a start and for a state not reached): scipy's
+    ``breadth_first_order`` from one start node joined to ``starts``."""
+    parent = [-1] * len(succ)
+    seen = [False] * len(succ)
+    order = []
+    for s in starts:
+        if not seen[s]:
+            seen[s] = True
+            order.append(s)
+    i = 0
+    while i < len(order):
+        here = order[i]
+        i += 1
+        for nxt in succ[here]:
+            if not seen[nxt]:
+                seen[nxt] = True
+                parent[nxt] = here
+                order.append(nxt)
+    return order, parent
+
+
+def _strong_components(succ: list[list[int]]) -> Sat:
+    """A component number per state, equal exactly for the states of one strong
+    component (Tarjan's algorithm, with an explicit stack)."""
+    n = len(succ)
+    index = [-1] * n
+    low = [0] * n
+    comp = np.full(n, -1, dtype=np.int64)
+    on_stack = [False] * n
+    stack: list[int] = []
+    counter = components = 0
+    for root in range(n):
+        if index[root] >= 0:
+            continue
+        work = [(root, 0)]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on_stack[root] = True
+        while work:
+            v, k = work[-1]
+            if k < len(succ[v]):
+                work[-1] = (v, k + 1)
+                w = succ[v][k]
+                if index[w] < 0:
+                    index[w] = low[w] = counter
+                    counter += 1
+                    stack.append(w)
+                    on_stack[w] = True
+                    work.append((w, 0))
+                elif on_stack[w]:
+                    low[v] = min(low[v], index[w])
+                continue
+            work.pop()
+            if work:
+                u = work[-1][0]
+                low[u] = min(low[u], low[v])
+            if low[v] == index[v]:
+                while True:
+                    w = stack.pop()
+                    on_stack[w] = False
+                    comp[w] = components
+                    if w == v:
+                        break
+                components += 1
+    return comp
 
 
 class Labelling:
@@ -126,9 +212,16 @@ class Labelling:
         if len(starts) == 0 or not via.any():
             return goal.copy()
         n = self.g.count
+        out = np.zeros(n, dtype=bool)
+        if n <= SMALL:
+            reached, _parent = _breadth_first(_successors(self.g, via, reverse=True),
+                                              starts.tolist())
+            out[reached] = True
+            return out
+        from scipy.sparse.csgraph import breadth_first_order
+
         order = breadth_first_order(self.g.matrix(via, reverse=True, extra=starts), n,
                                     directed=True, return_predecessors=False)
-        out = np.zeros(n, dtype=bool)
         out[order[order < n]] = True
         return out
 
@@ -146,7 +239,13 @@ class Labelling:
         """Fair ``EG g``: a path of ``g`` reactions into a strong component of them
         that has a ``g`` reaction inside it meeting every fairness guard."""
         src = self.g.source
-        _n, comp = connected_components(self.g.matrix(g), directed=True, connection="strong")
+        if self.g.count <= SMALL:
+            comp = _strong_components(_successors(self.g, g))
+        else:
+            from scipy.sparse.csgraph import connected_components
+
+            _n, comp = connected_components(self.g.matrix(g), directed=True,
+                                            connection="strong")
         inside = g & self.valid & (comp[src] == comp[self.target])
         fair = np.zeros(int(comp.max()) + 1 if len(comp) else 0, dtype=bool)
         fair[comp[src[inside]]] = True
@@ -223,8 +322,14 @@ class Labelling:
         state of ``stop`` (empty when ``state`` is one), or None."""
         if stop[state]:
             return []
-        order, parent = breadth_first_order(self.g.matrix(within), state, directed=True,
-                                            return_predecessors=True)
+        if self.g.count <= SMALL:
+            found, back_to = _breadth_first(_successors(self.g, within), [state])
+            order, parent = np.array(found, dtype=np.int64), np.array(back_to)
+        else:
+            from scipy.sparse.csgraph import breadth_first_order
+
+            order, parent = breadth_first_order(self.g.matrix(within), state,
+                                                directed=True, return_predecessors=True)
         hits = order[stop[order]]
         if len(hits) == 0:
             return None

@@ -1,0 +1,83 @@
+"""The CTL labelling searches a small graph in Python (so that a small spec's check does
+not load scipy): scipy's own searches are the oracle. The same strong components, the
+same breadth-first order and predecessors, and so the same verdicts and the same evidence
+traces as the scipy path gives on the same graph."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import breadth_first_order, connected_components
+
+from fsmcheck.temporal import ctl_graph
+from fsmcheck.temporal.ctl import check_ctl
+from fsmcheck.temporal.fairness import Fairness
+
+from ..random_machines import machines, machines_with_variables
+from .formulas import ctl_formulas
+
+
+@dataclass
+class Edges:
+    """What ``_successors`` reads of a reaction graph: sources, targets, the state count."""
+
+    source: np.ndarray
+    target: np.ndarray
+    count: int
+
+
+@st.composite
+def graphs(draw: st.DrawFn) -> Edges:
+    n = draw(st.integers(1, 12))
+    pairs = draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(-1, n - 1)),
+                          max_size=40))
+    src = np.array([a for a, _ in pairs], dtype=np.int64)
+    tgt = np.array([b for _, b in pairs], dtype=np.int64)
+    return Edges(src, tgt, n)
+
+
+def _scipy_matrix(g: Edges, keep: np.ndarray) -> csr_matrix:
+    ok = keep & (g.target >= 0)
+    return csr_matrix((np.ones(int(ok.sum())), (g.source[ok], g.target[ok])),
+                      shape=(g.count, g.count))
+
+
+@settings(max_examples=150, deadline=None)
+@given(graphs(), st.data())
+def test_components_and_breadth_first_order_are_scipys(g: Edges, data: st.DataObject) -> None:
+    keep = np.array(data.draw(st.lists(st.booleans(), min_size=len(g.source),
+                                       max_size=len(g.source))), dtype=bool)
+    succ = ctl_graph._successors(g, keep)  # type: ignore[arg-type]
+    ours = ctl_graph._strong_components(succ)
+    _n, theirs = connected_components(_scipy_matrix(g, keep), directed=True,
+                                      connection="strong")
+    for u in range(g.count):
+        for v in range(g.count):
+            assert (ours[u] == ours[v]) == (theirs[u] == theirs[v])
+    start = data.draw(st.integers(0, g.count - 1))
+    order, parent = ctl_graph._breadth_first(succ, [start])
+    s_order, s_parent = breadth_first_order(_scipy_matrix(g, keep), start, directed=True,
+                                            return_predecessors=True)
+    assert order == s_order.tolist()
+    assert [parent[v] for v in order[1:]] == [int(s_parent[v]) for v in s_order[1:]]
+
+
+@settings(max_examples=120, deadline=None)
+@given(st.one_of(machines(max_inputs=2, max_states=4), machines_with_variables()),
+       ctl_formulas(max_leaves=5), st.booleans())
+def test_the_python_path_gives_scipys_verdicts_and_evidence(m, f, fair) -> None:  # type: ignore[no-untyped-def]
+    fairness = Fairness((m.transitions[0].guard,)) if fair and m.transitions else Fairness()
+    small = check_ctl(m, f, fairness)
+    mp = pytest.MonkeyPatch()
+    try:
+        mp.setattr(ctl_graph, "SMALL", -1)
+        large = check_ctl(m, f, fairness)
+    finally:
+        mp.undo()
+    assert (small.status, small.message) == (large.status, large.message)
+    assert small.counterexample == large.counterexample
