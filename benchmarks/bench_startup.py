@@ -13,7 +13,8 @@ Every figure is the best of 5 runs of a fresh process, measured from outside
   and ``gcc`` are on PATH.
 
 The console script is the one installed beside this interpreter, with ``PYTHONPATH``
-set to this checkout (so that it runs this tree's code). The targets (issue 18, on an
+set to this checkout (so that it runs this tree's code), and without
+``PYTHONDONTWRITEBYTECODE`` (bytecode is cached, as in a user's shell). The targets (issue 18, on an
 idle machine): ``--version`` within 2.5 times ``python -c pass``, ``check`` within 8
 times, lights 3 8 at least twice as fast as SPIN. The load average is printed before
 and after: on a shared machine the ratios are the figures to read, not the seconds.
@@ -89,6 +90,9 @@ def main(argv: list[str]) -> None:
     args = ap.parse_args(argv)
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     env.pop("FSMCHECK_DEBUG", None)
+    # as a user's shell runs it: bytecode is written once and read after (with
+    # PYTHONDONTWRITEBYTECODE every start compiles fsmcheck's sources again, 0.2 s here)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     fsm = console_script()
     spin = not args.no_spin and shutil.which("spin") and shutil.which("gcc")
     print(f"python {sys.version.split()[0]}; {load()}; best of {args.runs}")
