@@ -41,11 +41,11 @@ True
 from __future__ import annotations
 
 import itertools
-from collections import deque
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
+from ..engine.core import search
 from ..engine.limits import Budget, Limits, as_budget
 from ..errors import Diagnostic, FsmUsageError
 from ..model.machine import Machine, Symbol
@@ -202,23 +202,31 @@ def minimal(m: Mealy, limits: Limits | Budget | None = None) -> Mealy:
 # -- the building blocks ----------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class _Letters:
+    """A Mealy machine as the engine's successor provider: from state 0, each input
+    symbol (its index) to the state it leads to, earlier symbols first."""
+
+    m: Mealy
+
+    def initial(self) -> list[int]:
+        return [0]
+
+    def successors(self, state: int) -> Iterable[tuple[int, int]]:
+        return enumerate(self.m.delta[state])
+
+
 def state_cover(m: Mealy) -> list[Word]:
-    """A shortest input sequence to each state (breadth first, earlier symbols first);
-    ``cover[s]`` reaches ``s``, ``cover[0]`` is the empty sequence."""
-    cover: list[Word | None] = [None] * m.size
-    cover[0] = ()
-    queue = deque([0])
-    while queue:
-        s = queue.popleft()
-        word = cover[s]
-        assert word is not None
-        for x, t in enumerate(m.delta[s]):
-            if cover[t] is None:
-                cover[t] = (*word, x)
-                queue.append(t)
-    if any(c is None for c in cover):
+    """A shortest input sequence to each state (the engine's breadth-first search,
+    earlier symbols first); ``cover[s]`` reaches ``s``, ``cover[0]`` is the empty
+    sequence."""
+    walk = search(_Letters(m), Limits())
+    if walk.count < m.size:
         raise ValueError("every state of a Mealy machine here is reachable")
-    return [c for c in cover if c is not None]
+    cover: list[Word] = [()] * m.size
+    for k, s in enumerate(walk.states):
+        cover[s] = tuple(walk.labels_to(k))
+    return cover
 
 
 def separating_sequences(m: Mealy, budget: Budget | None = None) -> dict[tuple[int, int], Word]:

@@ -37,6 +37,8 @@ from collections import deque
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
+from ..engine.core import search
+from ..engine.limits import Limits
 from ..errors import Diagnostic, FsmSyntaxError, Source, Span
 from ..model import expr as E
 from ..model.machine import Machine, Transition
@@ -842,25 +844,39 @@ def to_machine(chart: Chart, source: Source, name: str | None = None) -> Machine
         letters.append((None, frozenset(), E.negate(E.disj(
             *(E.Signal(x) for x in machine_inputs)))))
     outputs = tuple(o for o in chart.outputs if o not in machine_inputs)
-    first = interp.start()
-    names: dict[Snapshot, str] = {first: interp.name(first)}
-    queue: deque[Snapshot] = deque([first])
-    edges: dict[tuple[str, str, frozenset[str]], list[E.Expr]] = {}
-    while queue:
-        snap = queue.popleft()
-        for event, present, guard in letters:
-            nxt, outs = interp.macrostep(snap, event, present) if event else (snap, [])
-            if nxt not in names:
-                if len(names) >= MAX_STATES:
-                    raise _unbounded(chart, source, list(names))
-                names[nxt] = interp.name(nxt)
-                queue.append(nxt)
-            key = (names[snap], names[nxt], frozenset(o for o in outs if o in outputs))
-            edges.setdefault(key, []).append(guard)
-    transitions = tuple(Transition(s, t, E.disj(*gs), outs) for (s, t, outs), gs in
-                        edges.items())
+    steps = _MacroSteps(interp, letters, frozenset(outputs))
+    walk = search(steps, Limits(max_states=MAX_STATES))
+    if walk.limit == "max-states":
+        raise _unbounded(chart, source, walk.states)
+    names = {snap: interp.name(snap) for snap in walk.states}
+    transitions = tuple(Transition(names[a], names[b], E.disj(*gs), outs)
+                        for (a, b, outs), gs in steps.edges.items())
     return Machine(name or chart.name, machine_inputs, outputs, tuple(names.values()),
-                   (names[first],), transitions)
+                   (names[walk.states[0]],), transitions)
+
+
+@dataclass
+class _MacroSteps:
+    """The chart's configurations as the engine's successor provider: from the start,
+    one macro-step per letter (an event, or none: the chart stays), in letter order;
+    the steps taken are gathered as edges, their letters' guards joined."""
+
+    interp: _Interpreter
+    letters: list[tuple[str | None, frozenset[str], E.Expr]]
+    outputs: frozenset[str]
+    edges: dict[tuple[Snapshot, Snapshot, frozenset[str]], list[E.Expr]] = field(
+        default_factory=dict)
+
+    def initial(self) -> list[Snapshot]:
+        return [self.interp.start()]
+
+    def successors(self, snap: Snapshot) -> Iterator[tuple[None, Snapshot]]:
+        for event, present, guard in self.letters:
+            nxt, outs = (self.interp.macrostep(snap, event, present) if event
+                         else (snap, []))
+            key = (snap, nxt, frozenset(o for o in outs if o in self.outputs))
+            self.edges.setdefault(key, []).append(guard)
+            yield None, nxt
 
 
 def _unbounded(chart: Chart, source: Source, seen: list[Snapshot]) -> ScxmlError:

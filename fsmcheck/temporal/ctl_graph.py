@@ -46,6 +46,7 @@ from ..lang.formula import (
     to_string,
 )
 from ..model import expr as E
+from .ltl_emptiness import strong_components
 
 Sat = Any  # numpy bool arrays, one entry per reaction (or per state)
 
@@ -92,49 +93,9 @@ def _breadth_first(succ: list[list[int]], starts: list[int]) -> tuple[list[int],
 
 def _strong_components(succ: list[list[int]]) -> Sat:
     """A component number per state, equal exactly for the states of one strong
-    component (Tarjan's algorithm, with an explicit stack)."""
-    n = len(succ)
-    index = [-1] * n
-    low = [0] * n
-    comp = np.full(n, -1, dtype=np.int64)
-    on_stack = [False] * n
-    stack: list[int] = []
-    counter = components = 0
-    for root in range(n):
-        if index[root] >= 0:
-            continue
-        work = [(root, 0)]
-        index[root] = low[root] = counter
-        counter += 1
-        stack.append(root)
-        on_stack[root] = True
-        while work:
-            v, k = work[-1]
-            if k < len(succ[v]):
-                work[-1] = (v, k + 1)
-                w = succ[v][k]
-                if index[w] < 0:
-                    index[w] = low[w] = counter
-                    counter += 1
-                    stack.append(w)
-                    on_stack[w] = True
-                    work.append((w, 0))
-                elif on_stack[w]:
-                    low[v] = min(low[v], index[w])
-                continue
-            work.pop()
-            if work:
-                u = work[-1][0]
-                low[u] = min(low[u], low[v])
-            if low[v] == index[v]:
-                while True:
-                    w = stack.pop()
-                    on_stack[w] = False
-                    comp[w] = components
-                    if w == v:
-                        break
-                components += 1
-    return comp
+    component (the LTL emptiness check's Tarjan, on the successor lists)."""
+    comp = strong_components(range(len(succ)), succ.__getitem__)
+    return np.array([comp[v] for v in range(len(succ))], dtype=np.int64)
 
 
 class Labelling:
