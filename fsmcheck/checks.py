@@ -9,17 +9,12 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
-from .analyses.bisimulation import check_equivalent
 from .analyses.invariants import check_always, check_never, check_reachable
 from .analyses.reachable_part import check_deterministic_reachable, check_receptive_reachable
-from .analyses.refinement import UnsupportedMachine, check_refines
-from .analyses.simulation import check_simulates
 from .analyses.statespace import Subject, subject_of
 from .errors import Diagnostic, FsmError
-from .hybrid.zeno import check_zeno
 from .lang.loader import Spec
 from .lang.lower import CheckSpec
-from .lang.lower_hybrid import HybridCheckSpec
 from .model.expr import Expr
 from .model.machine import Machine
 from .results import CheckResult, Status
@@ -35,15 +30,34 @@ def _on_machine(f: Callable[[Machine], CheckResult]) -> Analysis:
     return lambda spec, check: f(spec.machine(check.subject))
 
 
-def _between(f: Callable[[Machine, Machine], CheckResult]) -> Analysis:
-    """``check refines OTHER`` and the like: the subject and the machine named."""
+def _between(kind: str) -> Analysis:
+    """``check refines OTHER`` and the like: the subject and the machine named. The
+    analyses of two machines are loaded by the first such check (a spec without one
+    does not pay for them at start-up)."""
     def analysis(spec: Spec, check: CheckSpec) -> CheckResult:
+        from .analyses.refinement import UnsupportedMachine
+
         try:
-            return f(spec.machine(check.subject), spec.machine(str(check.arg)))
+            return _two_machines(kind)(spec.machine(check.subject),
+                                       spec.machine(str(check.arg)))
         except UnsupportedMachine as err:  # an error at the check line, never a verdict
             raise NotImplementedCheck(Diagnostic(err.diagnostics[0].message, check.span,
                                                  err.diagnostics[0].hint)) from None
     return analysis
+
+
+def _two_machines(kind: str) -> Callable[[Machine, Machine], CheckResult]:
+    if kind == "refines":
+        from .analyses.refinement import check_refines
+
+        return check_refines
+    if kind == "simulates":
+        from .analyses.simulation import check_simulates
+
+        return check_simulates
+    from .analyses.bisimulation import check_equivalent
+
+    return check_equivalent
 
 
 def _on_subject(f: Callable[[Subject], CheckResult]) -> Analysis:
@@ -131,21 +145,29 @@ _ANALYSES: dict[str, Analysis] = {
     "never": lambda spec, c: _invariant(spec, c, check_never, "never"),
     "always": lambda spec, c: _invariant(spec, c, check_always, "always"),
     "reachable": lambda spec, c: _reachable(subject_of(spec, c.subject), _expr(c)),
-    "refines": _between(check_refines),
-    "simulates": _between(check_simulates),
-    "equivalent": _between(check_equivalent),
+    "refines": _between("refines"),
+    "simulates": _between("simulates"),
+    "equivalent": _between("equivalent"),
     "ltl": lambda spec, c: check_ltl_line(subject_of(spec, c.subject), c),
     "ctl": lambda spec, c: check_ctl_line(subject_of(spec, c.subject), c),
     # hybrid automata (docs/hybrid.md)
-    "zeno": lambda spec, c: check_zeno(spec.hybrids[c.subject]),
+    "zeno": lambda spec, c: _zeno(spec, c),
     "jumps_always": lambda spec, c: _hybrid_invariant(spec, c),
     "jumps_never": lambda spec, c: _hybrid_invariant(spec, c),
 }
 
 
+def _zeno(spec: Spec, check: CheckSpec) -> CheckResult:
+    """``check zeno`` on a hybrid automaton (the hybrid analyses load with it)."""
+    from .hybrid.zeno import check_zeno
+
+    return check_zeno(spec.hybrids[check.subject])
+
+
 def _hybrid_invariant(spec: Spec, check: CheckSpec) -> CheckResult:
     """``check always|never COND up to K jumps`` on a hybrid automaton: bounded model
     checking over linear real arithmetic (loads z3)."""
+    from .lang.lower_hybrid import HybridCheckSpec
     from .symbolic.hybrid_bmc import check_bounded_invariant
 
     assert isinstance(check, HybridCheckSpec) and check.condition is not None

@@ -9,7 +9,7 @@ reported, each with a witness that is re-checked by evaluating the guards direct
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
@@ -21,9 +21,61 @@ from ..results import CheckResult, Witness
 
 
 def _solver(machine: Machine):  # type: ignore[no-untyped-def]
+    """The decision procedure for ``machine``'s guards: a truth table when they read
+    a few pure signals and no variable (z3 is not loaded for a small spec), else z3."""
+    if TruthTable.applies(machine):
+        return TruthTable(machine.inputs)
     from ..compile.z3guards import GuardSolver  # z3 is loaded only when needed
 
     return GuardSolver(machine.inputs, machine.variables)
+
+
+class TruthTable:
+    """Guards over pure signals decided by trying input symbols, with
+    :class:`~fsmcheck.compile.z3guards.GuardSolver`'s interface and its canonical
+    witness: the symbols are tried in the order in which that solver decides them
+    (signals in declaration order, each absent before present), so the first symbol
+    that satisfies the constraints is the one it reports. A query tries at most
+    2^:data:`MAX_SIGNALS` symbols: only the signals its constraints read vary.
+    """
+
+    MAX_SIGNALS = 10
+    _PLAIN = (E.Signal, E.Not, E.And, E.Or, E.Const)
+
+    def __init__(self, signals: Sequence[str]):
+        self.signals = tuple(signals)
+
+    @classmethod
+    def applies(cls, machine: Machine) -> bool:
+        """Whether every guard of ``machine`` (a machine without variables, its inputs
+        pure signals) is a Boolean formula over at most :data:`MAX_SIGNALS` signals."""
+        if machine.variables or any(is_valued(s) for s in machine.inputs):
+            return False
+        if machine.stutter and len(machine.inputs) > cls.MAX_SIGNALS:
+            return False  # its "some input present" constraint reads them all
+        for state in machine.states:
+            guards = [t.guard for t in machine.transitions_from(state)]
+            if len(frozenset().union(*map(E.signals_of, guards))) > cls.MAX_SIGNALS:
+                return False
+            if not all(isinstance(n, cls._PLAIN) for g in guards for n in E.walk(g)):
+                return False
+        return True
+
+    def find(self, *constraints: E.Expr) -> tuple[frozenset[str], tuple[()]] | None:
+        """The canonical input symbol satisfying every constraint (no valuation: the
+        machine has no variables), or None."""
+        read = frozenset().union(*map(E.signals_of, constraints))
+        varying = [s for s in self.signals if s in read]
+        n = len(varying)
+        for k in range(1 << n):  # bit n-1-i: signal i present, so absent sorts first
+            present = frozenset(s for i, s in enumerate(varying) if k >> (n - 1 - i) & 1)
+            if all(E.holds(c, present) for c in constraints):
+                return present, ()
+        return None
+
+    def time_limit(self, seconds: float | None) -> None:
+        """Nothing to set: a query is at most 2^MAX_SIGNALS evaluations, and the limits
+        are checked before each one."""
 
 
 @contextmanager
@@ -32,15 +84,13 @@ def _bounded(budget: Budget, examined: Callable[[], int]) -> Iterator[Callable[[
     before each query (it gives the solver the time left and checks the limits, with
     ``examined()`` states looked at); a query that runs out of time ends the loop with
     :class:`LimitReached` too."""
-    from ..compile.z3guards import SolverTimeout
-
     def before(gs: Any) -> None:
         budget.require(examined())
         gs.time_limit(budget.remaining())
 
     try:
         yield before
-    except SolverTimeout:
+    except TimeoutError:  # z3guards.SolverTimeout (not imported: z3 may not be loaded)
         raise budget.stop("timeout", examined()) from None
 
 

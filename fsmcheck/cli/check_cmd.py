@@ -13,7 +13,7 @@ from ..analyses.statespace import subject_of
 from ..checks import CheckOutcome, NotImplementedCheck, run_checks
 from ..engine.limits import use_limits
 from ..errors import Diagnostic, FsmError, FsmUsageError
-from ..importers.pyclass import is_reference
+from ..importers.reference import is_reference
 from ..lang.loader import Spec, import_roots, inside, load_file
 from ..report import REPORT_FORMATS, FileReport, Item, write_report
 from ..symbolic.choice import ENGINES, use_engine, use_progress

@@ -61,7 +61,9 @@ class _Table:
         missing = digits[~self.built[digits]]
         if missing.size == 0:
             return
-        for n, code in enumerate(np.unique(missing).tolist()):
+        # sorted(set(...)), not np.unique: numpy's unique loads numpy.ma (12 ms of a
+        # small spec's start-up) to ask whether the array is masked
+        for n, code in enumerate(sorted(set(missing.tolist()))):
             if n & 255 == 255:
                 self.budget.require()  # a member's table is Python work, per local code
             entries = []

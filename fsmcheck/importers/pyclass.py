@@ -46,13 +46,7 @@ from ..errors import Diagnostic, FsmUsageError
 from ..model import expr as E
 from ..model.fsm_text import KEYWORDS, is_identifier
 from ..model.machine import Machine, Transition
-
-REFERENCE = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*\Z")
-
-
-def is_reference(text: str) -> bool:
-    """Whether ``text`` has the form ``pkg.module:Name`` (and is not a file)."""
-    return bool(REFERENCE.match(text)) and not Path(text).exists()
+from .reference import is_reference
 
 
 @dataclass(frozen=True, slots=True)

@@ -8,10 +8,9 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import TYPE_CHECKING, Any
 
-from lark import Token, Tree
-
 from ..errors import Span
 from .ast import CheckAst, Decl, HybridAst, HybridCheckAst, JumpAst, ModeAst, Name, Node
+from .lark_import import Token, Tree
 
 if TYPE_CHECKING:
     from .parser import _Builder

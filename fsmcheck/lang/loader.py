@@ -27,6 +27,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from contextvars import ContextVar
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import (
     Diagnostic,
@@ -39,16 +40,16 @@ from ..errors import (
     did_you_mean,
     read_source,
 )
-from ..model.hybrid import HybridAutomaton
 from ..model.machine import Machine
 from ..model.system import System
-from .ast import FileAst
-from .hierarchy import Flattened
+from .ast import FileAst, is_hierarchical
 from .lower import CheckSpec, lower_machine
-from .lower_hierarchy import is_hierarchical, lower_hierarchical
-from .lower_hybrid import lower_hybrid
 from .lower_system import Machines, lower_system
 from .parser import PartialSyntaxError, parse_text
+
+if TYPE_CHECKING:  # loaded by a spec that has one (a small check does not pay for them)
+    from ..model.hybrid import HybridAutomaton
+    from .hierarchy import Flattened
 
 _ROOTS: ContextVar[tuple[Path, ...]] = ContextVar("import_roots", default=())
 _ALLOW_PYTHON: ContextVar[bool] = ContextVar("allow_python", default=False)
@@ -193,7 +194,7 @@ class _Loader:
     def python_import(self, ref: str, span: Span, errors: list[Diagnostic],
                       visible: dict[str, Machine], origin: dict[str, str]) -> None:
         """``import "py:pkg.module:Name"``: refused without ``--allow-python``."""
-        from ..importers.pyclass import REFERENCE
+        from ..importers.reference import REFERENCE
 
         if not REFERENCE.match(ref):
             errors.append(Diagnostic(f"'py:{ref}' does not name a Python class: expected "
@@ -306,6 +307,8 @@ class _Loader:
                 continue
             seen_spans[name] = m.name.span.line
             if is_hierarchical(m):
+                from .lower_hierarchy import lower_hierarchical  # statecharts load with one
+
                 flat, mchecks = lower_hierarchical(m, errors, all_visible)
                 machine = flat.machine if flat is not None else None
                 if flat is not None:
@@ -343,6 +346,8 @@ class _Loader:
                 errors.append(Diagnostic(f"duplicate name '{name}'", h.name.span))
                 continue
             seen_spans[name] = h.name.span.line
+            from .lower_hybrid import lower_hybrid  # hybrid automata load with one
+
             automaton, hchecks = lower_hybrid(h, errors)
             if automaton is not None:
                 hybrids[name] = automaton
@@ -394,7 +399,7 @@ def load_file(path: str | os.PathLike[str]) -> Spec:
     FsmError
         Unreadable file, syntax error, or semantic errors (all of the file's at once).
     """
-    from ..importers.pyclass import is_reference
+    from ..importers.reference import is_reference
 
     if is_reference(str(path)):  # pkg.module:ClassName, a Python state machine
         return _python_spec(str(path))

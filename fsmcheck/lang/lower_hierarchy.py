@@ -43,15 +43,6 @@ from .lower import (
 )
 
 
-def is_hierarchical(m: MachineAst) -> bool:
-    """Whether ``m`` uses the hierarchical extension (docs/statecharts.md)."""
-    def uses_in(n: Node | None) -> bool:
-        return n is not None and (n.kind == "in" or any(uses_in(c) for c in n.children))
-
-    return bool(m.refinements) or any(
-        t.history or t.preemptive or uses_in(t.guard) for t in m.transitions)
-
-
 @dataclass(slots=True)
 class _Info:
     """One region as written, with what name resolution needs."""

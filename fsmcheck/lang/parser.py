@@ -12,12 +12,8 @@ import hashlib
 import os
 import re
 import sys
-from importlib import resources
 from pathlib import Path
 from typing import Any
-
-from lark import Lark, Token, Tree
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from ..errors import (
     MAX_NESTING,
@@ -45,11 +41,20 @@ from .ast import (
     VarDecl,
 )
 from .hybrid_parse import build_hybrid
+from .lark_import import (
+    Lark,
+    Token,
+    Tree,
+    UnexpectedCharacters,
+    UnexpectedEOF,
+    UnexpectedInput,
+    UnexpectedToken,
+)
 
 
 @functools.cache
 def _parser() -> Lark:
-    grammar = resources.files("fsmcheck.lang").joinpath("fsm.lark").read_text(encoding="utf-8")
+    grammar = Path(__file__).with_name("fsm.lark").read_text(encoding="utf-8")
     # The LALR tables are kept in the user's cache directory: building them costs more
     # than the rest of a small check's start-up. lark checks the file's hash of the
     # grammar, options and versions before using it, and rebuilds it when they differ.

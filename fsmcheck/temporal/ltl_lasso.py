@@ -24,7 +24,9 @@ links give a shortest path from an initial state to any state.
 
 from __future__ import annotations
 
+import functools
 import itertools
+from collections.abc import Callable
 from typing import Any
 
 from ..analyses.statespace import Subject, env_of, replayed, state_map, step_of
@@ -51,9 +53,11 @@ from ..model import expr as E
 from ..model.trace import Blocked, Trace
 from .fairness import Fairness
 from .ltl_emptiness import Accepting, reach_cycles
-from .ltl_product import Product
+from .ltl_product import Product, ProductGraph
 
 Path = list[tuple[int, Edge]]  # (product state number, reaction taken from it)
+Segment = Callable[[int, int, int | None, int], list[tuple[int, int]] | None]
+SMALL = 2_000  # product states searched in Python (numpy is loaded beyond)
 Letter = tuple[frozenset[str], dict[str, int | bool], dict[str | None, str]]
 
 
@@ -87,19 +91,27 @@ def find_lasso(p: Product, component: Accepting) -> tuple[Path, int]:
     """A stem to the component's entry and a cycle in it through every acceptance bit:
     the whole path and the index where the cycle begins (see the module docstring for
     how short it is)."""
-    import numpy as np
-
     g = p.graph
-    inside = np.zeros(g.count, dtype=bool)
-    inside[np.asarray(component.members, dtype=np.int64)] = True
-    arrays = (g.indptr(), g.view("targets"), g.view("acc"), inside)  # the search is over
+    segment_in: Segment
+    if g.count <= SMALL:
+        inside = bytearray(g.count)
+        for m in component.members:
+            inside[m] = 1
+        segment_in = functools.partial(_segment_small, g, inside)
+    else:
+        import numpy as np
+
+        mask = np.zeros(g.count, dtype=bool)
+        mask[np.asarray(component.members, dtype=np.int64)] = True
+        segment_in = functools.partial(
+            _segment, (g.indptr(), g.view("targets"), g.view("acc"), mask))
     entry = component.entry
     stem = path_to(p, entry)
     cycle: Path = []
     here, missing = entry, p.all
     while missing:
         bit = missing & -missing
-        segment = _segment(arrays, here, bit, None, entry)
+        segment = segment_in(here, bit, None, entry)
         assert segment is not None, "an accepting component lacks an acceptance bit"
         for k, (u, v) in enumerate(segment):
             want = bit if k == len(segment) - 1 else 0
@@ -109,10 +121,49 @@ def find_lasso(p: Product, component: Accepting) -> tuple[Path, int]:
             missing &= ~acc
         here = segment[-1][1]
     if here != entry or not cycle:
-        back = _segment(arrays, here, 0, entry, entry)
+        back = segment_in(here, 0, entry, entry)
         assert back is not None, "an accepting component is not strongly connected"
         cycle += [(u, p.reactions(u, v)[0][1]) for u, v in back]
     return stem + cycle, len(stem)
+
+
+def _segment_small(g: ProductGraph, inside: bytearray, source: int, want: int,
+                   target: int | None, entry: int) -> list[tuple[int, int]] | None:
+    """:func:`_segment` in Python, for a product of at most :data:`SMALL` states (numpy
+    is not loaded for a small spec): the same levels in the same order, so the same
+    path."""
+    targets, acc = g.targets, g.acc
+    parent = {source: source}
+    frontier = [source]
+    while frontier:
+        hit: tuple[int, int] | None = None
+        following: list[int] = []
+        for u in frontier:
+            for k in g.edges_of(u):
+                v = targets[k]
+                if not inside[v]:
+                    continue
+                if (acc[k] & want) if target is None else v == target:
+                    if v == entry:
+                        return _chain(parent, source, u, v)
+                    hit = hit or (u, v)
+                elif hit is None and v not in parent:
+                    parent[v] = u
+                    following.append(v)
+        if hit is not None:
+            return _chain(parent, source, *hit)
+        frontier = following
+    return None
+
+
+def _chain(parent: dict[int, int], source: int, u: int, v: int) -> list[tuple[int, int]]:
+    """The (from, to) pairs of the path from ``source`` to ``u`` by ``parent``, then
+    ``(u, v)``."""
+    chain = [u]
+    while chain[-1] != source:
+        chain.append(parent[chain[-1]])
+    chain.reverse()
+    return [*itertools.pairwise(chain), (u, v)]
 
 
 def _segment(arrays: tuple[Any, Any, Any, Any], source: int, want: int,
@@ -141,11 +192,7 @@ def _segment(arrays: tuple[Any, Any, Any, Any], source: int, want: int,
         if hit.any():
             home = hit & (to == entry)
             k = int(np.argmax(home if home.any() else hit))
-            chain = [int(frontier[rows[k]])]
-            while chain[-1] != source:
-                chain.append(parent[chain[-1]])
-            chain.reverse()
-            return [*itertools.pairwise(chain), (chain[-1], int(to[k]))]
+            return _chain(parent, source, int(frontier[rows[k]]), int(to[k]))
         new = within & ~seen[to]
         fresh, sources = to[new], frontier[rows[new]]
         _u, first = np.unique(fresh, return_index=True)

@@ -1,4 +1,5 @@
-"""The command line starts without z3: only a check that needs it loads it."""
+"""The command line starts without z3: only a check that needs it loads it (guards over
+a few pure signals are decided by a truth table, tests/analyses/test_truth_table.py)."""
 
 from __future__ import annotations
 
@@ -15,7 +16,9 @@ assert "z3" not in sys.modules, "z3 imported at start-up"
 code = main(["run", "specs/traffic_light.fsm", "TrafficLight", "--inputs", "timeR"])
 assert code == 0 and "z3" not in sys.modules, "z3 imported by run"
 code = main(["check", "specs/traffic_light.fsm"])
-assert code == 0 and "z3" in sys.modules, "check deterministic did not use z3"
+assert code == 0 and "z3" not in sys.modules, "z3 imported for guards over pure signals"
+code = main(["check", "specs/environment.fsm"])
+assert code == 0 and "z3" in sys.modules, "check deterministic (with variables) did not use z3"
 """
 
 

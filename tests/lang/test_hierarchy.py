@@ -12,8 +12,8 @@ from fsmcheck.analyses.determinacy import check_deterministic
 from fsmcheck.analyses.simulate import is_trace, run
 from fsmcheck.checks import run_check
 from fsmcheck.cli.main import main
+from fsmcheck.lang.ast import is_hierarchical
 from fsmcheck.lang.loader import load_file, load_text
-from fsmcheck.lang.lower_hierarchy import is_hierarchical
 from fsmcheck.lang.parser import parse_text
 
 from ..conftest import DATA
