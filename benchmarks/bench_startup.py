@@ -1,7 +1,10 @@
 """Start-up: what a user waits for before fsmcheck answers, beside ``python -c pass``.
 
 Every figure is the best of 5 runs of a fresh process, measured from outside
-(``time.perf_counter`` around ``subprocess.run``), in the same run:
+(``time.perf_counter`` around ``subprocess.run``), in the same run, and beside it the
+processor time the process used (user + system, from ``getrusage`` of the children):
+on a busy machine the wall-clock time grows with the other jobs, the processor time much
+less, so its ratio is the figure to read there:
 
 - ``python -c pass``: the interpreter alone, the floor every Python tool pays;
 - ``fsmcheck --version``: the command line's own start-up (no library is imported);
@@ -26,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -48,25 +52,39 @@ def console_script() -> list[str]:
     return [str(script)] if script.is_file() else [sys.executable, "-m", "fsmcheck"]
 
 
+def cpu() -> float:
+    """Processor seconds (user + system) used so far by the children waited for."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def timed(argv: list[str], cwd: Path, env: dict[str, str], ok: tuple[int, ...] = (0,)
-          ) -> float:
-    start = time.perf_counter()
+          ) -> tuple[float, float]:
+    """The wall-clock and processor seconds of one run of ``argv``."""
+    used, start = cpu(), time.perf_counter()
     r = subprocess.run(argv, cwd=cwd, env=env, capture_output=True, text=True, check=False)
     seconds = time.perf_counter() - start
     if r.returncode not in ok:
         raise SystemExit(f"{' '.join(argv)} exited {r.returncode}:\n{r.stderr}")
-    return seconds
+    return seconds, cpu() - used
 
 
-def best(runs: int, argv: list[str], cwd: Path, env: dict[str, str]) -> float:
-    return min(timed(argv, cwd, env) for _ in range(runs))
+def best(runs: int, argv: list[str], cwd: Path, env: dict[str, str]) -> tuple[float, float]:
+    """The least wall-clock and the least processor time of ``runs`` runs."""
+    times = [timed(argv, cwd, env) for _ in range(runs)]
+    return min(w for w, _ in times), min(c for _, c in times)
 
 
-def spin_once(work: Path, rep: int) -> float:
+def ratio(ours: tuple[float, float], floor: tuple[float, float]) -> str:
+    return (f"{ours[0]:6.3f} s {ours[0] / floor[0]:5.2f}x python   cpu {ours[1]:6.3f} s "
+            f"{ours[1] / floor[1]:5.2f}x")
+
+
+def spin_once(work: Path, rep: int) -> tuple[float, float]:
     d = work / f"spin{rep}"
     d.mkdir()
     (d / "lights.pml").write_text(promela(N, K, "cubes"))
-    start = time.perf_counter()
+    used, start = cpu(), time.perf_counter()
     subprocess.run(["spin", "-a", "lights.pml"], cwd=d, check=True, capture_output=True)
     subprocess.run(["gcc", "-O2", "-DSAFETY", "-DNOREDUCE", "-o", "pan", "pan.c"], cwd=d,
                    check=True, capture_output=True)
@@ -75,7 +93,7 @@ def spin_once(work: Path, rep: int) -> float:
     seconds = time.perf_counter() - start
     if f"{(3 * K) ** N} states, stored" not in out:
         raise SystemExit(f"pan did not store {(3 * K) ** N} states:\n{out}")
-    return seconds
+    return seconds, cpu() - used
 
 
 def load() -> str:
@@ -97,24 +115,27 @@ def main(argv: list[str]) -> None:
     spin = not args.no_spin and shutil.which("spin") and shutil.which("gcc")
     print(f"python {sys.version.split()[0]}; {load()}; best of {args.runs}")
     floor = best(args.runs, [sys.executable, "-c", "pass"], ROOT, env)
-    print(f"  python -c pass                          {floor:6.3f} s")
+    print(f"  python -c pass                          {floor[0]:6.3f} s"
+          f"                 cpu {floor[1]:6.3f} s")
     version = best(args.runs, [*fsm, "--version"], ROOT, env)
-    print(f"  fsmcheck --version                      {version:6.3f} s  "
-          f"{version / floor:5.2f}x python (target 2.5x)")
+    print(f"  fsmcheck --version                      {ratio(version, floor)} "
+          "(target 2.5x)")
     timed([*fsm, "check", "specs/traffic_light.fsm"], ROOT, env)  # fills the grammar cache
     check = best(args.runs, [*fsm, "check", "specs/traffic_light.fsm"], ROOT, env)
-    print(f"  fsmcheck check specs/traffic_light.fsm  {check:6.3f} s  "
-          f"{check / floor:5.2f}x python (target 8x)")
+    print(f"  fsmcheck check specs/traffic_light.fsm  {ratio(check, floor)} (target 8x)")
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         spec = work / "lights.fsm"
         spec.write_text(lights_text(N, K))
         ours = best(args.runs, [*fsm, "info", str(spec), "Lights"], ROOT, env)
-        line = f"  lights {N} {K} ({(3 * K) ** N:,} states): fsmcheck info {ours:6.3f} s"
+        line = (f"  lights {N} {K} ({(3 * K) ** N:,} states): fsmcheck info {ours[0]:6.3f} s "
+                f"(cpu {ours[1]:.3f} s)")
         if spin:
-            theirs = min(spin_once(work, rep) for rep in range(args.runs))
-            line += (f"; spin+gcc+pan {theirs:6.3f} s; fsmcheck {theirs / ours:4.2f}x faster "
-                     "(target 2x)")
+            runs = [spin_once(work, rep) for rep in range(args.runs)]
+            theirs = min(w for w, _ in runs), min(c for _, c in runs)
+            line += (f"; spin+gcc+pan {theirs[0]:6.3f} s (cpu {theirs[1]:.3f} s); fsmcheck "
+                     f"{theirs[0] / ours[0]:4.2f}x faster (cpu {theirs[1] / ours[1]:4.2f}x; "
+                     "target 2x)")
         else:
             line += " (spin or gcc not found)"
         print(line)
