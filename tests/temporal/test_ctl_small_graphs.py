@@ -1,5 +1,6 @@
 """The CTL labelling searches a small graph in Python (so that a small spec's check does
-not load scipy): scipy's own searches are the oracle. The same strong components, the
+not load scipy), and so does the LTL lasso search of a small product (numpy is not needed
+for it): scipy's and numpy's own searches are the oracles. The same strong components, the
 same breadth-first order and predecessors, and so the same verdicts and the same evidence
 traces as the scipy path gives on the same graph."""
 
@@ -14,12 +15,14 @@ from hypothesis import strategies as st
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
-from fsmcheck.temporal import ctl_graph
+from fsmcheck.temporal import ctl_graph, ltl_lasso
 from fsmcheck.temporal.ctl import check_ctl
 from fsmcheck.temporal.fairness import Fairness
+from fsmcheck.temporal.ltl import check_ltl
+from fsmcheck.temporal.ltl_product import ProductGraph
 
 from ..random_machines import machines, machines_with_variables
-from .formulas import ctl_formulas
+from .formulas import ctl_formulas, ltl_formulas
 
 
 @dataclass
@@ -81,3 +84,53 @@ def test_the_python_path_gives_scipys_verdicts_and_evidence(m, f, fair) -> None:
         mp.undo()
     assert (small.status, small.message) == (large.status, large.message)
     assert small.counterexample == large.counterexample
+
+
+@settings(max_examples=120, deadline=None)
+@given(st.one_of(machines(max_inputs=2, max_states=4), machines_with_variables()),
+       ltl_formulas(), st.booleans())
+def test_small_lassos_are_numpys(m, f, fair) -> None:  # type: ignore[no-untyped-def]
+    """An LTL lasso of a small product is searched in Python (``ltl_lasso.SMALL``): the
+    same stem and cycle as the numpy search over the same product."""
+    fairness = Fairness((m.transitions[0].guard,)) if fair and m.transitions else Fairness()
+    small = check_ltl(m, f, fairness)
+    mp = pytest.MonkeyPatch()
+    try:
+        mp.setattr(ltl_lasso, "SMALL", -1)
+        large = check_ltl(m, f, fairness)
+    finally:
+        mp.undo()
+    assert (small.status, small.message) == (large.status, large.message)
+    assert small.counterexample == large.counterexample
+
+
+@st.composite
+def products(draw: st.DrawFn) -> ProductGraph:
+    """A product graph's arrays as the lasso search reads them: states (some not yet
+    expanded), their edges in order, an acceptance mask of two bits per edge."""
+    g = ProductGraph(nq=1, acc_bits=2, edges=True)
+    n = draw(st.integers(1, 10))
+    g.keys.extend(range(n))
+    g.expanded = draw(st.integers(0, n))
+    for _ in range(g.expanded):
+        out = draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, 3)), max_size=4))
+        g.targets.extend(t for t, _ in out)
+        g.acc.extend(a for _, a in out)
+        g.ends.append(len(g.targets))
+    return g
+
+
+@settings(max_examples=300, deadline=None)
+@given(products(), st.data())
+def test_small_lasso_segments_are_numpys(g: ProductGraph, data: st.DataObject) -> None:
+    """Segment by segment: the shortest path to an edge with the wanted bit (or to the
+    target), one back into the entry first among those as short, the first met otherwise."""
+    inside = data.draw(st.lists(st.booleans(), min_size=g.count, max_size=g.count))
+    source, entry = (data.draw(st.integers(0, g.count - 1)) for _ in range(2))
+    want = data.draw(st.sampled_from([1, 2]))
+    target = data.draw(st.one_of(st.none(), st.integers(0, g.count - 1)))
+    if target is not None:
+        want = 0
+    arrays = (g.indptr(), g.view("targets"), g.view("acc"), np.array(inside, dtype=bool))
+    assert ltl_lasso._segment_small(g, bytearray(inside), source, want, target, entry) \
+        == ltl_lasso._segment(arrays, source, want, target, entry)
