@@ -43,10 +43,10 @@ from bench_lights import lights_text
 from fsmcheck.compose.flatten import flatten
 from fsmcheck.engine.search import Limits
 from fsmcheck.export.promela import to_promela
+from fsmcheck.lang.formula import parse
 from fsmcheck.lang.loader import load_text
 from fsmcheck.temporal.fairness import Fairness
 from fsmcheck.temporal.ltl import check_ltl
-from fsmcheck.lang.formula import parse
 
 # (fsmcheck formula, SPIN formula, expected verdict)
 PROPERTIES = [

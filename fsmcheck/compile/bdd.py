@@ -68,7 +68,7 @@ except ImportError:  # pragma: no cover - the wheels for this project's machines
         BACKEND = None
 
 Bdd = Any  # a node of the manager (dd.cudd.Function or dd.autoref.Function)
-CLUSTER_NODES = 5000  # the largest conjunction of members' relations made at once
+CLUSTER_NODES = 20000  # the largest conjunction of members' relations made at once
 REORDER_SWAPS = 1000  # CUDD's dynamic reordering: swaps per sifting run
 REORDER_VARS = 100  # and the variables sifted
 
@@ -318,9 +318,18 @@ class Encoding:
         self.position_vars = (*self.state_vars, *self.input_vars, *self.choice_vars)
         self.to_next = dict(zip(self.state_vars, self.next_vars, strict=True))
         self.to_now = dict(zip(self.next_vars, self.state_vars, strict=True))
+        if BACKEND == "cudd":  # sifting moves a bit and its next copy together
+            self.bdd.group(dict.fromkeys(self.state_vars, 2))
 
     def var(self, name: str) -> Bdd:
         return self.bdd.var(name)
+
+    def freeze_order(self) -> None:
+        """Dynamic reordering off, for the fixpoints after reachability: the order has
+        settled on the relation and the reachable states by then, and their thousands of
+        small steps swing the node count past CUDD's thresholds, each sift costing more
+        than it saves (token lights 32: a fifth of the time of a fair CTL check)."""
+        self.bdd.configure(reordering=False)
 
     def _bits(self, names: Iterable[str]) -> list[Bdd]:
         return [self.bdd.var(n) for n in names]

@@ -133,7 +133,7 @@ def structure(s: Session, fairness: Fairness, shown: str) -> Structure | CheckRe
     s.phase = "fixpoints"
     try:
         fair = [s.enc.boolean(g, None) for g in fairness.guards]
-        return Structure(s, r.reached & s.enc.moves(), fair)
+        return Structure(s, r.reached & s.enc.moves(), r.reached, fair)
     except Stopped as stop:
         return s.stopped(stop.limit, f"{shown} not decided")
 

@@ -41,14 +41,17 @@ class Tableau:
 
 
 class Structure:
-    """The positions ``domain`` of session ``s`` (with a tableau for LTL) and the
-    fairness sets; :attr:`fair` are the positions that start a fair path."""
+    """The positions ``domain`` of session ``s`` (with a tableau for LTL), which lead
+    into the states ``reached``, and the fairness sets; :attr:`fair` are the positions
+    that start a fair path."""
 
-    def __init__(self, s: Session, domain: Bdd, fairness: list[Bdd],
+    def __init__(self, s: Session, domain: Bdd, reached: Bdd, fairness: list[Bdd],
                  tableau: Tableau | None = None):
         self.s, self.enc = s, s.enc
+        self.enc.freeze_order()
         self.tableau = tableau if tableau is not None and tableau.now else None
         self.domain = domain
+        self.reached = reached
         self.fair_sets = [f & domain for f in fairness]
         self.local = (*self.enc.input_vars, *self.enc.choice_vars)
         self.vars = (*self.enc.position_vars, *(tableau.now if tableau else ()))
@@ -56,6 +59,9 @@ class Structure:
             self.el_to_next = dict(zip(self.tableau.now, self.tableau.nxt, strict=True))
             self.el_to_now = dict(zip(self.tableau.nxt, self.tableau.now, strict=True))
         self._fair: Bdd | None = None
+        self._eg: dict[Bdd, Bdd] = {}
+        self._targets: Bdd | None = None
+        self._ends: Bdd | None = None
 
     @property
     def fair(self) -> Bdd:
@@ -63,6 +69,23 @@ class Structure:
         if self._fair is None:
             self._fair = self.eg(self.domain)
         return self._fair
+
+    @property
+    def targets(self) -> Bdd:
+        """What the positions of the domain lead to (:meth:`into`), computed once."""
+        if self._targets is None:
+            self._targets = self.into(self.domain)
+        return self._targets
+
+    @property
+    def ends(self) -> Bdd:
+        """The positions of the domain without a successor in it, computed once: those
+        that lead into a reached state with nothing of the domain there (few, where a
+        preimage of the whole domain would be one of its largest steps). A tableau's
+        obligations make many more of them: :meth:`restrict` finds them otherwise."""
+        if self._ends is None:
+            self._ends = self.back(self.reached & ~self.targets)
+        return self._ends
 
     def restrict(self, starts: Bdd) -> None:
         """Keep only the positions reachable from ``starts`` that start an infinite path
@@ -73,64 +96,111 @@ class Structure:
             frontier = self.post(frontier) & ~seen
             seen |= frontier
         self.domain = seen
-        while True:
-            alive = self.domain & self.pre(self.domain)
-            if alive == self.domain:
-                break
-            self.domain = alive
+        self.domain = self.prune(seen, seen & ~self.pre(seen))
         self.fair_sets = [f & self.domain for f in self.fair_sets]
-        self._fair = None
+        self._fair = self._targets = None
+        self._ends = self.enc.bdd.false
+        self._eg.clear()
 
     # -- steps -------------------------------------------------------------------------
 
-    def pre(self, y: Bdd) -> Bdd:
-        """The positions with a successor in ``y``."""
+    def into(self, y: Bdd) -> Bdd:
+        """What a predecessor of the positions ``y`` leads to: their states (with a
+        tableau, each with the obligations a predecessor passed on, as its own ``el``).
+        A position's next state is a function of it, so it has a successor in ``y``
+        exactly when its state after the reaction (and its ``el``) is in ``into(y)``."""
         enc, t = self.enc, self.tableau
         if t is None:
-            into = enc.exist(self.local, y)
-        else:  # the obligations ``y``'s predecessors passed on, as their own ``el``
-            into = enc.bdd.let(self.el_to_now, enc.and_exists(y, t.constraint,
-                                                               [*self.local, *t.now]))
+            return enc.exist(self.local, y)
+        return enc.rename(enc.and_exists(y, t.constraint, [*self.local, *t.now]),
+                          self.el_to_now)
+
+    def back(self, targets: Bdd) -> Bdd:
+        """The positions that lead into ``targets`` (a set :meth:`into` gives)."""
         self.s.tick()
-        return enc.pre(into) & self.domain
+        return self.enc.pre(targets) & self.domain
+
+    def pre(self, y: Bdd) -> Bdd:
+        """The positions with a successor in ``y``."""
+        return self.back(self.into(y))
 
     def post(self, y: Bdd) -> Bdd:
         """The successors of the positions ``y``."""
         enc, t = self.enc, self.tableau
         states = enc.post(y)
         if t is not None:
-            states = enc.and_exists(enc.bdd.let(self.el_to_next, states), t.constraint,
+            states = enc.and_exists(enc.rename(states, self.el_to_next), t.constraint,
                                     t.nxt)
         self.s.tick()
         return states & self.domain
 
     # -- fixpoints ---------------------------------------------------------------------
+    #
+    # Every fixpoint works a frontier at a time: a step takes the preimage (or image) of
+    # the positions added or removed by the step before, never of the whole iterate.
+    # The iterates are large BDDs even where they hold few positions (token lights 32:
+    # 150,000 nodes for its 1,331 reachable states, whose bits share little), and on a
+    # model whose diameter is its state space a fixpoint takes that many steps: an image
+    # of the whole iterate costs a hundred times one of a frontier there.
 
     def eu(self, a: Bdd, b: Bdd) -> Bdd:
         """``E[a U b]`` on the plain graph: a path through ``a`` to ``b`` (μZ. b ∨ (a ∧
         EX Z)); CTL asks for ``b`` fair itself."""
-        z = b
-        while True:
-            more = z | (a & self.pre(z))
-            if more == z:
-                return z
-            z = more
+        return self._eu(a, b)[0]
+
+    def _eu(self, a: Bdd, b: Bdd) -> tuple[Bdd, Bdd]:
+        """``E[a U b]`` breadth first backwards from ``b``, and ``EX E[a U b]`` with it:
+        the union of the frontiers' preimages, which the search takes anyway."""
+        false = self.enc.bdd.false
+        z = frontier = b & self.domain
+        ex = false
+        while frontier != false:
+            before = self.pre(frontier)
+            ex |= before
+            frontier = before & a & ~z
+            z |= frontier
+        return z, ex
+
+    def prune(self, z: Bdd, dead: Bdd | None = None) -> Bdd:
+        """The positions of ``z`` (in the domain) that start an infinite path inside
+        ``z`` (``EG`` without fairness, νZ. z ∧ EX Z), given the positions of ``z``
+        without a successor in it (``dead``) or not: those dead ends are taken away,
+        then, a frontier at a time, the predecessors of the targets (:meth:`into`) that
+        lost their last position in ``z`` with them."""
+        false = self.enc.bdd.false
+        if dead is None:
+            dead = z & (self.ends | self.back(self.targets & ~self.into(z)))
+        obligations = self.tableau.now if self.tableau else ()
+        while dead != false:
+            z &= ~dead
+            hit = self.into(dead)
+            left = self.into(z & self.enc.exist(obligations, hit))
+            dead = self.back(hit & ~left) & z
+        return z
 
     def eg(self, g: Bdd) -> Bdd:
         """Fair ``EG g``: the positions from which a path stays in ``g`` forever and
-        meets every fairness set infinitely often (Emerson–Lei)."""
-        z = g & self.domain
-        while True:
-            if self.fair_sets:
-                more = z
-                for f in self.fair_sets:
-                    more &= self.pre(self.eu(g, z & f))
-                more &= g
-            else:
-                more = z & self.pre(z)
-            if more == z:
-                return z
-            z = more
+        meets every fairness set infinitely often (Emerson–Lei, νZ. g ∧ ⋀ₖ EX E[g U (Z ∧
+        Fₖ)]), memoised per ``g``.
+
+        It starts from ``EG g`` without fairness (:meth:`prune`), which holds the fair
+        one and has no dead ends, and narrows the iterate ``Z`` after each fairness set,
+        with the ``E[Z U Z ∧ Fₖ]`` inside it: each step keeps every position of the fair
+        ``EG g``, and a round through the sets that changes nothing leaves only those."""
+        out = self._eg.get(g)
+        if out is not None:
+            return out
+        z = self.prune(g & self.domain)
+        if any(z & f == self.enc.bdd.false for f in self.fair_sets):
+            z = self.enc.bdd.false  # a set that ``g`` never meets: no fair path
+        while self.fair_sets and z != self.enc.bdd.false:
+            old = z
+            for f in self.fair_sets:
+                z &= self._eu(z, z & f)[1]
+            if z == old:
+                break
+        self._eg[g] = z
+        return z
 
     # -- evidence ----------------------------------------------------------------------
 
