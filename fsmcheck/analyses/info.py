@@ -43,6 +43,7 @@ class Info:
     seconds: float
     engine: str = ""  # how the engine expanded states: "per-state" or "vector (numpy ...)"
     memory: int = 0  # bytes of the search's visited set, states and parent links
+    parallel: dict[str, Any] | None = None  # a partitioned search's workers and exchange
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -59,6 +60,8 @@ class Info:
             out["hidden"] = list(self.hidden)
         if self.limit is not None:
             out["limit"] = self.limit
+        if self.parallel is not None:
+            out["parallel"] = self.parallel
         return out
 
 
@@ -73,7 +76,8 @@ def describe(subject: Subject, limits: Limits | None = None) -> Info:
     (24, 16, 15)
     """
     space = StateSpace(subject)
-    search = explore(space, limits or current_limits(), stop_on_violation=False)
+    search = explore(space, limits or current_limits(), stop_on_violation=False,
+                     partitioned=True)
     modes = 1
     valuations = 1
     for c in space.components:
@@ -93,4 +97,4 @@ def describe(subject: Subject, limits: Limits | None = None) -> Info:
     return Info(subject.name, kind, subject.inputs, subject.outputs, hidden, members,
                 variables, modes, valuations, initial, search.count, search.transitions,
                 search.depth, search.violations, search.complete, search.limit, search.seconds,
-                search.engine, search.memory)
+                search.engine, search.memory, search.parallel)

@@ -36,6 +36,7 @@ from .statespace import (
     stopped,
     trace_to,
     unknown,
+    workers_of,
 )
 
 
@@ -55,7 +56,7 @@ def check_never(subject: Subject, guard: E.Expr, limits: Limits | Budget | None 
             return unknown(search, f"no reaction satisfies {shown} so far; "
                                    f"{stopped(search)}")
         return CheckResult("holds", f"no reachable reaction satisfies {shown} "
-                                    f"({explored(search)})")
+                                    f"({explored(search)})", statistics=workers_of(search))
     trace = replayed(subject, trace_to(search, f.index, f.edge))
     n = len(trace.steps)
     if f.reason != "violation":
@@ -63,11 +64,13 @@ def check_never(subject: Subject, guard: E.Expr, limits: Limits | Budget | None 
     if f.reason == "violation":
         assert trace.blocked is not None
         return CheckResult("fails", f"step {n}: {trace.blocked.reason}, before {shown} "
-                                    "could be decided", counterexample=trace)
+                                    "could be decided", counterexample=trace,
+                           statistics=workers_of(search))
     where = (f"reaction {n - 1}" if f.edge is not None
              else f"the state after {_reactions(n)}")
     return CheckResult("fails", f"{shown} holds at {where} (shortest trace: "
-                                f"{_reactions(n)})", counterexample=trace)
+                                f"{_reactions(n)})", counterexample=trace,
+                       statistics=workers_of(search))
 
 
 def check_always(subject: Subject, guard: E.Expr, limits: Limits | Budget | None = None
@@ -77,13 +80,14 @@ def check_always(subject: Subject, guard: E.Expr, limits: Limits | Budget | None
     shown = E.to_text(guard)
     if r.status == "holds":
         return CheckResult("holds", f"every reachable reaction satisfies {shown} "
-                                    f"{r.message[r.message.rindex('('):]}")
+                                    f"{r.message[r.message.rindex('('):]}",
+                           statistics=r.statistics)
     if r.status == "fails" and r.counterexample is not None and not r.counterexample.blocked:
         n = len(r.counterexample.steps)
         return CheckResult("fails", f"{shown} does not hold at "
                                     f"{'reaction ' + str(n - 1) if n else 'the initial state'}"
                                     f" (shortest trace: {_reactions(n)})",
-                           counterexample=r.counterexample)
+                           counterexample=r.counterexample, statistics=r.statistics)
     if r.status == "unknown":
         return CheckResult("unknown", f"every reaction so far satisfies {shown}; "
                                       f"{r.message.split('; ', 1)[1]}",
@@ -104,15 +108,16 @@ def check_reachable(subject: Subject, target: E.Expr,
     search = explore(space, as_budget(limits),
                      state_goal=lambda code: test(space.unpack(code), 0),
                      state_goal_array=compile_state_guard_array(target, space),
-                     stop_on_violation=False)
+                     stop_on_violation=False, partitioned=True)
     if search.found is not None:
         trace = replayed(subject, trace_to(search, search.found.index))
         _confirm(space, target, search, trace)
         return CheckResult("holds", f"{shown} is reached after {_reactions(len(trace.steps))}",
-                           counterexample=trace)
+                           counterexample=trace, statistics=workers_of(search))
     if not search.complete:
         return unknown(search, f"{shown} not reached so far; {stopped(search)}")
-    return CheckResult("fails", f"no run reaches {shown} ({explored(search)})")
+    return CheckResult("fails", f"no run reaches {shown} ({explored(search)})",
+                       statistics=workers_of(search))
 
 
 def _reactions(n: int) -> str:
@@ -124,7 +129,8 @@ def _search(space: StateSpace, guard: E.Expr, limits: Budget) -> Search:
     unpack = space.unpack
     if not E.signals_of(guard):
         return explore(space, limits, state_goal=lambda code: test(unpack(code), 0),
-                       state_goal_array=compile_state_guard_array(guard, space))
+                       state_goal_array=compile_state_guard_array(guard, space),
+                       partitioned=True)
     shown_bits = space.input_mask
     visible = space.visible_mask
     last: list[tuple[int, tuple[int, ...]]] = [(-1, ())]
@@ -137,7 +143,7 @@ def _search(space: StateSpace, guard: E.Expr, limits: Budget) -> Search:
         return test(last[0][1], (e.value & e.care & shown_bits) | (e.outputs & visible))
 
     return explore(space, limits, edge_goal=edge_goal,
-                   edge_goal_array=compile_guard_array(guard, space))
+                   edge_goal_array=compile_guard_array(guard, space), partitioned=True)
 
 
 def _confirm(space: StateSpace, guard: E.Expr, search: Search, trace: Trace) -> None:

@@ -128,6 +128,12 @@ def stopped(search: Search) -> str:
     return out
 
 
+def workers_of(search: Search) -> dict[str, object] | None:
+    """A partitioned search's statistics (its workers' memory, the bytes they exchanged
+    per level), for the JSON of any verdict; None for the single search."""
+    return search.statistics() if search.parallel is not None else None
+
+
 def unknown(search: Search, message: str) -> CheckResult:
     """The inconclusive verdict of a search a limit stopped, with its statistics."""
     return CheckResult("unknown", message, statistics=search.statistics())

@@ -159,6 +159,15 @@ class Budget:
                         float("inf") if self.deadline is None else self.deadline)
         return self.reached
 
+    def restart(self, seconds: float | None) -> None:
+        """Set the timeout to ``seconds`` from now (None: none): a worker of a
+        partitioned search, whose clock may not be the driver's, is told at each step
+        how much time is left."""
+        now = time.monotonic()
+        self.deadline = None if seconds is None else now + seconds
+        self._due = min(self.next_report, self.next_sample,
+                        float("inf") if self.deadline is None else self.deadline)
+
     def require(self, states: int = 0, depth: int = 0) -> None:
         """:meth:`check`, raising :class:`LimitReached` when a limit is reached."""
         limit = self.check(states, depth)

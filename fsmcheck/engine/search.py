@@ -30,6 +30,7 @@ from .limits import (
     use_limits,
 )
 from .model import Edge, StateSpace, Stuck
+from .workers import Workers, current_workers
 
 StateGoal = Callable[[int], bool]  # packed state -> found?
 EdgeGoal = Callable[[int, Edge], bool]  # packed source, edge -> found?
@@ -70,12 +71,22 @@ class Search:
     # cover (a reaction on a cube that leaves k pure inputs free covers 2^k symbols).
     symbol_transitions: int | None = None
     budget: Budget | None = None  # the limits it ran under
+    # A partitioned search (:mod:`.parallel`) keeps only the path to what it found in
+    # ``states``; ``counted`` is then the number of states explored, and ``parallel``
+    # what its workers held and exchanged (per level).
+    counted: int | None = None
+    parallel: dict[str, Any] | None = None
 
     def statistics(self) -> dict[str, object]:
-        """What was explored, for an inconclusive verdict's JSON (``statistics``)."""
-        return {"limit": self.limit, "states": self.count, "reactions": self.transitions,
-                "depth": self.depth, "seconds": round(self.seconds, 3),
-                "resident_memory": self.resident}
+        """What was explored, for an inconclusive verdict's JSON (``statistics``), and
+        for a partitioned search the workers' memory and the bytes they exchanged."""
+        out: dict[str, object] = {
+            "limit": self.limit, "states": self.count, "reactions": self.transitions,
+            "depth": self.depth, "seconds": round(self.seconds, 3),
+            "resident_memory": self.resident}
+        if self.parallel is not None:
+            out["parallel"] = self.parallel
+        return out
 
     @property
     def bytes_per_state(self) -> float:
@@ -83,7 +94,7 @@ class Search:
 
     @property
     def count(self) -> int:
-        return len(self.states)
+        return len(self.states) if self.counted is None else self.counted
 
     def path(self, i: int) -> list[int]:
         """State numbers from an initial state to ``i``."""
@@ -107,7 +118,7 @@ def explore(space: StateSpace, limits: Limits | Budget | None = None, *,
             stop_on_violation: bool = True, vector: bool | None = None,
             state_goal_array: StateGoalArray | None = None,
             edge_goal_array: EdgeGoalArray | None = None,
-            count_symbols: bool = False) -> Search:
+            count_symbols: bool = False, partitioned: bool = False) -> Search:
     """Explore ``space`` breadth first from its initial states.
 
     The search stops at the first state satisfying ``state_goal``, the first reaction
@@ -125,8 +136,24 @@ def explore(space: StateSpace, limits: Limits | Budget | None = None, *,
 
     ``limits`` (none by default) may be a :class:`~.limits.Budget` already running (an
     analysis that shares one between its phases): the time spent before counts.
+
+    ``partitioned`` says that the caller needs only the counts, what was found and the
+    path to it (not every state's number): the search then runs on the workers the
+    command line asked for (:mod:`.workers`, ``--workers``/``--scheduler``) when the
+    space and the goals allow it (:func:`partition_reason`), with the same result.
     """
     budget = as_budget(limits or Limits())
+    if partitioned:
+        workers = current_workers()
+        if workers.wanted(space.size):
+            reason = partition_reason(space, state_goal, state_goal_array, edge_goal,
+                                      edge_goal_array, on_expand, count_symbols)
+            if reason is None:
+                return _partitioned(space, budget, workers, state_goal=state_goal,
+                                    state_goal_array=state_goal_array, edge_goal=edge_goal,
+                                    edge_goal_array=edge_goal_array,
+                                    stop_on_violation=stop_on_violation)
+            workers.used.append(f"one worker ({reason})")
     start = time.monotonic()
     index: dict[int, int] = {}
     states: list[int] = []
@@ -244,6 +271,34 @@ def explore(space: StateSpace, limits: Limits | Budget | None = None, *,
     s.transitions, s.depth = transitions, depth
     s.complete = s.limit is None
     return _done(s, start)
+
+
+def partition_reason(space: StateSpace, state_goal: StateGoal | None,
+                     state_goal_array: StateGoalArray | None, edge_goal: EdgeGoal | None,
+                     edge_goal_array: EdgeGoalArray | None, on_expand: ExpandHook | None,
+                     count_symbols: bool) -> str | None:
+    """Why a search must run on one worker, or None when it can be partitioned."""
+    reason = _vector_reason(space)
+    if reason is not None:
+        return reason
+    if on_expand is not None or count_symbols:
+        return "a search that looks at every state's reactions"
+    if (state_goal is not None and state_goal_array is None) \
+            or (edge_goal is not None and edge_goal_array is None):
+        return "a goal without its numpy form"
+    return None
+
+
+def _partitioned(space: StateSpace, budget: Budget, workers: Workers, **goals: Any
+                 ) -> Search:
+    from .parallel import explore_partitioned
+
+    where: Any = "processes" if workers.cluster is None else workers.cluster
+    parts = workers.count if workers.cluster is None else workers.cluster.parts
+    s = explore_partitioned(space, budget, parts=parts, where=where, report=workers.report,
+                            **goals)
+    workers.used.append(s.engine)
+    return s
 
 
 def _done(s: Search, start: float) -> Search:

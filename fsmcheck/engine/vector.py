@@ -244,6 +244,29 @@ class _Visited:
         return "bitmap" if self.bitmap else "sorted array"
 
 
+def first_occurrences(codes: I64, bound: int) -> I64:
+    """The positions of the first occurrence of each distinct value of ``codes`` (all
+    in ``0..bound-1``), in increasing order: ``np.unique(codes, return_index=True)[1]``,
+    sorted. When a value and a position fit in 63 bits together they are sorted as one
+    int64 (a plain sort, several times faster than the stable argsort ``np.unique``
+    needs for its positions)."""
+    n = len(codes)
+    if n == 0:
+        return np.zeros(0, dtype=np.int64)
+    shift = max(n - 1, 1).bit_length()
+    if max(bound - 1, 1).bit_length() + shift <= 63:
+        packed = np.sort((codes << shift) | np.arange(n, dtype=np.int64))
+        values = packed >> shift
+        heads = np.empty(n, dtype=bool)
+        heads[0] = True
+        np.not_equal(values[1:], values[:-1], out=heads[1:])
+        firsts = packed[heads] & ((1 << shift) - 1)
+    else:
+        _u, firsts = np.unique(codes, return_index=True)
+    firsts.sort()
+    return firsts
+
+
 class _Expansion:
     """The reactions of a chunk of frontier states, in the per-state search's order."""
 
@@ -406,8 +429,7 @@ def continue_search(s: Search, budget: Budget, start: float, *, level_start: int
         src, tg, rsel = all_src[:cut][keep], targets[:cut][keep], rows[:cut][keep]
         fresh = visited.fresh(tg)
         cand, cand_src, cand_rows = tg[fresh], src[fresh], rsel[fresh]
-        _u, firsts = np.unique(cand, return_index=True)
-        firsts.sort()  # first occurrences, in the order the per-state loop meets them
+        firsts = first_occurrences(cand, space.size)  # in the per-state loop's order
         new, new_src, new_rows = cand[firsts], cand_src[firsts], cand_rows[firsts]
         event: str | None = None
         last = stop - 1  # the last state number the per-state loop would expand

@@ -1,0 +1,750 @@
+"""Partitioned level-synchronous search: the breadth-first search on several workers.
+
+States are owned by a hash of their packed code (:func:`owners`): partition ``p`` holds
+the visited states it owns and expands its part of each level's frontier, with the
+engine's numpy expansion (:class:`.vector._Expansion`), and each reaction's target is
+sent to its owner. A level is done when every owner has merged what it was sent, so the
+search stays breadth first, and it finds the same states, the same number of reactions,
+the same depth, the same first goal and the same shortest counterexample as
+:func:`.search.explore` on one worker.
+
+The tie-break that makes it so is the single search's own order. There, a level's new
+states are numbered in the order they are first met: by the number of the state that
+reaches them, then by the reaction's position among that state's reactions (the order of
+:meth:`.model.StateSpace.edges`). Here every reaction carries that *key*,
+``rank << POS_BITS | position``, where ``rank`` is its source's position in the level;
+an owner keeps, for each target it has not seen, the smallest key that reaches it (its
+parent is the source of that key), and the ranks of the next level are the positions of
+the new states' keys in the sorted union of every owner's keys. That union is never
+gathered in one place: the key space is cut into one range of source ranks per
+partition, each range's keys are merged by one partition, and the ranges' sizes (one
+number per partition, through the driver) give every key its global rank.
+
+A level takes these steps, each one a call on every partition (:class:`Partition`),
+with one all-to-all exchange of numpy arrays after the calls that post parcels:
+
+1. ``expand``: the partition's frontier, in rank order; parcels of (target, key,
+   source) to each owner; the first reaction that ends the search (an edge goal, a
+   range violation) is reported, and nothing after it is sent.
+2. ``merge``: an owner filters what it was sent by its visited set, keeps the smallest
+   key per target, and reports its first new state satisfying the state goal.
+3. ``rank_send``/``rank_count``/``rank_back``/``rank_set``: the global ranks (above).
+4. ``commit``: the new states up to where the search stops are stored; they are the next
+   frontier.
+
+What an exchange is differs by where the partitions live: :class:`LocalExchange` (every
+partition in this process, the bytes that would cross counted: the simulation the
+benchmark's projection uses), :class:`ProcessExchange` (one forked worker process per
+partition, parcels through pipes between the workers) and the Dask cluster of
+:mod:`.dask_cluster` (one partition per Dask worker, parcels as task results moved
+between workers). The driver (:func:`explore_partitioned`) sees only small summaries.
+
+Limits: ``--max-states`` stops exactly where the single search stops; ``--timeout`` is
+tested by the workers between chunks and by the driver between levels, ``--max-memory``
+between levels, on the resident memory of the driver and of every worker together. A
+level a limit interrupts is dropped: the statistics are those of the levels done.
+
+Memory: an owner holds 16 bytes per state (its packed code and its parent's, for the
+counterexample's path) and a visited set (a bitmap of the packed space, or 8 bytes per
+state in a sorted array), and the level's parcels while it is exchanged.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import mmap
+import multiprocessing
+import threading
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from multiprocessing.connection import Connection
+from typing import Any, Protocol
+
+import numpy as np
+
+from .limits import Budget, LimitReached, Limits, format_size, resident_memory
+from .model import StateSpace
+from .search import Found, Search
+from .vector import CHUNK, EDGES, I64, _Column, _Expansion, _Visited, first_occurrences
+
+POS_BITS = 20  # bits of a reaction's position among its source's reactions, in a key
+POS_MASK = (1 << POS_BITS) - 1
+HASH = 0x9E3779B97F4A7C15  # Fibonacci hashing: the owner of a packed code
+NO_KEY = -1
+
+Parcel = tuple[Any, ...]  # numpy arrays sent from one partition to another
+Summary = dict[str, Any]
+
+
+def owners(codes: I64, parts: int) -> I64:
+    """The partition that owns each packed code (uint16): the high bits of the code times
+    a large odd constant, modulo ``parts``, so that neighbouring codes spread out."""
+    h = (codes.astype(np.uint64) * np.uint64(HASH)) >> np.uint64(40)
+    return (h % np.uint64(parts)).astype(np.uint16)
+
+
+def owner(code: int, parts: int) -> int:
+    """:func:`owners` of one code."""
+    return (((code * HASH) & 0xFFFF_FFFF_FFFF_FFFF) >> 40) % parts
+
+
+@dataclass(frozen=True, slots=True)
+class Task:
+    """What every partition knows of the search: the space, how many partitions there
+    are, and the goals (as numpy tests on chunks, :mod:`.predicate`)."""
+
+    space: StateSpace
+    parts: int
+    state_goal_array: Callable[[Any], Any] | None = None
+    edge_goal_array: Callable[[Any, Any], Any] | None = None
+    stop_on_violation: bool = True
+
+
+def _split(parts: int, dest: I64, *arrays: I64) -> list[Parcel]:
+    """``arrays`` cut by destination partition, each cut in its original order."""
+    if parts == 1:
+        return [tuple(arrays)]
+    if parts <= 4:  # a few masks are faster than sorting by destination
+        masks = [dest == q for q in range(parts)]
+        return [tuple(a[m] for a in arrays) for m in masks]
+    order = np.argsort(dest, kind="stable")  # uint16: a radix sort
+    bounds = np.searchsorted(dest[order], np.arange(parts + 1, dtype=np.uint16))
+    sorted_arrays = [a[order] for a in arrays]
+    return [tuple(a[bounds[q]:bounds[q + 1]] for a in sorted_arrays) for q in range(parts)]
+
+
+def _nbytes(parcels: Sequence[Parcel], me: int) -> int:
+    return sum(int(a.nbytes) for q, parcel in enumerate(parcels) if q != me for a in parcel)
+
+
+class Partition:
+    """One partition of a partitioned search: the states it owns and its part of the
+    frontier. Each public method is one step of a level (module docstring); it returns a
+    small summary for the driver and, for the steps that exchange, one parcel per
+    partition (its own included)."""
+
+    def __init__(self, task: Task, part: int):
+        self.task, self.part, self.parts = task, part, task.parts
+        self.budget = Budget(Limits())
+        space = task.space
+        self.expansion = _Expansion(space, self.budget,
+                                    signals=task.edge_goal_array is not None)
+        empty = np.zeros(0, dtype=np.int64)
+        self.visited = _Visited(space.size, empty, self.budget)
+        self.codes = _Column([], np.int64)  # every state owned, in the order stored
+        self.parents = _Column([], np.int64)  # its parent's packed code (-1: initial)
+        self.frontier, self.ranks = empty, empty  # this level's, by rank
+        self.counts = empty  # reactions of each frontier state expanded
+        self.bad_keys = empty  # keys of the reactions that leave a range
+        self.inbox: list[Parcel] = []
+        self.pending = (empty, empty, empty)  # new states: codes, keys, parents (by key)
+        self.pending_ranks = empty
+        self._lookup: tuple[I64, I64] | None = None
+
+    def deliver(self, parcels: list[Parcel]) -> None:
+        """What the other partitions sent this one in the last exchange (by sender)."""
+        self.inbox = parcels
+
+    # -- the steps of a level -----------------------------------------------------------
+
+    def seed(self, initial: list[int]) -> tuple[Summary, None]:
+        """The initial states (every partition gets them all, in order; it keeps its own,
+        whose ranks are their positions)."""
+        codes = np.array(initial, dtype=np.int64)
+        mine = np.flatnonzero(owners(codes, self.parts) == self.part) \
+            if len(codes) else np.zeros(0, dtype=np.int64)
+        own = codes[mine]
+        self.visited.add(own)
+        self.codes.extend(own)
+        self.parents.extend(np.full(len(own), -1, dtype=np.int64))
+        self.frontier, self.ranks = own, mine.astype(np.int64)
+        return self._memory(), None
+
+    def expand(self, seconds: float | None) -> tuple[Summary, list[Parcel] | None]:
+        """Expand this partition's frontier (``seconds`` left before the timeout)."""
+        self.budget.restart(seconds)
+        task = self.task
+        frontier, ranks = self.frontier, self.ranks
+        counts = np.zeros(len(frontier), dtype=np.int64)
+        out_t: list[I64] = []
+        out_k: list[I64] = []
+        out_s: list[I64] = []
+        bad_keys: list[I64] = []
+        event: tuple[int, str] | None = None
+        i, chunk = 0, CHUNK
+        try:
+            while i < len(frontier) and event is None:
+                if i and self.budget.tick() is not None:
+                    return {"limit": self.budget.reached}, None
+                block = frontier[i:i + chunk]
+                src, targets, bits = self.expansion(block)
+                chunk = max(1, min(CHUNK, EDGES * len(block) // max(len(src), 1)))
+                n = np.bincount(src, minlength=len(block))
+                counts[i:i + len(block)] = n
+                pos = np.arange(len(src), dtype=np.int64) - (np.cumsum(n) - n)[src]
+                if len(pos) and int(pos.max()) > POS_MASK:
+                    raise ValueError(f"a state with more than {POS_MASK + 1:,} reactions: "
+                                     "too many for a partitioned search")
+                keys = (ranks[i:i + len(block)][src] << POS_BITS) | pos
+                bad = targets < 0
+                cut = len(src)
+                if task.edge_goal_array is not None:
+                    hits = np.asarray(task.edge_goal_array(block[src], bits)) & ~bad
+                    if hits.any():
+                        cut = int(np.argmax(hits))
+                        event = (int(keys[cut]), "edge")
+                if task.stop_on_violation and bad[:cut].any():
+                    cut = int(np.argmax(bad))
+                    event = (int(keys[cut]), "violation")
+                bad_keys.append(keys[bad])
+                good = ~bad[:cut]
+                out_t.append(targets[:cut][good])
+                out_k.append(keys[:cut][good])
+                out_s.append(block[src[:cut][good]])
+                i += len(block)
+        except LimitReached as stop:
+            return {"limit": stop.limit}, None
+        self.counts = counts
+        self.bad_keys = np.concatenate(bad_keys) if bad_keys else np.zeros(0, np.int64)
+        t, k, s = (np.concatenate(x) if x else np.zeros(0, np.int64)
+                   for x in (out_t, out_k, out_s))
+        parcels = _split(self.parts, owners(t, self.parts), t, k, s)
+        return {"limit": None, "event": event, "sent": _nbytes(parcels, self.part),
+                "reactions": len(t)}, parcels
+
+    def merge(self, before: int | None, level: int) -> tuple[Summary, list[Parcel]]:
+        """The new states among what this owner was sent: not visited, each with the
+        smallest key that reaches it (only keys below ``before``, the first reaction that
+        ends the search); the first one satisfying the state goal. Their keys go to the
+        partitions that rank them: partition ``r`` the keys whose sources' ranks are in
+        its share of the ``level`` sources."""
+        t, k, s = (np.concatenate([p[j] for p in self.inbox]) for j in range(3))
+        self.inbox = []
+        if before is not None:
+            keep = k < before
+            t, k, s = t[keep], k[keep], s[keep]
+        fresh = self.visited.fresh(t)
+        t, k, s = t[fresh], k[fresh], s[fresh]
+        order = np.argsort(k, kind="stable")  # the senders' sorted runs, merged
+        first = order[first_occurrences(t[order], self.task.space.size)]  # smallest keys
+        self.pending = (t[first], k[first], s[first])
+        goal: int | None = None
+        test = self.task.state_goal_array
+        if test is not None and len(first):
+            hits = np.flatnonzero(np.asarray(test(self.pending[0])))
+            if hits.size:
+                goal = int(self.pending[1][hits[0]])
+        keys = self.pending[1]
+        bounds = [(level * r // self.parts) << POS_BITS for r in range(1, self.parts)]
+        parcels: list[Parcel] = [(p,) for p in np.split(keys, np.searchsorted(keys, bounds))]
+        return {"new": len(first), "goal": goal, "sent": _nbytes(parcels, self.part)}, parcels
+
+    def rank_count(self) -> tuple[Summary, list[Parcel]]:
+        """Rank the keys of this partition's share (each sender's already sorted) among
+        themselves, and send each sender the ranks of its keys."""
+        pieces = [p[0] for p in self.inbox]
+        self.inbox = []
+        merged = np.concatenate(pieces) if pieces else np.zeros(0, np.int64)
+        ranks = np.empty(len(merged), dtype=np.int64)
+        ranks[np.argsort(merged, kind="stable")] = np.arange(len(merged), dtype=np.int64)
+        sizes = np.cumsum([len(p) for p in pieces])[:-1]
+        parcels: list[Parcel] = [(p,) for p in np.split(ranks, sizes)]
+        return {"count": len(merged), "sent": _nbytes(parcels, self.part)}, parcels
+
+    def rank_set(self, offsets: list[int], wanted: int | None) -> tuple[Summary, None]:
+        """The level ranks of this owner's new states: their ranks in each share, plus
+        the share's ``offsets`` (the keys of the shares before it); the key of the new
+        state of rank ``wanted`` when this owner has it."""
+        self.pending_ranks = np.concatenate(
+            [p[0] + offset for p, offset in zip(self.inbox, offsets, strict=True)])
+        self.inbox = []
+        key: int | None = None
+        if wanted is not None:
+            k = int(np.searchsorted(self.pending_ranks, wanted))
+            if k < len(self.pending_ranks) and int(self.pending_ranks[k]) == wanted:
+                key = int(self.pending[1][k])
+        first = int(np.searchsorted(self.pending[1], 1 << POS_BITS))
+        return {"key": key, "from_first": first}, None
+
+    def commit(self, below: int | None, looked: int | None) -> tuple[Summary, None]:
+        """Store the new states with keys below ``below`` (all: None) as the next
+        frontier; count the reactions with keys up to ``looked`` (all: None) and those
+        of them that leave a range."""
+        codes, keys, parents = self.pending
+        ranks = self.pending_ranks
+        if below is not None:
+            n = int(np.searchsorted(keys, below))
+            codes, parents, ranks = codes[:n], parents[:n], ranks[:n]
+        self.visited.add(codes)
+        self.codes.extend(codes)
+        self.parents.extend(parents)
+        self._lookup = None
+        transitions = int(self.counts.sum())
+        violations = len(self.bad_keys)
+        if looked is not None:
+            r, pos = looked >> POS_BITS, looked & POS_MASK
+            at = int(np.searchsorted(self.ranks, r))
+            transitions = int(self.counts[:at].sum())
+            if at < len(self.ranks) and int(self.ranks[at]) == r:
+                transitions += min(int(self.counts[at]), pos + 1)
+            violations = int(np.count_nonzero(self.bad_keys <= looked))
+        self.frontier, self.ranks = codes, ranks
+        empty = np.zeros(0, dtype=np.int64)
+        self.pending, self.pending_ranks, self.counts = (empty, empty, empty), empty, empty
+        return {"states": len(codes), "transitions": transitions, "violations": violations,
+                **self._memory()}, None
+
+    # -- the counterexample's path ------------------------------------------------------
+
+    def code_of(self, key: int | None, rank: int | None) -> tuple[Summary, None]:
+        """The packed code of the new state first reached by ``key`` (a goal), or of the
+        frontier state of ``rank``, before :meth:`commit`; None when another partition
+        has it."""
+        keys, codes = (self.pending[1], self.pending[0]) if key is not None \
+            else (self.ranks, self.frontier)
+        want = key if key is not None else rank
+        assert want is not None
+        k = int(np.searchsorted(keys, want))
+        found = int(codes[k]) if k < len(keys) and int(keys[k]) == want else None
+        return {"code": found}, None
+
+    def parent_of(self, code: int) -> tuple[Summary, None]:
+        """The parent's packed code of a stored state of this partition (-1: initial)."""
+        if self._lookup is None:
+            codes = self.codes.view()
+            order = np.argsort(codes, kind="stable")
+            self._lookup = (codes[order], order)
+        sorted_codes, order = self._lookup
+        k = int(np.searchsorted(sorted_codes, code))
+        if k == len(sorted_codes) or int(sorted_codes[k]) != code:
+            raise AssertionError(f"internal error: state {code} is not stored here")
+        return {"parent": self.parents[int(order[k])]}, None
+
+    def _memory(self) -> Summary:
+        held = self.visited.nbytes + self.codes.nbytes + self.parents.nbytes \
+            + sum(t.nbytes for t in self.expansion.tables)
+        return {"memory": held, "resident": resident_memory()}
+
+
+# -- exchanges: where the partitions live -------------------------------------------------
+
+EXCHANGING = frozenset({"expand", "merge", "rank_count"})  # the steps that post parcels
+
+
+class Exchange(Protocol):
+    """The partitions of one search and the all-to-all exchange between them."""
+
+    parts: int
+    kind: str  # "simulated", "processes" or "dask"
+
+    def call(self, method: str, args: Sequence[tuple[Any, ...]]) -> list[Summary]:
+        """Run step ``method`` on every partition (``args[p]`` for partition ``p``); the
+        parcels it posts are delivered before this returns."""
+        ...
+
+    def call_one(self, part: int, method: str, *args: Any) -> Summary:
+        """Run ``method`` on one partition (a step that posts nothing)."""
+        ...
+
+    def close(self) -> None: ...
+
+
+class LocalExchange:
+    """Every partition in this process, one after the other: the exchange is a hand-over
+    of arrays, and the bytes that would cross between machines are counted by the
+    steps' summaries. The simulation of a cluster (``benchmarks/bench_parallel.py``)."""
+
+    kind = "simulated"
+
+    def __init__(self, task: Task):
+        self.parts = task.parts
+        self.partitions = [Partition(task, p) for p in range(task.parts)]
+
+    def call(self, method: str, args: Sequence[tuple[Any, ...]]) -> list[Summary]:
+        out = [getattr(part, method)(*a) for part, a in zip(self.partitions, args, strict=True)]
+        if all(parcels is not None for _s, parcels in out):
+            for q, part in enumerate(self.partitions):
+                part.deliver([parcels[q] for _s, parcels in out])
+        return [summary for summary, _p in out]
+
+    def call_one(self, part: int, method: str, *args: Any) -> Summary:
+        summary: Summary = getattr(self.partitions[part], method)(*args)[0]
+        return summary
+
+    def close(self) -> None:
+        self.partitions = []
+
+
+MAILBOX = 64 << 20  # bytes of shared memory from each worker to each other one
+
+
+class ProcessExchange:
+    """One worker process per partition, forked (they inherit the space: nothing is
+    pickled but commands and summaries). The driver sends each worker its step through
+    a pipe; the workers exchange parcels directly: each writes its parcel for another
+    into a shared memory mailbox (:data:`MAILBOX` bytes, mapped before the fork) and
+    says so through a pipe between the two, which carries the parcel itself when it is
+    larger (each worker sends from a thread while it receives)."""
+
+    kind = "processes"
+
+    def __init__(self, task: Task):
+        self.parts = task.parts
+        ctx = multiprocessing.get_context("fork")
+        ends: list[list[Connection | None]] = [[None] * task.parts for _ in range(task.parts)]
+        for p in range(task.parts):
+            for q in range(p + 1, task.parts):
+                ends[p][q], ends[q][p] = ctx.Pipe(duplex=True)
+        box = MAILBOX if task.parts > 1 else 0
+        boxes = [[mmap.mmap(-1, box) if p != q else None for q in range(task.parts)]
+                 for p in range(task.parts)]  # boxes[p][q]: from p to q
+        self.control: list[Connection] = []
+        self.workers: list[Any] = []
+        for p in range(task.parts):
+            mine, theirs = ctx.Pipe(duplex=True)
+            w = ctx.Process(target=_serve, args=(task, p, theirs, ends[p], boxes),
+                            daemon=True, name=f"fsmcheck-partition-{p}")
+            w.start()
+            theirs.close()
+            self.control.append(mine)
+            self.workers.append(w)
+        for row in ends:
+            for conn in row:
+                if conn is not None:
+                    conn.close()  # the workers hold their own ends
+        for row_ in boxes:
+            for b in row_:
+                if b is not None:
+                    b.close()  # and their own mappings
+
+    def call(self, method: str, args: Sequence[tuple[Any, ...]]) -> list[Summary]:
+        for conn, a in zip(self.control, args, strict=True):
+            conn.send((method, a))
+        return [self._answer(conn) for conn in self.control]
+
+    def call_one(self, part: int, method: str, *args: Any) -> Summary:
+        self.control[part].send((method, args))
+        return self._answer(self.control[part])
+
+    @staticmethod
+    def _answer(conn: Connection) -> Summary:
+        try:
+            status, value = conn.recv()
+        except EOFError:
+            raise RuntimeError("a worker process of the partitioned search died") from None
+        if status != "ok":
+            raise RuntimeError(f"a worker of the partitioned search failed: {value}")
+        summary: Summary = value
+        return summary
+
+    def close(self) -> None:
+        for conn in self.control:
+            with contextlib.suppress(OSError):
+                conn.send(None)
+        for w in self.workers:
+            w.join(timeout=5)
+            if w.is_alive():  # pragma: no cover - a worker that does not stop
+                w.terminate()
+                w.join()
+        for conn in self.control:
+            conn.close()
+        self.control, self.workers = [], []
+
+
+Mailboxes = list[list[mmap.mmap | None]]
+
+
+def _serve(task: Task, part: int, control: Connection, peers: list[Connection | None],
+           boxes: Mailboxes) -> None:
+    """A worker process: the steps the driver asks for, on partition ``part``."""
+    partition = Partition(task, part)
+    while True:
+        try:
+            message = control.recv()
+        except EOFError:
+            return
+        if message is None:
+            return
+        method, args = message
+        try:
+            summary, parcels = getattr(partition, method)(*args)
+            answer: tuple[str, Any] = ("ok", summary)
+        except Exception as err:  # reported by the driver, after the exchange
+            parcels, answer = None, ("error", f"{type(err).__name__}: {err}")
+        if method in EXCHANGING:  # always, so that no peer waits for this one
+            if parcels is None:
+                parcels = [()] * task.parts
+            partition.deliver(_swap(part, parcels, peers, boxes))
+        control.send(answer)
+
+
+def _swap(me: int, parcels: list[Parcel], peers: list[Connection | None],
+          boxes: Mailboxes) -> list[Parcel]:
+    """Send ``parcels[q]`` to every peer ``q`` and receive theirs (in the order of the
+    partitions, on both sides: no two workers wait for each other). A mailbox is
+    written again only at the next exchange, which the driver starts once every worker
+    has copied out what this one wrote."""
+
+    def send() -> None:
+        for q, conn in enumerate(peers):
+            if conn is None:
+                continue
+            box = boxes[me][q]
+            assert box is not None
+            if sum(a.nbytes for a in parcels[q]) > len(box):
+                conn.send(("pipe", parcels[q]))
+                continue
+            header, at = [], 0
+            for a in parcels[q]:
+                np.frombuffer(box, dtype=a.dtype, count=len(a), offset=at)[:] = a
+                header.append((a.dtype.str, len(a), at))
+                at += a.nbytes
+            conn.send(("box", header))
+
+    def receive(q: int, conn: Connection) -> Parcel:
+        how, what = conn.recv()
+        if how == "pipe":
+            parcel: Parcel = what
+            return parcel
+        box = boxes[q][me]
+        assert box is not None
+        return tuple(np.frombuffer(box, dtype=dtype, count=n, offset=at).copy()
+                     for dtype, n, at in what)
+
+    sender = threading.Thread(target=send, daemon=True)
+    sender.start()
+    got = [parcels[q] if conn is None else receive(q, conn) for q, conn in enumerate(peers)]
+    sender.join()
+    return got
+
+
+def open_exchange(task: Task, where: Any = "processes") -> Exchange:
+    """The partitions of ``task``: ``"simulated"`` (this process), ``"processes"``
+    (forked workers) or an open Dask cluster (:class:`.dask_cluster.DaskCluster`)."""
+    if where == "simulated":
+        return LocalExchange(task)
+    if where == "processes":
+        return ProcessExchange(task)
+    from .dask_cluster import DaskExchange
+
+    exchange: Exchange = DaskExchange(task, where)  # a DaskCluster
+    return exchange
+
+
+@dataclass(slots=True)
+class _Run:
+    """The driver's account of a partitioned search while it runs."""
+
+    space: StateSpace
+    budget: Budget
+    exchange: Exchange
+    start: float
+    report: Callable[[str], None] | None
+    count: int = 0
+    depth: int = 0
+    transitions: int = 0
+    violations: int = 0
+    levels: list[dict[str, int]] = field(default_factory=list)
+    memory: list[int] = field(default_factory=list)  # bytes each partition holds
+    resident: list[int] = field(default_factory=list)  # each worker's resident memory
+    peak: int = 0  # the largest resident memory of driver and workers together
+
+    def account(self, summaries: list[Summary]) -> None:
+        self.memory = [x["memory"] for x in summaries]
+        self.resident = [x["resident"] for x in summaries]
+        own = resident_memory()
+        total = own if self.exchange.kind == "simulated" else own + sum(self.resident)
+        self.peak = max(self.peak, total)
+
+    def progress(self) -> None:
+        if self.report is None or time.monotonic() < self.budget.next_report:
+            return
+        seconds = time.monotonic() - self.start
+        rate = self.count / seconds if seconds > 0 else 0.0
+        last = self.levels[-1]["bytes"] if self.levels else 0
+        memory = ", ".join(format_size(m) for m in self.memory)
+        self.report(f"exploring on {self.exchange.parts} {self.exchange.kind} workers: "
+                    f"{self.count:,} states, depth {self.depth}, {rate:,.0f} states/s; "
+                    f"level {self.depth} exchanged {format_size(last)}; memory per worker "
+                    f"{memory}")
+        self.budget.next_report = time.monotonic() + self.budget.limits.progress_every
+
+    def statistics(self) -> dict[str, Any]:
+        return {"workers": self.exchange.parts, "exchange": self.exchange.kind,
+                "bytes_exchanged": sum(x["bytes"] for x in self.levels),
+                "worker_memory": self.memory, "worker_resident_memory": self.resident,
+                "levels": self.levels}
+
+
+def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None, *,
+                        parts: int, where: str | Any = "processes",
+                        state_goal: Callable[[int], bool] | None = None,
+                        state_goal_array: Callable[[Any], Any] | None = None,
+                        edge_goal: Callable[[int, Any], bool] | None = None,
+                        edge_goal_array: Callable[[Any, Any], Any] | None = None,
+                        stop_on_violation: bool = True,
+                        report: Callable[[str], None] | None = None) -> Search:
+    """:func:`.search.explore` on ``parts`` partitions (module docstring): the same
+    count, transitions, depth, violations, limit and found goal; ``states`` and
+    ``parent`` hold only the path to what was found (what a counterexample needs), and
+    :attr:`.search.Search.parallel` what each worker held and exchanged.
+
+    A state goal needs its numpy form (``state_goal_array``), an edge goal too
+    (``edge_goal_array``); ``space`` must be one the numpy expansion takes
+    (:func:`.search.expansion_of`). ``where``: see :func:`open_exchange`."""
+    if (state_goal is not None and state_goal_array is None) \
+            or (edge_goal is not None and edge_goal_array is None):
+        raise ValueError("a partitioned search needs the goals' numpy forms")
+    from .search import _vector_reason
+
+    reason = _vector_reason(space)
+    if reason is not None:
+        raise ValueError(f"a partitioned search needs the numpy expansion, not {reason}")
+    from .limits import as_budget
+
+    budget = as_budget(limits or Limits())
+    start = time.monotonic()
+    initial = list(dict.fromkeys(space.initial()))
+    for k, code in enumerate(initial):
+        if state_goal is not None and state_goal(code):  # found before any worker starts
+            s = _path_search(space, budget, [code], k + 1)
+            s.found = Found(0)
+            s.seconds, s.resident = time.monotonic() - start, resident_memory()
+            return s
+    task = Task(space, parts, state_goal_array, edge_goal_array, stop_on_violation)
+    exchange = open_exchange(task, where)
+    try:
+        run = _Run(space, budget, exchange, start, report)
+        return _search(run, initial, state_goal, edge_goal, stop_on_violation,
+                       edge_goal_array is not None)
+    finally:
+        exchange.close()
+
+
+def _search(run: _Run, initial: list[int], state_goal: Callable[[int], bool] | None,
+            edge_goal: Callable[[int, Any], bool] | None, stop_on_violation: bool,
+            per_edge: bool) -> Search:
+    ex, budget, space = run.exchange, run.budget, run.space
+    every = [()] * ex.parts
+    run.account(ex.call("seed", [(initial,)] * ex.parts))
+    run.count = level = len(initial)
+    max_states = budget.limits.max_states
+    while True:
+        summaries = ex.call("expand", [(budget.remaining(),)] * ex.parts)
+        limit = next((x["limit"] for x in summaries if x["limit"] is not None), None)
+        if limit is not None:
+            return _finish(run, [], limit)
+        sent = sum(x["sent"] for x in summaries)
+        events = [x["event"] for x in summaries if x["event"] is not None]
+        first: tuple[int, str] | None = min(events) if events else None
+        merged = ex.call("merge", [(first[0] if first else None, level)] * ex.parts)
+        goals = [x["goal"] for x in merged if x["goal"] is not None]
+        goal = min(goals) if goals else None
+        counted = ex.call("rank_count", every)
+        sizes = [x["count"] for x in counted]
+        offsets = [sum(sizes[:r]) for r in range(ex.parts)]
+        sent += sum(x["sent"] for x in merged) + sum(x["sent"] for x in counted)
+        new = sum(sizes)  # (past a goal too: the ranks before it are the same)
+        need = None if max_states is None else max_states - run.count
+        wanted = need - 1 if need is not None and 0 < need <= new else None
+        ranked = ex.call("rank_set", [(offsets, wanted)] * ex.parts)
+        # Where the single search stops in this level, and what it has looked at then.
+        kind: str | None = None
+        key = below = looked = None
+        if goal is not None:
+            kind, key = "goal", goal
+            below, looked = goal + 1, goal if per_edge else goal | POS_MASK
+        elif first is not None:
+            key, kind = first
+            below = key
+            looked = key if per_edge or kind == "edge" else key | POS_MASK
+        if need is not None:
+            j: int | None = None
+            if need <= 0:  # already there: it stops after the level's first state...
+                if level + sum(x["from_first"] for x in ranked) > 1:  # ...if more remain
+                    j = 0
+            elif wanted is not None:
+                j = next(x["key"] for x in ranked if x["key"] is not None) >> POS_BITS
+            if j is not None and (key is None or j < key >> POS_BITS):
+                kind, below, looked = "max-states", (j + 1) << POS_BITS, \
+                    (j << POS_BITS) | POS_MASK
+        where: int | None = None  # the packed code the counterexample's path ends at
+        if kind == "goal" or kind in ("edge", "violation"):
+            assert key is not None
+            args = (key, None) if kind == "goal" else (None, key >> POS_BITS)
+            where = next(x["code"] for x in ex.call("code_of", [args] * ex.parts)
+                         if x["code"] is not None)
+        committed = ex.call("commit", [(below, looked)] * ex.parts)
+        run.account(committed)
+        stored = sum(x["states"] for x in committed)
+        run.count += stored
+        run.transitions += sum(x["transitions"] for x in committed)
+        if kind == "violation":
+            run.violations += 1
+        elif not stop_on_violation:
+            run.violations += sum(x["violations"] for x in committed)
+        run.levels.append({"depth": run.depth, "frontier": level, "new": stored,
+                           "bytes": sent})
+        if where is not None:
+            assert key is not None
+            path = _path(ex, where)
+            if kind == "goal":
+                run.depth += 1
+                if state_goal is not None and not state_goal(where):
+                    raise AssertionError("internal error: state goals disagree")
+                return _finish(run, path, None, Found(len(path) - 1))
+            if kind == "edge":
+                e = list(space.edges(where))[key & POS_MASK]
+                if edge_goal is not None and not edge_goal(where, e):
+                    raise AssertionError("internal error: edge goals disagree")
+                return _finish(run, path, None, Found(len(path) - 1, e))
+            e = next(e for e in space.edges(where) if e.target is None)
+            return _finish(run, path, None, Found(len(path) - 1, e, "violation"))
+        if kind == "max-states":
+            return _finish(run, [], "max-states")
+        if stored == 0:
+            return _finish(run, [], None)
+        run.depth += 1
+        level = stored
+        run.progress()
+        if budget.tick(run.count, run.depth) is not None:
+            return _finish(run, [], budget.reached)
+        if budget.limits.max_memory is not None and run.peak > budget.limits.max_memory:
+            return _finish(run, [], "max-memory")
+
+
+def _path(ex: Exchange, code: int) -> list[int]:
+    """The packed codes from an initial state to ``code``, by the parents' codes that
+    each state's owner stored."""
+    path = [code]
+    while True:
+        parent = ex.call_one(owner(path[-1], ex.parts), "parent_of", path[-1])["parent"]
+        if parent < 0:
+            return path[::-1]
+        path.append(parent)
+
+
+def _path_search(space: StateSpace, budget: Budget, path: list[int], count: int) -> Search:
+    """A search that holds only ``path`` (state ``i`` the parent of ``i + 1``) of the
+    ``count`` states explored."""
+    return Search(space, path, list(range(-1, len(path) - 1)),
+                  {c: i for i, c in enumerate(path)}, budget=budget, counted=count,
+                  engine="partitioned")
+
+
+def _finish(run: _Run, path: list[int], limit: str | None,
+            found: Found | None = None) -> Search:
+    s = _path_search(run.space, run.budget, path, run.count)
+    s.transitions, s.depth, s.violations, s.found = (run.transitions, run.depth,
+                                                     run.violations, found)
+    s.limit, s.complete = limit, limit is None and found is None
+    if limit is not None:
+        run.budget.reached = limit
+    ex = run.exchange
+    s.engine = f"partitioned ({ex.parts} {ex.kind} workers, numpy)"
+    s.memory = sum(run.memory)
+    s.resident = max(run.peak, resident_memory())
+    s.seconds = time.monotonic() - run.start
+    s.parallel = run.statistics()
+    return s

@@ -1,0 +1,73 @@
+"""How many workers a search may use, and where they are: ``--workers`` and ``--scheduler``.
+
+The command line sets them for the analyses it runs (:func:`use_workers`), as it sets the
+limits; :func:`~.search.explore` reads them when its caller accepts a partitioned search
+(:mod:`.parallel`). This module imports nothing heavy, so reading the setting costs a
+small search nothing.
+
+Examples
+--------
+>>> current_workers().count
+1
+>>> with use_workers(Workers(4)):
+...     current_workers().distributed
+True
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
+from dataclasses import dataclass, field
+from typing import Any
+
+AUTO_STATES = 1_000_000  # --workers auto: a space this large (packed) is searched in parallel
+
+
+@dataclass(frozen=True, slots=True)
+class Workers:
+    """``count`` local worker processes (1: the single search), or an open Dask
+    ``cluster`` (``--scheduler``), one partition per Dask worker.
+
+    ``report`` receives the partitioned search's progress line (memory per worker, bytes
+    exchanged per level); ``used`` records each search that ran partitioned (how many
+    partitions, on what), so that the command line can say which searches did.
+    """
+
+    count: int = 1
+    auto: bool = False  # --workers auto: ``count`` workers, for large spaces only
+    report: Callable[[str], None] | None = None
+    cluster: Any = None  # an open Dask cluster (.dask_cluster.DaskCluster) for --scheduler
+    used: list[str] = field(default_factory=list)
+
+    @property
+    def distributed(self) -> bool:
+        """Whether searches that accept it run partitioned."""
+        return self.cluster is not None or self.count > 1
+
+    def wanted(self, packed_size: int) -> bool:
+        """Whether a search of a space of ``packed_size`` possible states runs partitioned:
+        always when asked for explicitly; with ``auto`` only for large spaces, which pay
+        back the start of the worker processes."""
+        if not self.distributed:
+            return False
+        return not self.auto or packed_size >= AUTO_STATES
+
+
+_WORKERS: ContextVar[Workers | None] = ContextVar("fsmcheck_workers", default=None)
+
+
+def current_workers() -> Workers:
+    """The workers searches may use (set by the command line with :func:`use_workers`)."""
+    return _WORKERS.get() or Workers()
+
+
+@contextmanager
+def use_workers(workers: Workers) -> Iterator[None]:
+    """Searches inside the ``with`` block may use ``workers``."""
+    token = _WORKERS.set(workers)
+    try:
+        yield
+    finally:
+        _WORKERS.reset(token)

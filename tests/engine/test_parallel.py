@@ -1,0 +1,189 @@
+"""The partitioned search (fsmcheck/engine/parallel.py) against the single search.
+
+The single search (``explore``) is itself checked against brute force in
+``tests/engine/test_vector.py`` and ``tests/compose/test_composition_properties.py``.
+Here the partitioned search must make the *same search* on 1, 2, 3 and 4 partitions
+(simulated in this process, and forked worker processes): the same state count,
+reactions, depth, range violations, limit and found goal, and the same path to it, state
+by state; the verdicts and counterexamples of the checks that use it are the ones of
+the single search, replayed through the simulator.
+"""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import Phase, assume, given, settings
+from hypothesis import strategies as st
+
+from fsmcheck.analyses.info import describe
+from fsmcheck.analyses.invariants import check_always, check_never, check_reachable
+from fsmcheck.analyses.statespace import replayed, trace_to
+from fsmcheck.engine.limits import Limits
+from fsmcheck.engine.model import Edge, StateSpace
+from fsmcheck.engine.parallel import explore_partitioned, owner, owners
+from fsmcheck.engine.predicate import compile_guard, compile_guard_array, compile_state_guard_array
+from fsmcheck.engine.search import Search, expansion_of, explore
+from fsmcheck.engine.workers import Workers, use_workers
+from fsmcheck.lang.loader import load_text
+from fsmcheck.model import expr as E
+from fsmcheck.model.system import System
+from fsmcheck.strategies import machines
+
+from ..compose.helpers import lights
+from ..compose.test_composition_properties import properties, systems
+
+PHASES = tuple(p for p in Phase if p != Phase.explain)
+simulated = st.integers(1, 4)
+
+
+def same(single: Search, parted: Search) -> None:
+    """The partitioned search found what the single one found, the same way."""
+    assert (parted.count, parted.transitions, parted.depth, parted.complete, parted.limit,
+            parted.violations) == (single.count, single.transitions, single.depth,
+                                   single.complete, single.limit, single.violations)
+    fa, fb = single.found, parted.found
+    assert (fa is None) == (fb is None)
+    if fa is not None and fb is not None:
+        assert (fa.reason, fa.edge) == (fb.reason, fb.edge)
+        path = [single.states[i] for i in single.path(fa.index)]
+        assert list(parted.states) == path
+        assert [parted.states[i] for i in parted.path(fb.index)] == path
+
+
+def compare(space: StateSpace, parts: int, where: str = "simulated", **kw: object) -> Search:
+    assume(expansion_of(space) == "vector (numpy)")  # not async, no feedback loops
+    single = explore(space, vector=True, **kw)  # type: ignore[arg-type]
+    parted = explore_partitioned(space, parts=parts, where=where, **kw)  # type: ignore[arg-type]
+    same(single, parted)
+    return parted
+
+
+def test_owners_spread_codes_and_agree_with_one_code() -> None:
+    import numpy as np
+
+    codes = np.arange(10_000, dtype=np.int64)
+    got = owners(codes, 4)
+    assert [int(x) for x in got[:50]] == [owner(c, 4) for c in range(50)]
+    assert min(np.bincount(got, minlength=4)) > 2_000  # no partition is starved
+
+
+@settings(max_examples=60, deadline=None, phases=PHASES)
+@given(systems(), simulated, st.booleans())
+def test_partitioned_exploration_is_the_single_search(system: System, parts: int,
+                                                      stop: bool) -> None:
+    space = StateSpace(system)
+    s = compare(space, parts, stop_on_violation=stop)
+    if s.found is not None:  # a range violation: the counterexample replays, blocked
+        trace = replayed(system, trace_to(s, s.found.index, s.found.edge))
+        assert trace.blocked is not None
+
+
+@settings(max_examples=50, deadline=None, phases=PHASES)
+@given(st.data(), simulated, st.booleans())
+def test_partitioned_goals_are_the_single_search_goals(data: st.DataObject, parts: int,
+                                                       stop: bool) -> None:
+    system = data.draw(systems())
+    g = data.draw(properties(system))
+    if E.signals_of(g):  # a property of reactions: an edge goal
+        space = StateSpace(system, E.signals_of(g))
+        test = compile_guard(g, space)
+
+        def goal(code: int, e: Edge) -> bool:
+            bits = (e.value & e.care & space.input_mask) | (e.outputs & space.visible_mask)
+            return e.target is not None and test(space.unpack(code), bits)
+
+        s = compare(space, parts, stop_on_violation=stop, edge_goal=goal,
+                    edge_goal_array=compile_guard_array(g, space))
+    else:
+        space = StateSpace(system)
+        test = compile_guard(g, space)
+        s = compare(space, parts, stop_on_violation=stop,
+                    state_goal=lambda code: test(space.unpack(code), 0),
+                    state_goal_array=compile_state_guard_array(g, space))
+    if s.found is not None:
+        replayed(system, trace_to(s, s.found.index, s.found.edge))
+
+
+@settings(max_examples=40, deadline=None, phases=PHASES)
+@given(systems(), simulated, st.integers(1, 30))
+def test_partitioned_state_limit_stops_where_the_single_search_stops(
+        system: System, parts: int, limit: int) -> None:
+    compare(StateSpace(system), parts, stop_on_violation=False,
+            limits=Limits(max_states=limit))
+
+
+@settings(max_examples=30, deadline=None, phases=PHASES)
+@given(machines(max_states=4, variables=True), simulated)
+def test_partitioned_exploration_of_generated_machines(machine: object, parts: int) -> None:
+    space = StateSpace(machine)  # type: ignore[arg-type]
+    compare(space, parts, stop_on_violation=False)
+
+
+SEVERAL_INITIAL = """
+machine Counter {
+    input go
+    output done
+    var n : 0..5 = 0
+    initial a, b
+    a -> b when go / done do n := n + 1
+    a -> a else
+    b -> a when go && n < 5 do n := n + 1
+    b -> b else
+}
+system Two {
+    compose first = Counter, second = Counter(go -> go2, done -> done2)
+}
+"""
+
+
+@pytest.mark.parametrize("parts", [1, 2, 4])
+def test_worker_processes_give_the_single_search(parts: int) -> None:
+    """Forked worker processes: a complete search, a goal at depth > 1, a range
+    violation, a state limit, several initial states."""
+    space = StateSpace(lights(3, 4).systems["Lights"])
+    s = compare(space, parts, "processes")
+    assert s.count == 12 ** 3 and s.complete
+    assert s.parallel is not None and len(s.parallel["worker_memory"]) == parts
+    assert len(s.parallel["levels"]) == s.depth + 1
+    green = E.And(tuple(E.InState("green", f"l{i}") for i in (1, 2, 3)))
+    goal = compile_guard(green, space)
+    s = compare(space, parts, "processes",
+                state_goal=lambda code: goal(space.unpack(code), 0),
+                state_goal_array=compile_state_guard_array(green, space))
+    assert s.found is not None and s.depth > 1
+    compare(space, parts, "processes", limits=Limits(max_states=500))
+    two = StateSpace(load_text(SEVERAL_INITIAL).systems["Two"])
+    assert len(two.initial()) == 4
+    compare(two, parts, "processes")  # the counter leaves its range: a violation
+    compare(two, parts, "processes", stop_on_violation=False)
+
+
+def test_checks_on_workers_give_the_single_verdicts_and_counterexamples() -> None:
+    system = lights(3, 4).systems["Lights"]
+    both = E.And((E.Signal("sigG1"), E.Signal("sigG2")))
+    green = E.And((E.InState("green", "l1"), E.InState("yellow", "l2")))
+    two = load_text(SEVERAL_INITIAL).systems["Two"]
+    checks = [lambda: check_never(system, both), lambda: check_always(system, E.negate(green)),
+              lambda: check_reachable(system, green), lambda: check_never(two, E.Const(False)),
+              lambda: check_never(system, both, Limits(max_states=300))]
+    for run in checks:
+        single = run()
+        with use_workers(Workers(2)):
+            parted = run()
+        assert (parted.status, parted.message, parted.counterexample) == \
+            (single.status, single.message, single.counterexample)
+        assert parted.statistics is not None and "parallel" in parted.statistics
+    with use_workers(Workers(2)):
+        info = describe(system)
+    # (3K)^N states, (3K+1)^N reactions (benchmarks/bench_lights.py), the single depth
+    assert (info.reachable, info.transitions, info.diameter) == \
+        (12 ** 3, 13 ** 3, describe(system).diameter)
+    assert info.parallel is not None and info.engine.startswith("partitioned (2")
+
+
+def test_auto_workers_keep_small_spaces_on_one_worker() -> None:
+    system = lights(2, 3).systems["Lights"]
+    workers = Workers(2, auto=True)
+    with use_workers(workers):
+        r = check_never(system, E.Signal("sigG1"))
+    assert r.statistics is None and workers.used == []
