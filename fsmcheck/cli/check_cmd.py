@@ -21,6 +21,7 @@ from . import exit_codes, jsonout
 from .limits import add_limit_options, limits_of
 from .run_cmd import add_changes_option
 from .terminal import VERDICT_STYLE, print_diagnostic, print_parts, progress, verbosity
+from .workers import add_worker_options, workers_of
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -36,6 +37,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
                         "PATTERN (case does not matter; 'not PATTERN' runs the others)")
     add_changes_option(p)
     add_limit_options(p)
+    add_worker_options(p)
     p.add_argument("--engine", choices=ENGINES, default="explicit",
                    help="how `never`/`always` are decided: explicit enumeration (default), "
                         "bmc (bounded), induction (k-induction), pdr (IC3 over z3), bdd "
@@ -104,7 +106,7 @@ def execute(args: argparse.Namespace) -> int:
             raise FsmError(Diagnostic(f"--max-nodes must be at least 1, got {max_nodes}"))
         limits = dataclasses.replace(limits, max_nodes=max_nodes)
     with use_limits(limits), use_engine(getattr(args, "engine", "explicit")), \
-            use_progress(_bdd_progress):
+            use_progress(_bdd_progress), workers_of(args):
         return _execute(args)
 
 

@@ -7,10 +7,12 @@ import sys
 
 from ..analyses.info import Info, describe
 from ..analyses.statespace import subject_of
+from ..engine.limits import format_size
 from ..lang.loader import load_file
 from . import exit_codes, jsonout
 from .limits import add_limit_options, limits_of
 from .subject import FILE_HELP, add_machine_argument, subject_name
+from .workers import add_worker_options, workers_of
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -22,6 +24,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     add_machine_argument(p, "name", "NAME")
     p.add_argument("--format", choices=["text", "json"], default="text")
     add_limit_options(p, states="stop exploring after N states (exit 3)")
+    add_worker_options(p)
     p.set_defaults(execute=execute)
 
 
@@ -29,7 +32,8 @@ def execute(args: argparse.Namespace) -> int:
     limits = limits_of(args)
     spec = load_file(args.file)
     subject = subject_of(spec, subject_name(spec, args.name, "info", "describe"))
-    info = describe(subject, limits)
+    with workers_of(args, note=False):
+        info = describe(subject, limits)
     if args.format == "json":
         jsonout.dump(info.to_json(), sys.stdout)
     else:
@@ -62,6 +66,12 @@ def format_info(i: Info) -> str:
     lines.append(f"  diameter:    {i.diameter} reactions from an initial state")
     lines.append(f"  engine:      {i.engine}, {i.memory:,} bytes "
                  f"({i.memory / max(i.reachable, 1):.1f} per state), {i.seconds:.2f} s")
+    if i.parallel is not None:
+        p = i.parallel
+        memory = ", ".join(format_size(m) for m in p["worker_memory"])
+        lines.append(f"  workers:     {p['workers']} ({p['exchange']}), "
+                     f"{format_size(p['bytes_exchanged'])} exchanged over "
+                     f"{len(p['levels'])} levels; memory per worker {memory}")
     if i.violations:
         n = i.violations
         lines.append(f"  violations:  {n:,} reaction{'' if n == 1 else 's'} "

@@ -267,10 +267,13 @@ class Partition:
         first = int(np.searchsorted(self.pending[1], 1 << POS_BITS))
         return {"key": key, "from_first": first}, None
 
-    def commit(self, below: int | None, looked: int | None) -> tuple[Summary, None]:
+    def commit(self, below: int | None, looked: int | None,
+               find: tuple[int | None, int | None] | None = None) -> tuple[Summary, None]:
         """Store the new states with keys below ``below`` (all: None) as the next
         frontier; count the reactions with keys up to ``looked`` (all: None) and those
-        of them that leave a range."""
+        of them that leave a range. With ``find``, the code where the counterexample's
+        path ends (:meth:`code_of`) when this partition has it."""
+        code = None if find is None else self.code_of(*find)[0]["code"]
         codes, keys, parents = self.pending
         ranks = self.pending_ranks
         if below is not None:
@@ -293,7 +296,14 @@ class Partition:
         empty = np.zeros(0, dtype=np.int64)
         self.pending, self.pending_ranks, self.counts = (empty, empty, empty), empty, empty
         return {"states": len(codes), "transitions": transitions, "violations": violations,
-                **self._memory()}, None
+                "code": code, **self._memory()}, None
+
+    def settle(self, offsets: list[int], below: int | None, looked: int | None,
+               find: tuple[int | None, int | None] | None) -> tuple[Summary, None]:
+        """:meth:`rank_set` then :meth:`commit`, in one step (when no state limit needs
+        the driver to look at the ranks first)."""
+        self.rank_set(offsets, None)
+        return self.commit(below, looked, find)
 
     # -- the counterexample's path ------------------------------------------------------
 
@@ -564,7 +574,7 @@ class _Run:
         rate = self.count / seconds if seconds > 0 else 0.0
         last = self.levels[-1]["bytes"] if self.levels else 0
         memory = ", ".join(format_size(m) for m in self.memory)
-        self.report(f"exploring on {self.exchange.parts} {self.exchange.kind} workers: "
+        self.report(f"exploring on {describe_workers(self.exchange.parts, self.exchange.kind)}: "
                     f"{self.count:,} states, depth {self.depth}, {rate:,.0f} states/s; "
                     f"level {self.depth} exchanged {format_size(last)}; memory per worker "
                     f"{memory}")
@@ -647,8 +657,6 @@ def _search(run: _Run, initial: list[int], state_goal: Callable[[int], bool] | N
         sent += sum(x["sent"] for x in merged) + sum(x["sent"] for x in counted)
         new = sum(sizes)  # (past a goal too: the ranks before it are the same)
         need = None if max_states is None else max_states - run.count
-        wanted = need - 1 if need is not None and 0 < need <= new else None
-        ranked = ex.call("rank_set", [(offsets, wanted)] * ex.parts)
         # Where the single search stops in this level, and what it has looked at then.
         kind: str | None = None
         key = below = looked = None
@@ -659,7 +667,12 @@ def _search(run: _Run, initial: list[int], state_goal: Callable[[int], bool] | N
             key, kind = first
             below = key
             looked = key if per_edge or kind == "edge" else key | POS_MASK
-        if need is not None:
+        if need is None:
+            find = _find(kind, key)
+            committed = ex.call("settle", [(offsets, below, looked, find)] * ex.parts)
+        else:
+            wanted = need - 1 if 0 < need <= new else None
+            ranked = ex.call("rank_set", [(offsets, wanted)] * ex.parts)
             j: int | None = None
             if need <= 0:  # already there: it stops after the level's first state...
                 if level + sum(x["from_first"] for x in ranked) > 1:  # ...if more remain
@@ -669,13 +682,8 @@ def _search(run: _Run, initial: list[int], state_goal: Callable[[int], bool] | N
             if j is not None and (key is None or j < key >> POS_BITS):
                 kind, below, looked = "max-states", (j + 1) << POS_BITS, \
                     (j << POS_BITS) | POS_MASK
-        where: int | None = None  # the packed code the counterexample's path ends at
-        if kind == "goal" or kind in ("edge", "violation"):
-            assert key is not None
-            args = (key, None) if kind == "goal" else (None, key >> POS_BITS)
-            where = next(x["code"] for x in ex.call("code_of", [args] * ex.parts)
-                         if x["code"] is not None)
-        committed = ex.call("commit", [(below, looked)] * ex.parts)
+            committed = ex.call("commit", [(below, looked, _find(kind, key))] * ex.parts)
+        where = next((x["code"] for x in committed if x["code"] is not None), None)
         run.account(committed)
         stored = sum(x["states"] for x in committed)
         run.count += stored
@@ -714,6 +722,24 @@ def _search(run: _Run, initial: list[int], state_goal: Callable[[int], bool] | N
             return _finish(run, [], "max-memory")
 
 
+def describe_workers(parts: int, kind: str) -> str:
+    """``2 worker processes``, ``4 simulated partitions``, ``16 Dask workers``."""
+    noun = {"simulated": "simulated partition", "processes": "worker process",
+            "dask": "Dask worker"}[kind]
+    return f"{parts} {noun}{'' if parts == 1 else ('es' if noun.endswith('s') else 's')}"
+
+
+def _find(kind: str | None, key: int | None) -> tuple[int | None, int | None] | None:
+    """What :meth:`Partition.code_of` looks for where a search stops at ``key``: the
+    goal's new state, or the state whose reaction is an edge goal or a violation."""
+    if kind == "goal":
+        return key, None
+    if kind in ("edge", "violation"):
+        assert key is not None
+        return None, key >> POS_BITS
+    return None
+
+
 def _path(ex: Exchange, code: int) -> list[int]:
     """The packed codes from an initial state to ``code``, by the parents' codes that
     each state's owner stored."""
@@ -742,7 +768,7 @@ def _finish(run: _Run, path: list[int], limit: str | None,
     if limit is not None:
         run.budget.reached = limit
     ex = run.exchange
-    s.engine = f"partitioned ({ex.parts} {ex.kind} workers, numpy)"
+    s.engine = f"partitioned ({describe_workers(ex.parts, ex.kind)}, numpy)"
     s.memory = sum(run.memory)
     s.resident = max(run.peak, resident_memory())
     s.seconds = time.monotonic() - run.start

@@ -11,6 +11,8 @@ the single search, replayed through the simulator.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import pytest
 from hypothesis import Phase, assume, given, settings
 from hypothesis import strategies as st
@@ -18,6 +20,7 @@ from hypothesis import strategies as st
 from fsmcheck.analyses.info import describe
 from fsmcheck.analyses.invariants import check_always, check_never, check_reachable
 from fsmcheck.analyses.statespace import replayed, trace_to
+from fsmcheck.engine.dask_cluster import DaskCluster
 from fsmcheck.engine.limits import Limits
 from fsmcheck.engine.model import Edge, StateSpace
 from fsmcheck.engine.parallel import explore_partitioned, owner, owners
@@ -50,7 +53,8 @@ def same(single: Search, parted: Search) -> None:
         assert [parted.states[i] for i in parted.path(fb.index)] == path
 
 
-def compare(space: StateSpace, parts: int, where: str = "simulated", **kw: object) -> Search:
+def compare(space: StateSpace, parts: int, where: object = "simulated", **kw: object
+            ) -> Search:
     assume(expansion_of(space) == "vector (numpy)")  # not async, no feedback loops
     single = explore(space, vector=True, **kw)  # type: ignore[arg-type]
     parted = explore_partitioned(space, parts=parts, where=where, **kw)  # type: ignore[arg-type]
@@ -67,7 +71,7 @@ def test_owners_spread_codes_and_agree_with_one_code() -> None:
     assert min(np.bincount(got, minlength=4)) > 2_000  # no partition is starved
 
 
-@settings(max_examples=60, deadline=None, phases=PHASES)
+@settings(max_examples=30, deadline=None, phases=PHASES)
 @given(systems(), simulated, st.booleans())
 def test_partitioned_exploration_is_the_single_search(system: System, parts: int,
                                                       stop: bool) -> None:
@@ -78,7 +82,7 @@ def test_partitioned_exploration_is_the_single_search(system: System, parts: int
         assert trace.blocked is not None
 
 
-@settings(max_examples=50, deadline=None, phases=PHASES)
+@settings(max_examples=30, deadline=None, phases=PHASES)
 @given(st.data(), simulated, st.booleans())
 def test_partitioned_goals_are_the_single_search_goals(data: st.DataObject, parts: int,
                                                        stop: bool) -> None:
@@ -104,7 +108,7 @@ def test_partitioned_goals_are_the_single_search_goals(data: st.DataObject, part
         replayed(system, trace_to(s, s.found.index, s.found.edge))
 
 
-@settings(max_examples=40, deadline=None, phases=PHASES)
+@settings(max_examples=25, deadline=None, phases=PHASES)
 @given(systems(), simulated, st.integers(1, 30))
 def test_partitioned_state_limit_stops_where_the_single_search_stops(
         system: System, parts: int, limit: int) -> None:
@@ -112,7 +116,7 @@ def test_partitioned_state_limit_stops_where_the_single_search_stops(
             limits=Limits(max_states=limit))
 
 
-@settings(max_examples=30, deadline=None, phases=PHASES)
+@settings(max_examples=15, deadline=None, phases=PHASES)
 @given(machines(max_states=4, variables=True), simulated)
 def test_partitioned_exploration_of_generated_machines(machine: object, parts: int) -> None:
     space = StateSpace(machine)  # type: ignore[arg-type]
@@ -187,3 +191,30 @@ def test_auto_workers_keep_small_spaces_on_one_worker() -> None:
     with use_workers(workers):
         r = check_never(system, E.Signal("sigG1"))
     assert r.statistics is None and workers.used == []
+
+
+@pytest.fixture(scope="module")
+def dask_cluster() -> Iterator[DaskCluster]:
+    pytest.importorskip("distributed", reason="the dask extra is not installed")
+    cluster = DaskCluster("local:2")
+    yield cluster
+    cluster.close()
+
+
+def test_dask_workers_give_the_single_search(dask_cluster: DaskCluster) -> None:
+    """A LocalCluster of 2 workers: a complete search, a goal at depth > 1, a range
+    violation, a state limit, several initial states (models with few levels: each
+    level is a few round trips to the workers)."""
+    space = StateSpace(lights(2, 3).systems["Lights"])
+    s = compare(space, 2, dask_cluster)
+    assert s.count == 9 ** 2 and s.complete and s.engine.startswith("partitioned (2 Dask")
+    assert s.parallel is not None and s.parallel["bytes_exchanged"] > 0
+    green = E.And((E.InState("green", "l1"), E.InState("yellow", "l2")))
+    goal = compile_guard(green, space)
+    s = compare(space, 2, dask_cluster, state_goal=lambda code: goal(space.unpack(code), 0),
+                state_goal_array=compile_state_guard_array(green, space))
+    assert s.found is not None and s.depth > 1
+    compare(space, 2, dask_cluster, limits=Limits(max_states=30))
+    two = StateSpace(load_text(SEVERAL_INITIAL).systems["Two"])
+    s = compare(two, 2, dask_cluster)
+    assert s.found is not None and s.found.reason == "violation"

@@ -1,0 +1,67 @@
+"""``--workers`` and ``--scheduler`` end to end: the same verdicts, messages and
+counterexamples as one worker, the workers' statistics in the JSON, a note that says
+what ran partitioned, and a clear error for a bad value."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from ..compose.helpers import lights_text
+from .test_limits import run
+
+CHECKS = """    check never l1.green && l2.yellow
+    check always !(sigG1 && sigG2)
+    check reachable l2.yellow
+    check not reachable l2.broken
+}
+"""
+
+
+@pytest.fixture(scope="module")
+def spec(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    text = lights_text(2, 3).replace("initial red\n",
+                                     "initial red\n    red -> broken when isCar && !isCar\n")
+    path = tmp_path_factory.mktemp("workers") / "lights.fsm"
+    path.write_text(text.removesuffix("}\n") + CHECKS)
+    return path
+
+
+def results(spec: Path, *options: str) -> tuple[list[dict[str, object]], str]:
+    proc = run("check", spec, "--format", "json", *options)
+    assert proc.returncode == 1, proc.stderr  # two checks fail
+    out: list[dict[str, object]] = json.loads(proc.stdout)["results"]
+    return out, proc.stderr
+
+
+@pytest.mark.parametrize("options", [["--workers", "2"], ["--scheduler", "local:2"]])
+def test_check_on_workers_gives_the_single_verdicts(spec: Path, options: list[str]) -> None:
+    if options[0] == "--scheduler":  # one check: each level is a few Dask round trips
+        pytest.importorskip("distributed", reason="the dask extra is not installed")
+        options = [*options, "-k", "never"]
+    single, _ = results(spec, *options[2:])
+    parted, notes = results(spec, *options)
+    assert single[0]["status"] == "fails"
+    assert len(single[0]["counterexample"]["steps"]) > 1  # type: ignore[index]
+    if len(single) > 1:
+        assert [r["status"] for r in single] == ["fails", "fails", "holds", "holds"]
+    for a, b in zip(single, parted, strict=True):
+        assert (a["status"], a["message"], a.get("counterexample")) == \
+            (b["status"], b["message"], b.get("counterexample"))
+        stats = b["statistics"]
+        assert isinstance(stats, dict) and stats["parallel"]["workers"] == 2
+        assert len(stats["parallel"]["worker_memory"]) == 2
+    assert f"{len(single)} search{'es' if len(single) > 1 else ''} ran partitioned on" in notes
+    assert "ltl, ctl, refinement and the other checks run on one worker" in notes
+
+
+def test_info_on_workers_and_bad_values(spec: Path) -> None:
+    proc = run("info", spec, "Lights", "--workers", "2")
+    assert proc.returncode == 0
+    assert "reachable:   81 states" in proc.stdout  # (3K)^N
+    assert "workers:     2 (processes)" in proc.stdout
+    bad = run("info", spec, "Lights", "--workers", "0")
+    assert bad.returncode == 2
+    assert "--workers must be a number of workers (1 or more) or auto, got '0'" in bad.stderr
