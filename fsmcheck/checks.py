@@ -22,6 +22,7 @@ from .symbolic.choice import Engine, current_engine
 from .temporal.ctl import check_ctl
 from .temporal.fairness import Fairness
 from .temporal.ltl import check_ltl
+from .temporal.ltl_normal import FormulaTooLarge
 
 Analysis = Callable[[Spec, CheckSpec], CheckResult]
 
@@ -234,7 +235,10 @@ def run_check(spec: Spec, check: CheckSpec) -> CheckOutcome:
         raise NotImplementedCheck(Diagnostic(
             f"'check {check.kind}' is not implemented in this version of fsmcheck; "
             "it is not reported as holding", check.span))
-    result = analysis(spec, check)
+    try:
+        result = analysis(spec, check)
+    except FormulaTooLarge as err:  # a resource limit, as for every engine: unknown
+        result = CheckResult("unknown", f"{check.text} not decided: {err}")
     if not check.negated or result.status == "unknown":
         return CheckOutcome(check, result.status, result.message, result)
     if result.status == "fails":
