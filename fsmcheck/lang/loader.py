@@ -192,31 +192,33 @@ class _Loader:
         return spec
 
     def python_import(self, ref: str, span: Span, errors: list[Diagnostic],
-                      visible: dict[str, Machine], origin: dict[str, str]) -> None:
-        """``import "py:pkg.module:Name"``: refused without ``--allow-python``."""
+                      visible: dict[str, Machine], origin: dict[str, str]) -> bool:
+        """``import "py:pkg.module:Name"``: refused without ``--allow-python``. Whether
+        the machine was imported (else an error says why)."""
         from ..importers.reference import REFERENCE
 
         if not REFERENCE.match(ref):
             errors.append(Diagnostic(f"'py:{ref}' does not name a Python class: expected "
                                      "py:pkg.module:ClassName", span))
-            return
+            return False
         if not _ALLOW_PYTHON.get():
             errors.append(Diagnostic(
                 f"importing the Python class {ref} would run the code of its module: "
                 "refused", span, "pass --allow-python if you trust this file and the "
                 "module"))
-            return
+            return False
         try:
             imported = _python_spec(ref, span)
         except FsmError as err:
             errors.extend(Diagnostic(d.message, span, d.hint) for d in err.diagnostics)
-            return
+            return False
         for name in imported.own:
             if name in visible and origin[name] != ref:
                 errors.append(Diagnostic(f"machine '{name}' is defined both in "
                                          f"{origin[name]} and in {ref}", span))
             visible[name] = imported.machines[name]
             origin[name] = ref
+        return True
 
     def parse(self, text: str, shown: str, key: Path | None, stack: tuple[Path, ...]
               ) -> FileAst:
@@ -243,11 +245,13 @@ class _Loader:
         visible: dict[str, Machine] = {}
         systems: dict[str, System] = {}
         origin: dict[str, str] = {}
+        unavailable: list[str] = []  # machines of Python imports refused or failed
         base = key.parent if key is not None else Path.cwd()
         for imp in ast.imports:
             if imp.path.startswith(PY_PREFIX):
-                self.python_import(imp.path[len(PY_PREFIX):], imp.span, errors, visible,
-                                   origin)
+                ref = imp.path[len(PY_PREFIX):]
+                if not self.python_import(ref, imp.span, errors, visible, origin):
+                    unavailable.append(ref.rsplit(":", 1)[-1])
                 continue
             target = (base / imp.path)
             resolved = target.resolve()
@@ -353,7 +357,10 @@ class _Loader:
                 hybrids[name] = automaton
                 checks.extend(hchecks)
         if errors:
-            raise FsmSemanticError(_dedupe(errors))
+            # "unknown machine 'Light'" after the import of Light was refused is a
+            # consequence of that error, not another one
+            raise FsmSemanticError(_dedupe([
+                d for d in errors if not any(f"'{n}'" in d.message for n in unavailable)]))
         return Spec(ast.source.path, ast.source, Machines(visible, systems), tuple(own),
                     tuple(checks), systems, hybrids, hierarchies)
 

@@ -218,6 +218,20 @@ def test_a_py_import_in_a_file_needs_allow_python(tmp_path: Path,
     assert "update(red, {stop}) enables no transition" in capsys.readouterr().out
 
 
+def test_a_refused_py_import_is_one_error_not_two(tmp_path: Path,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """The system that composes the machine refused reports no "unknown machine": that
+    would be a consequence of the refusal, not another mistake; other errors stay."""
+    spec = tmp_path / "light.fsm"
+    spec.write_text(FSM + "system S {\n    compose TrafficLightMachine, Missing\n}\n")
+    assert main(["check", str(spec)]) == 2
+    err = capsys.readouterr().err
+    assert err.count(": error: ") == 2, err
+    assert "would run the code of its module: refused" in err
+    assert "unknown machine 'Missing' in system S" in err
+    assert "'TrafficLightMachine'" not in err
+
+
 def test_the_documented_light_refines_light_order(capsys: pytest.CaptureFixture[str],
                                                   monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(ROOT)
