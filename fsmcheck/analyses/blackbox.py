@@ -29,7 +29,9 @@ import selectors
 import shlex
 import subprocess
 import sys
+import threading
 import time
+from collections import deque
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any, Protocol
@@ -187,6 +189,10 @@ class CommandTarget:
         self.timeout = timeout
         self.proc: subprocess.Popen[bytes] | None = None
         self.buffer = b""
+        # The last lines of its standard error, read as they come by a thread: a target
+        # that writes much there would otherwise block once the pipe is full.
+        self.errors: deque[bytes] = deque(maxlen=20)
+        self.drain: threading.Thread | None = None
 
     def reset(self) -> None:
         proc = self.proc
@@ -206,15 +212,16 @@ class CommandTarget:
             raise FsmUsageError(Diagnostic(f"cannot start {self.description}: "
                                            f"{err.strerror or err}")) from None
         self.buffer = b""
+        self.errors = deque(maxlen=20)
+        self.drain = threading.Thread(target=_keep_lines, args=(self.proc.stderr, self.errors),
+                                      daemon=True)
+        self.drain.start()
 
     def _stderr_tail(self) -> str | None:
-        if self.proc is None or self.proc.stderr is None:
-            return None
-        try:
-            text = self.proc.stderr.read().decode("utf-8", "replace").strip()
-        except (OSError, ValueError):
-            return None
-        lines = text.splitlines()
+        """The last line the target wrote on its standard error (once it has exited)."""
+        if self.drain is not None:
+            self.drain.join(timeout=1.0)
+        lines = [s for s in (b.decode("utf-8", "replace").strip() for b in self.errors) if s]
         return f"its standard error ends: {lines[-1][:200]}" if lines else None
 
     def react(self, x: Symbol, history: Sequence[Symbol]) -> Symbol:
@@ -272,6 +279,13 @@ class CommandTarget:
         if proc.poll() is None:
             proc.kill()
         proc.wait()
+
+
+def _keep_lines(stream: Any, lines: deque[bytes]) -> None:
+    """Read ``stream`` to its end, keeping its last lines in ``lines``."""
+    with contextlib.suppress(OSError, ValueError):
+        for line in iter(stream.readline, b""):
+            lines.append(line)
 
 
 class QueryCache:

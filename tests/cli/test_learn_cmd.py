@@ -127,6 +127,8 @@ for line in sys.stdin:
         time.sleep(30)
     if MODE == "crash" and line == "t" and not state:
         sys.exit("boom")
+    if MODE == "chatty":  # more than a pipe holds, at every reaction
+        print("debug: " + "x" * 100_000, file=sys.stderr, flush=True)
     print("on" if state else "off", flush=True)
 """
 
@@ -137,12 +139,14 @@ def _program(tmp_path: Path, mode: str) -> str:
     return f"{sys.executable} {path}"
 
 
-def test_a_command_target_is_learned(tmp_path: Path,
-                                     capsys: pytest.CaptureFixture[str]) -> None:
+@pytest.mark.parametrize("mode", ["ok", "chatty"])  # chatty: its standard error is drained
+def test_a_command_target_is_learned(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                     mode: str) -> None:
     spec = tmp_path / "toggle.fsm"
     spec.write_text(TOGGLE)
-    code, text, _err = run(capsys, "learn", "--command", _program(tmp_path, "ok"), "--reset",
-                           "reset", "--spec", str(spec), "Toggle", "--random-tests", "20")
+    code, text, _err = run(capsys, "learn", "--command", _program(tmp_path, mode), "--reset",
+                           "reset", "--spec", str(spec), "Toggle", "--random-tests", "20",
+                           "--target-timeout", "3")
     assert code == 0, text
     assert "Learned equivalent Toggle ... holds" in text
 
