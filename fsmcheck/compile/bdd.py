@@ -16,7 +16,7 @@ The view of the model is that of :mod:`fsmcheck.compile.z3system`, written in bi
   after it in the same reaction (cascade). Given its position, a reaction's next state
   is a function: the relation ``T(s, x, c, s')`` is one conjunct per member
   (:attr:`Encoding.parts`, conjoined lazily: each variable is quantified right after the
-  last conjunct that reads it) and the reactions themselves (:attr:`Encoding.react`).
+  last conjunct that reads it) and the constraints on every reaction (:attr:`Encoding.first`).
 - Integer expressions are two's-complement bit vectors whose width comes from the bounds
   of their values (so ``+ - *`` never overflow); a comparison is the sign of a
   difference. An assignment outside its variable's range gives no next state: the
@@ -374,6 +374,7 @@ class Encoding:
                 for b in range(a + 1, len(names)):
                     exclusive &= ~(self.signal[names[a]] & self.signal[names[b]])
         reacts = [self._reacts(j) for j in range(len(self.machines))]
+        react = bdd.true  # an interleaving system's: one member reacts, the others idle
         if self.asynchronous:
             react = bdd.false
             for j, r in enumerate(reacts):
@@ -384,18 +385,21 @@ class Encoding:
                         assert code is not None
                         idle &= self.chose(i, code)
                 react |= r & idle
-        else:
-            react = bdd.true
-            for r in reacts:
-                react &= r
-        self.react = react & exclusive & valid
         self.parts: list[Bdd] = []
         bad = bdd.false
         for j in range(len(self.machines)):
             part, broken = self._next(j)
             self.parts.append(part)
             bad |= broken
-        self.violation = self.react & bad
+        # The reactions that leave a range: the conjunction of every member's reactions
+        # is one of the largest BDDs of a synchronous system, made only when some
+        # assignment can leave its range at all.
+        self.violation = bad
+        for r in [react] if self.asynchronous else reacts:
+            if self.violation == bdd.false:
+                break
+            self.violation &= r
+        self.violation &= exclusive & valid
         # The relation as conjuncts: in a synchronous system each member's reactions and
         # next state together (its choice is read by its readers' guards only); in an
         # interleaving one the reactions first (one member reacts: a disjunction).
@@ -576,24 +580,26 @@ class Encoding:
         qs = set(names)
         return self.bdd.exist(qs, u) if qs else u
 
-    def post(self, positions: Bdd) -> Bdd:
+    def post(self, positions: Bdd, also: Mapping[str, str] | None = None) -> Bdd:
         """The states the reactions ``positions`` (or the reactions of the states
-        ``positions``) lead to; other variables, such as an automaton's, are kept."""
+        ``positions``) lead to; other variables, such as an automaton's, are kept (or
+        renamed by ``also`` in the same pass)."""
         u = positions
         steps = [self.first, *(c for c, _ in self.clusters)]
         for part, qs in zip(steps, self.post_quantify, strict=True):
             u = self.and_exists(u, part, qs)
-        return self.rename(u, self.to_now)
+        return self.rename(u, {**self.to_now, **also} if also else self.to_now)
 
-    def rename(self, u: Bdd, names: dict[str, str]) -> Bdd:
+    def rename(self, u: Bdd, names: Mapping[str, str]) -> Bdd:
         """``u`` with the variables renamed (``u`` reads none of the new names)."""
         if BACKEND == "cudd":
             return self.bdd._swap(u, names)  # a swap of neighbours: cheaper than compose
         return self.bdd.let(names, u)
 
-    def pre(self, states: Bdd) -> Bdd:
-        """The reactions that lead into ``states``."""
-        u = self.rename(states, self.to_next)
+    def pre(self, states: Bdd, also: Mapping[str, str] | None = None) -> Bdd:
+        """The reactions that lead into ``states`` (their other variables renamed by
+        ``also`` in the same pass)."""
+        u = self.rename(states, {**self.to_next, **also} if also else self.to_next)
         for part, nxt in self.clusters:
             u = self.and_exists(u, part, nxt)
         return u & self.first

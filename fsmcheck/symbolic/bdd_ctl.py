@@ -54,7 +54,15 @@ from ..model.trace import Trace, format_symbol
 from ..results import CheckResult
 from ..temporal.fairness import Fairness
 from .bdd_fair import Structure
-from .bdd_reach import Assignment, Session, Stopped, broken_model, reach, session
+from .bdd_reach import (
+    Assignment,
+    Session,
+    Stopped,
+    broken_model,
+    positions,
+    reach,
+    session,
+)
 
 
 class Labels:
@@ -133,7 +141,7 @@ def structure(s: Session, fairness: Fairness, shown: str) -> Structure | CheckRe
     s.phase = "fixpoints"
     try:
         fair = [s.enc.boolean(g, None) for g in fairness.guards]
-        return Structure(s, r.reached & s.enc.moves(), r.reached, fair)
+        return Structure(s, positions(s, r), r.reached, fair)
     except Stopped as stop:
         return s.stopped(stop.limit, f"{shown} not decided")
 

@@ -48,16 +48,15 @@ class Structure:
     def __init__(self, s: Session, domain: Bdd, reached: Bdd, fairness: list[Bdd],
                  tableau: Tableau | None = None):
         self.s, self.enc = s, s.enc
-        self.enc.freeze_order()
         self.tableau = tableau if tableau is not None and tableau.now else None
         self.domain = domain
         self.reached = reached
         self.fair_sets = [f & domain for f in fairness]
         self.local = (*self.enc.input_vars, *self.enc.choice_vars)
         self.vars = (*self.enc.position_vars, *(tableau.now if tableau else ()))
-        if self.tableau is not None:
-            self.el_to_next = dict(zip(self.tableau.now, self.tableau.nxt, strict=True))
-            self.el_to_now = dict(zip(self.tableau.nxt, self.tableau.now, strict=True))
+        t = self.tableau
+        self.el_to_next = dict(zip(t.now, t.nxt, strict=True)) if t else {}
+        self.el_to_now = dict(zip(t.nxt, t.now, strict=True)) if t else {}
         self._fair: Bdd | None = None
         self._eg: dict[Bdd, Bdd] = {}
         self._targets: Bdd | None = None
@@ -106,19 +105,18 @@ class Structure:
 
     def into(self, y: Bdd) -> Bdd:
         """What a predecessor of the positions ``y`` leads to: their states (with a
-        tableau, each with the obligations a predecessor passed on, as its own ``el``).
+        tableau, each with the obligations a predecessor passed on, as ``el_n``).
         A position's next state is a function of it, so it has a successor in ``y``
         exactly when its state after the reaction (and its ``el``) is in ``into(y)``."""
         enc, t = self.enc, self.tableau
         if t is None:
             return enc.exist(self.local, y)
-        return enc.rename(enc.and_exists(y, t.constraint, [*self.local, *t.now]),
-                          self.el_to_now)
+        return enc.and_exists(y, t.constraint, [*self.local, *t.now])
 
     def back(self, targets: Bdd) -> Bdd:
         """The positions that lead into ``targets`` (a set :meth:`into` gives)."""
         self.s.tick()
-        return self.enc.pre(targets) & self.domain
+        return self.enc.pre(targets, self.el_to_now) & self.domain
 
     def pre(self, y: Bdd) -> Bdd:
         """The positions with a successor in ``y``."""
@@ -127,10 +125,9 @@ class Structure:
     def post(self, y: Bdd) -> Bdd:
         """The successors of the positions ``y``."""
         enc, t = self.enc, self.tableau
-        states = enc.post(y)
+        states = enc.post(y, self.el_to_next)
         if t is not None:
-            states = enc.and_exists(enc.rename(states, self.el_to_next), t.constraint,
-                                    t.nxt)
+            states = enc.and_exists(states, t.constraint, t.nxt)
         self.s.tick()
         return states & self.domain
 
@@ -170,7 +167,7 @@ class Structure:
         false = self.enc.bdd.false
         if dead is None:
             dead = z & (self.ends | self.back(self.targets & ~self.into(z)))
-        obligations = self.tableau.now if self.tableau else ()
+        obligations = self.tableau.nxt if self.tableau else ()
         while dead != false:
             z &= ~dead
             hit = self.into(dead)

@@ -48,7 +48,7 @@ from ..temporal.fairness import Fairness
 from ..temporal.ltl import holds_on_lasso
 from ..temporal.ltl_normal import simplify
 from .bdd_fair import Structure, Tableau
-from .bdd_reach import Session, Stopped, broken_model, reach, session
+from .bdd_reach import Session, Stopped, broken_model, positions, reach, session
 
 
 class _Elementary:
@@ -132,12 +132,13 @@ def _check(s: Session, formula: Formula, fairness: Fairness, shown: str) -> Chec
     r = reach(s)
     if r.found is not None:
         return broken_model(s, r, shown)
+    domain = positions(s, r)
     s.phase = "tableau"
     negation = simplify(Not(formula))
     t = _Elementary(enc, negation)
     guards = [enc.boolean(g, None) for g in fairness.guards]
     s.phase = "fair EG true"
-    k = Structure(s, r.reached & enc.moves(), r.reached, [*guards, *t.fairness], t.tableau)
+    k = Structure(s, domain, r.reached, [*guards, *t.fairness], t.tableau)
     k.restrict(enc.init & t.top)  # the product reachable from where the negation holds
     starts = enc.init & t.top & k.fair
     runs = fairness.describe()
@@ -146,9 +147,9 @@ def _check(s: Session, formula: Formula, fairness: Fairness, shown: str) -> Chec
                                     f"{len(t.bodies)} variables; {s.figures()})",
                            statistics=s.statistics())
     s.phase = "lasso"
-    positions, loop = k.lasso(k.pick(starts), enc.bdd.true)
-    positions, final = k.run(positions, loop)
-    trace = s.trace(positions, final, loop)
+    run, loop = k.lasso(k.pick(starts), enc.bdd.true)
+    run, final = k.run(run, loop)
+    trace = s.trace(run, final, loop)
     _confirm(s.subject, formula, fairness, trace, loop)
     cycle = len(trace.steps) - loop
     return CheckResult("fails", f"{shown} fails on a run that repeats from step {loop} (a "
