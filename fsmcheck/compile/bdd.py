@@ -258,6 +258,7 @@ class Encoding:
         self.visible = frozenset(o for o in self.outputs if o not in hidden)
         self.bdd = bdd if bdd is not None else manager()
         self.arith = _Arith(self.bdd)
+        self._moves: Bdd | None = None
         self._declare(order)
         self._build()
 
@@ -605,8 +606,11 @@ class Encoding:
         return u & self.first
 
     def moves(self) -> Bdd:
-        """The reactions that have a next state (every variable in its range)."""
-        return self.pre(self.bdd.true)
+        """The reactions that have a next state (every variable in its range), computed
+        once."""
+        if self._moves is None:
+            self._moves = self.pre(self.bdd.true)
+        return self._moves
 
     def states_of(self, positions: Bdd) -> Bdd:
         """The states in which the reactions ``positions`` happen."""

@@ -141,7 +141,7 @@ def structure(s: Session, fairness: Fairness, shown: str) -> Structure | CheckRe
     s.phase = "fixpoints"
     try:
         fair = [s.enc.boolean(g, None) for g in fairness.guards]
-        return Structure(s, positions(s, r), r.reached, fair)
+        return Structure(s, positions(s, r), fair)
     except Stopped as stop:
         return s.stopped(stop.limit, f"{shown} not decided")
 

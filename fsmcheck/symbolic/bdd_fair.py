@@ -41,16 +41,15 @@ class Tableau:
 
 
 class Structure:
-    """The positions ``domain`` of session ``s`` (with a tableau for LTL), which lead
-    into the states ``reached``, and the fairness sets; :attr:`fair` are the positions
-    that start a fair path."""
+    """The positions ``domain`` of session ``s`` (with a tableau for LTL; the reachable
+    reactions that have a next state, or a part of them closed under successors) and the
+    fairness sets; :attr:`fair` are the positions that start a fair path."""
 
-    def __init__(self, s: Session, domain: Bdd, reached: Bdd, fairness: list[Bdd],
+    def __init__(self, s: Session, domain: Bdd, fairness: list[Bdd],
                  tableau: Tableau | None = None):
         self.s, self.enc = s, s.enc
         self.tableau = tableau if tableau is not None and tableau.now else None
         self.domain = domain
-        self.reached = reached
         self.fair_sets = [f & domain for f in fairness]
         self.local = (*self.enc.input_vars, *self.enc.choice_vars)
         self.vars = (*self.enc.position_vars, *(tableau.now if tableau else ()))
@@ -79,11 +78,13 @@ class Structure:
     @property
     def ends(self) -> Bdd:
         """The positions of the domain without a successor in it, computed once: those
-        that lead into a reached state with nothing of the domain there (few, where a
-        preimage of the whole domain would be one of its largest steps). A tableau's
-        obligations make many more of them: :meth:`restrict` finds them otherwise."""
+        that lead into a state without a reaction (with a tableau, or none that meets
+        the obligations they pass on). Every successor of a position of the domain is
+        one, if it has any, so these are the targets that no reaction of the model at
+        all reaches (:meth:`into` of the reactions, a small BDD: it reads no reachable
+        set), where a preimage of the whole domain would be one of the largest steps."""
         if self._ends is None:
-            self._ends = self.back(self.reached & ~self.targets)
+            self._ends = self.back(~self.into(self.enc.moves()))
         return self._ends
 
     def restrict(self, starts: Bdd) -> None:
@@ -94,8 +95,9 @@ class Structure:
         while frontier != self.enc.bdd.false:
             frontier = self.post(frontier) & ~seen
             seen |= frontier
+        dead = self.ends & seen  # ``seen`` holds every successor of its positions
         self.domain = seen
-        self.domain = self.prune(seen, seen & ~self.pre(seen))
+        self.domain = self.prune(seen, dead)
         self.fair_sets = [f & self.domain for f in self.fair_sets]
         self._fair = self._targets = None
         self._ends = self.enc.bdd.false

@@ -138,7 +138,7 @@ def _check(s: Session, formula: Formula, fairness: Fairness, shown: str) -> Chec
     t = _Elementary(enc, negation)
     guards = [enc.boolean(g, None) for g in fairness.guards]
     s.phase = "fair EG true"
-    k = Structure(s, domain, r.reached, [*guards, *t.fairness], t.tableau)
+    k = Structure(s, domain, [*guards, *t.fairness], t.tableau)
     k.restrict(enc.init & t.top)  # the product reachable from where the negation holds
     starts = enc.init & t.top & k.fair
     runs = fairness.describe()
