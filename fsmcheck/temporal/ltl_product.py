@@ -2,10 +2,12 @@
 breadth first.
 
 A product state is a system state ``code`` at a position where the automaton is in
-node ``q``, packed as the *key* ``code * nodes + q``. Its successors are the reactions
-from ``code`` that satisfy ``q``'s literals, each followed by every successor node of
-``q``. An edge's acceptance mask has bit ``k < sets`` when ``q`` is in acceptance set
-``k`` and bit ``sets + j`` when the reaction satisfies fairness guard ``j``.
+node ``q``, packed as the *key* ``code * nodes + q`` (where packed states times nodes
+would not fit 63 bits, ``code`` is the state's number in the order first met). Its
+successors are the reactions from ``code`` that satisfy ``q``'s literals, each followed
+by every successor node of ``q``. An edge's acceptance mask has bit ``k < sets`` when
+``q`` is in acceptance set ``k`` and bit ``sets + j`` when the reaction satisfies
+fairness guard ``j``.
 
 Product states are numbered in the order they are found, breadth first, with parent
 links, so the path to any of them is a shortest one. Unless asked not to, the search
@@ -176,10 +178,15 @@ class Product:
         reason = _vector_reason(space)
         if reason is not None and space.observe_mask:
             reason = _vector_reason(StateSpace(subject))  # the split is done here
-        if reason is None and space.size * self.nq > KEY_LIMIT:
-            # numpy's int64 keys would wrap; the per-state path stops at the first key
-            # that does not fit (_add)
-            reason = "product keys beyond 63 bits"
+        # A packed state times the nodes may not fit the int64 keys (token lights 16:
+        # 10^30 combinations of modes and values): the states met are then numbered
+        # densely, in the order first met, and a key packs that number instead; the
+        # vector path, which computes keys from packed states, is not taken.
+        self.codes: list[int] | None = None  # the packed state of each dense number
+        self.code_number: dict[int, int] = {}
+        if space.size * self.nq > KEY_LIMIT:
+            self.codes = []
+            reason = reason or "product keys beyond 63 bits: states numbered as met"
         self.vector_reason = reason
         self._arrays: _Arrays | None = None
 
@@ -222,9 +229,8 @@ class Product:
     def reactions(self, u: int, v: int) -> list[tuple[int, Edge]]:
         """(acceptance mask, reaction) of every reaction that leads from product state
         ``u`` to product state ``v``, in the order of :meth:`StateSpace.edges`."""
-        g = self.graph
-        cu, qu = divmod(g.keys[u], self.nq)
-        cv, qv = divmod(g.keys[v], self.nq)
+        cu, qu = self._split(u)
+        cv, qv = self._split(v)
         if qv not in self.buchi.successors[qu]:
             return []
         return [(self.acceptance(qu, mask), e) for mask, e in self.letters_of(cu)
@@ -233,12 +239,27 @@ class Product:
     def violating(self, u: int) -> Edge:
         """The first reaction from product state ``u`` that its node allows and that
         leaves a variable's range."""
-        code, q = divmod(self.graph.keys[u], self.nq)
+        code, q = self._split(u)
         return next(e for mask, e in self.letters_of(code)
                     if e.target is None and self.allows(q, mask))
 
     def code(self, i: int) -> int:
-        return self.graph.keys[i] // self.nq
+        return self._split(i)[0]
+
+    def _split(self, i: int) -> tuple[int, int]:
+        """The packed state and the node of product state ``i``."""
+        c, q = divmod(self.graph.keys[i], self.nq)
+        return (c if self.codes is None else self.codes[c]), q
+
+    def _packed(self, code: int) -> int:
+        """What a key packs for the state ``code``: itself, or its dense number."""
+        if self.codes is None:
+            return code
+        n = self.code_number.get(code)
+        if n is None:
+            n = self.code_number[code] = len(self.codes)
+            self.codes.append(code)
+        return n
 
     # -- the search ----------------------------------------------------------------------
 
@@ -266,7 +287,7 @@ class Product:
         g, nq = self.graph, self.nq
         for c in self.space.initial():
             for q in self.buchi.initial:
-                key = c * nq + q
+                key = self._packed(c) * nq + q
                 if key not in self.index:
                     self._add(key, -1)
         if on_goal is not None and self._goals(0, goals, on_goal):
@@ -319,7 +340,7 @@ class Product:
         """Number the successors of state ``i`` and store its edges; False (with
         :attr:`violation` set) at a reaction its node allows that leaves a range."""
         g, b, nq = self.graph, self.buchi, self.nq
-        code, q = divmod(g.keys[i], nq)
+        code, q = self._split(i)
         pos, neg, nexts = b.positive[q], b.negative[q], b.successors[q]
         letters = self.letters_of(code)
         if not letters and q in goals:
@@ -336,7 +357,7 @@ class Product:
                     return False
                 continue
             acc = self.acceptance(q, mask)
-            t = e.target * nq
+            t = self._packed(e.target) * nq
             for q2 in nexts:
                 n = index.get(t + q2)
                 if n is None:

@@ -130,19 +130,26 @@ def test_the_command_line_stops_a_large_automaton(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("order", ["Wide, Toggle", "Toggle, Wide"])
-def test_a_product_too_wide_for_its_keys_is_unknown_not_a_crash(order: str) -> None:
-    """A counter of 2^62 values beside a toggle: the second reaction's state, times the
-    automaton's nodes, does not fit the product's int64 keys. The check says so (and
-    what to use instead) rather than crash, or wrap around in numpy."""
+def test_a_product_too_wide_for_its_keys_numbers_its_states(order: str) -> None:
+    """A counter of 2^62 values (it stops at 3) beside a toggle: a packed state times the
+    automaton's nodes does not fit the product's int64 keys, so the states are numbered
+    as they are met (it was an OverflowError, then 'unknown'; token lights 16, 675
+    reachable states, stopped there). The verdicts are those of the model: ``y`` is
+    emitted at most three times, ``t`` every other reaction; the lasso replays."""
+    from fsmcheck.analyses.statespace import replayed
     from fsmcheck.lang.loader import load_text
 
     spec = load_text(
         "machine Wide {\n input a\n output y\n var x : 0..4611686018427387904 = 0\n"
-        " initial s\n s -> s when a / y do x := x + 1\n s -> s else\n}\n"
+        " initial s\n s -> s when a && x < 3 / y do x := x + 1\n s -> s else\n}\n"
         "machine Toggle {\n output t\n initial p\n p -> q / t\n q -> p\n}\n"
         f"system S {{\n compose {order}\n}}\n")
+    system = spec.machine("S")
     for vector in (None, True):
-        r = check_ltl(spec.machine("S"), T.parse("G F y"), vector=vector)
-        assert r.status == "unknown"
-        assert "more than the 63 the explicit product numbers" in r.message
-        assert "--engine bdd" in r.message
+        r = check_ltl(system, T.parse("G F y"), vector=vector)
+        assert r.status == "fails", r.message
+        assert r.counterexample is not None and r.counterexample.loop_start is not None
+        replayed(system, r.counterexample)
+        for holding in ("F G !y", "G F t"):
+            r = check_ltl(system, T.parse(holding), vector=vector)
+            assert r.status == "holds", (holding, r.message)
