@@ -44,7 +44,7 @@ Examples
 from __future__ import annotations
 
 import warnings
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -98,6 +98,19 @@ def manager(reordering: bool = True) -> Any:
     # costs more than it saves on these models (token lights 32: minutes, against 5 s).
     bdd.configure(reordering=reordering, max_swaps=REORDER_SWAPS, max_vars=REORDER_VARS)
     return bdd
+
+
+def manager_statistics(bdd: Any) -> dict[str, object]:
+    """The figures of manager ``bdd``: live nodes as CUDD keeps count (without the
+    garbage collection an exact count costs: seconds on a large manager), peak nodes,
+    reorderings, variables, the backend."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        raw = bdd.statistics(exact_node_count=False) if BACKEND == "cudd" else {}
+    nodes = int(raw["n_nodes"]) if "n_nodes" in raw else len(bdd)
+    return {"backend": BACKEND, "nodes": nodes,
+            "peak_nodes": int(raw.get("peak_live_nodes", nodes)),
+            "reorderings": int(raw.get("n_reorderings", 0)), "variables": len(bdd.vars)}
 
 
 def _width(lo: int, hi: int) -> int:
@@ -234,7 +247,8 @@ class Encoding:
     """The reactions of ``subject`` (a machine, or a synchronous or interleaving system
     without feedback loops) on one BDD manager."""
 
-    def __init__(self, subject: Machine | System, bdd: Any | None = None):
+    def __init__(self, subject: Machine | System, bdd: Any | None = None,
+                 tick: Callable[[Any], None] | None = None):
         if isinstance(subject, System):
             if subject.cycles:
                 raise Unsupported("systems with feedback loops are not encoded")
@@ -257,6 +271,9 @@ class Encoding:
         self.outputs = tuple(o for m in self.machines for o in m.outputs)
         self.visible = frozenset(o for o in self.outputs if o not in hidden)
         self.bdd = bdd if bdd is not None else manager()
+        # called with the manager after each member's relation and each cluster: a
+        # limit stops a long construction there (by an exception of the caller's)
+        self.tick: Callable[[Any], None] = tick or (lambda bdd: None)
         self.arith = _Arith(self.bdd)
         self._moves: Bdd | None = None
         self._declare(order)
@@ -374,7 +391,10 @@ class Encoding:
             for a in range(len(names)):
                 for b in range(a + 1, len(names)):
                     exclusive &= ~(self.signal[names[a]] & self.signal[names[b]])
-        reacts = [self._reacts(j) for j in range(len(self.machines))]
+        reacts = []
+        for j in range(len(self.machines)):
+            reacts.append(self._reacts(j))
+            self.tick(bdd)
         react = bdd.true  # an interleaving system's: one member reacts, the others idle
         if self.asynchronous:
             react = bdd.false
@@ -390,6 +410,7 @@ class Encoding:
         bad = bdd.false
         for j in range(len(self.machines)):
             part, broken = self._next(j)
+            self.tick(bdd)
             self.parts.append(part)
             bad |= broken
         # The reactions that leave a range: the conjunction of every member's reactions
@@ -479,6 +500,7 @@ class Encoding:
         self.first = first
         self.clusters: list[tuple[Bdd, tuple[str, ...]]] = []
         for j, part in enumerate(parts):
+            self.tick(self.bdd)
             fields = [self.modes[j], *self.variables[j].values()]
             nxt = tuple(n for f in fields for n in f.next)
             if self.clusters:
@@ -655,23 +677,14 @@ class Encoding:
         return self.count(states, self.state_vars)
 
     def nodes(self) -> int:
-        """The live nodes of the manager now, as CUDD keeps count (without the garbage
-        collection an exact count costs: seconds on a large manager)."""
+        """The live nodes of the manager now (:func:`manager_statistics`)."""
         nodes = self.statistics()["nodes"]
         assert isinstance(nodes, int)
         return nodes
 
     def statistics(self) -> dict[str, object]:
         """The manager's figures: live and peak nodes, reorderings, the backend."""
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            raw = self.bdd.statistics(exact_node_count=False) if BACKEND == "cudd" \
-                else {}
-        nodes = int(raw["n_nodes"]) if "n_nodes" in raw else len(self.bdd)
-        return {"backend": BACKEND, "nodes": nodes,
-                "peak_nodes": int(raw.get("peak_live_nodes", nodes)),
-                "reorderings": int(raw.get("n_reorderings", 0)),
-                "variables": len(self.bdd.vars)}
+        return manager_statistics(self.bdd)
 
     # -- concrete values ---------------------------------------------------------------
 

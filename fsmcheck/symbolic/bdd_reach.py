@@ -31,10 +31,18 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..analyses.simulate import reactions
 from ..analyses.statespace import Subject, replayed
-from ..compile.bdd import Bdd, Encoding, Unsupported, backend_name
+from ..compile.bdd import (
+    BACKEND,
+    Bdd,
+    Encoding,
+    Unsupported,
+    backend_name,
+    manager_statistics,
+)
 from ..engine.limits import Budget, Limits, as_budget, limit_text
 from ..model import expr as E
 from ..model.machine import Machine
@@ -71,8 +79,25 @@ class Session:
     reached: Bdd | None = None  # the states reached so far, while reachability runs
 
     def __post_init__(self) -> None:
-        self.enc = Encoding(self.subject)
         self.next_report = time.monotonic() + self.budget.limits.progress_every
+        self.enc = Encoding(self.subject, tick=self._building)
+
+    def _building(self, bdd: Any) -> None:
+        """Raise :class:`Stopped` at a limit while the relation is built (time, memory,
+        live nodes; token lights 64 take seconds there)."""
+        limits = self.budget.limits
+        now = time.monotonic()
+        if limits.max_nodes is not None and now >= self.next_count:
+            self.next_count = now + NODE_COUNT_EVERY
+            nodes = manager_statistics(bdd)["nodes"]
+            assert isinstance(nodes, int)
+            self.peak = max(self.peak, nodes)
+            if nodes > limits.max_nodes:
+                self.budget.reached = "max-nodes"
+                raise Stopped("max-nodes")
+        limit = self.budget.tick(0, 0)
+        if limit is not None:
+            raise Stopped(limit)
 
     def tick(self) -> None:
         """Raise :class:`Stopped` at a limit; report progress when it is due."""
@@ -275,11 +300,19 @@ def positions(s: Session, r: Reach) -> Bdd:
 def session(subject: Subject, limits: Limits | Budget | None, shown: str
             ) -> Session | CheckResult:
     """A session for ``subject``, or the ``unknown`` result that says why there is none."""
+    budget = as_budget(limits)
     try:
-        return Session(subject, as_budget(limits))
+        return Session(subject, budget)
     except Unsupported as err:
         return CheckResult("unknown", f"--engine bdd cannot check {shown}: {err}; "
                                       "use --engine explicit")
+    except Stopped as stop:
+        stats = budget.statistics(0, 0, stop.limit).to_json()
+        stats.update({"engine": "bdd", "backend": BACKEND})
+        return CheckResult("unknown", f"{shown} not decided; stopped at "
+                                      f"{limit_text(stop.limit, budget.limits)} while the "
+                                      f"relation was built (bdd on {backend_name()}, "
+                                      f"{budget.elapsed:.2f} s)", statistics=stats)
 
 
 def _reactions(n: int) -> str:

@@ -117,3 +117,17 @@ def test_a_limit_gives_unknown() -> None:
     assert r.statistics["limit"] == "max-nodes"
     r = check_never_bdd(system, E.Signal("sigQ"), Limits(max_states=3))
     assert r.status == "unknown" and "state limit" in r.message
+
+
+def test_the_limits_stop_the_construction_of_the_relation() -> None:
+    """A node limit smaller than the relation of the intersection's first members stops
+    the check while the relation is built (token lights 64 overran a 20 s limit there,
+    before any image), with the figures; a time limit already passed, likewise."""
+    system = load_file("specs/intersection.fsm").systems["Intersection"]
+    guard = E.And((E.Signal("sigG"), E.Signal("pedG")))
+    r = check_never_bdd(system, guard, Limits(max_nodes=50))
+    assert r.status == "unknown" and "while the relation was built" in r.message, r.message
+    assert r.statistics is not None and r.statistics["limit"] == "max-nodes"
+    r = check_never_bdd(system, guard, Limits(timeout=1e-9))
+    assert r.status == "unknown" and "while the relation was built" in r.message, r.message
+    assert check_never_bdd(system, guard).status == "holds"
