@@ -41,7 +41,15 @@ BITMAP_BITS = 1 << 30  # largest packed space tracked by a bitmap (128 MiB)
 
 
 class _Table:
-    """One member's successor table as flat arrays, grown as local codes are reached."""
+    """One member's successor table as flat arrays, grown as local codes are reached.
+
+    The rows of a local code (care, value, target, outputs) are contiguous, at
+    ``offset[code]``, ``count[code]`` of them; codes are appended in the order they are
+    reached, into arrays whose capacity doubles, so that a search that reaches one new
+    local code per level (a long chain of modes) does not copy the table every level.
+    """
+
+    FIELDS = 5  # care, value, target, emitted outputs, outputs that feed later members
 
     def __init__(self, space: StateSpace, i: int, budget: Budget):
         self.budget = budget
@@ -52,44 +60,47 @@ class _Table:
         self.built = np.zeros(self.size, dtype=bool)
         self.count = np.zeros(self.size, dtype=np.int64)
         self.offset = np.zeros(self.size, dtype=np.int64)
-        self.rows: dict[int, list[tuple[int, int, int, int]]] = {}
-        self.care = self.value = self.target = self.outs = np.zeros(0, dtype=np.int64)
-        self.emits = self.outs
+        self.used = 0
+        self.buffer = np.zeros((self.FIELDS, 0), dtype=np.int64)
+        self.care = self.value = self.target = self.emits = self.outs = self.buffer[0]
         self.violates = False
 
     def ensure(self, digits: I64) -> None:
         missing = digits[~self.built[digits]]
         if missing.size == 0:
             return
+        flat: list[tuple[int, int, int, int]] = []
         # sorted(set(...)), not np.unique: numpy's unique loads numpy.ma (12 ms of a
         # small spec's start-up) to ask whether the array is masked
         for n, code in enumerate(sorted(set(missing.tolist()))):
             if n & 255 == 255:
                 self.budget.require()  # a member's table is Python work, per local code
-            entries = []
+            self.offset[code] = self.used + len(flat)
             for c, v, reactions in self.comp.cubes(code):
                 for r in reactions:
-                    entries.append((c, v, r.target, r.outputs))
-            self.rows[code] = entries
+                    flat.append((c, v, r.target, r.outputs))
+            self.count[code] = self.used + len(flat) - self.offset[code]
             self.built[code] = True
-        self._flatten()
+        self._append(flat)
 
-    def _flatten(self) -> None:
-        flat: list[tuple[int, int, int, int]] = []
-        for code in sorted(self.rows):
-            self.offset[code] = len(flat)
-            self.count[code] = len(self.rows[code])
-            flat.extend(self.rows[code])
-        a = np.array(flat, dtype=np.int64).reshape(-1, 4)
-        self.care, self.value, self.target, self.outs = (a[:, k].copy() for k in range(4))
-        self.emits = self.outs.copy()  # every signal emitted (what a property reads)
-        self.violates = bool((self.target == VIOLATION).any())
-        self.outs &= self.imask  # only what feeds later members matters here
+    def _append(self, flat: list[tuple[int, int, int, int]]) -> None:
+        rows = np.array(flat, dtype=np.int64).reshape(-1, 4).T
+        n, m = self.used, rows.shape[1]
+        if n + m > self.buffer.shape[1]:
+            grown = np.zeros((self.FIELDS, max(2 * self.buffer.shape[1], n + m, 16)),
+                             dtype=np.int64)
+            grown[:, :n] = self.buffer[:, :n]
+            self.buffer = grown
+        self.buffer[:4, n:n + m] = rows
+        self.buffer[4, n:n + m] = rows[3] & self.imask  # what feeds later members
+        self.used = n + m
+        self.care, self.value, self.target, self.emits, self.outs = self.buffer[:, :n + m]
+        self.violates = self.violates or bool((rows[2] == VIOLATION).any())
 
     @property
     def nbytes(self) -> int:
         return int(self.built.nbytes + self.count.nbytes + self.offset.nbytes
-                   + 4 * self.care.nbytes)
+                   + self.buffer.nbytes)
 
 
 class _Column(Sequence[int]):

@@ -139,11 +139,19 @@ class Machine:
     stutter: bool = False
     variables: tuple[Variable, ...] = ()
     span: Span | None = field(default=None, compare=False, hash=False)
+    # the transitions of each state, in order (transitions_from is called per state:
+    # a scan of every transition each time made a machine of 20,000 states quadratic)
+    _leaving: dict[str, tuple[Transition, ...]] = field(
+        init=False, repr=False, compare=False, hash=False)
 
     def __post_init__(self) -> None:
         self._validate_names()
         self._validate_states()
         self._validate_transitions()
+        leaving: dict[str, list[Transition]] = {}
+        for t in self.transitions:
+            leaving.setdefault(t.source, []).append(t)
+        object.__setattr__(self, "_leaving", {s: tuple(ts) for s, ts in leaving.items()})
 
     # -- construction -----------------------------------------------------------------
 
@@ -250,7 +258,7 @@ class Machine:
         return bool(self.variables)
 
     def transitions_from(self, state: str) -> tuple[Transition, ...]:
-        return tuple(t for t in self.transitions if t.source == state)
+        return self._leaving.get(state, ())
 
     def variable(self, name: str) -> Variable:
         for v in self.variables:

@@ -5,10 +5,13 @@ from __future__ import annotations
 import dataclasses
 
 import pytest
+from hypothesis import given, settings
 
 from fsmcheck.errors import ModelError
 from fsmcheck.model import expr as E
 from fsmcheck.model.machine import Machine, Transition, Variable, resolve_else
+
+from ..random_machines import machines
 
 
 def toggle(**changes: object) -> Machine:
@@ -76,3 +79,16 @@ def test_transition_label_in_seed_notation() -> None:
     t = Transition("red", "green", E.And((E.Signal("timeR"), E.Signal("isCar"))),
                    frozenset({"sigG"}))
     assert t.label == "timeR ∧ isCar / sigG"
+
+
+@settings(max_examples=60, deadline=None)
+@given(machines())
+def test_transitions_from_is_the_filter_in_order(m: Machine) -> None:
+    """The index of transitions by source (built once) gives what a scan gives, also
+    after ``dataclasses.replace`` (the index is rebuilt, never copied)."""
+    for s in m.states:
+        assert m.transitions_from(s) == tuple(t for t in m.transitions if t.source == s)
+    kept = m.transitions[: len(m.transitions) // 2]
+    half = dataclasses.replace(m, transitions=kept)
+    for s in m.states:
+        assert half.transitions_from(s) == tuple(t for t in kept if t.source == s)
