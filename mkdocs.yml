@@ -39,6 +39,7 @@ nav:
       - Implementations, tests, learning: implementations.md
       - Hybrid automata (Exercise 7): hybrid.md
       - Performance: performance.md
+      - Parallel and distributed search: parallel.md
   - Reference:
       - The .fsm language: language.md
       - Command-line conventions: cli.md

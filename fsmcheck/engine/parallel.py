@@ -574,10 +574,10 @@ class _Run:
         rate = self.count / seconds if seconds > 0 else 0.0
         last = self.levels[-1]["bytes"] if self.levels else 0
         memory = ", ".join(format_size(m) for m in self.memory)
-        self.report(f"exploring on {describe_workers(self.exchange.parts, self.exchange.kind)}: "
-                    f"{self.count:,} states, depth {self.depth}, {rate:,.0f} states/s; "
-                    f"level {self.depth} exchanged {format_size(last)}; memory per worker "
-                    f"{memory}")
+        where = describe_workers(self.exchange.parts, self.exchange.kind)
+        self.report(f"exploring: {self.count:,} states, depth {self.depth}, {rate:,.0f} "
+                    f"states/s on {where}; level {self.depth} exchanged "
+                    f"{format_size(last)}; memory per worker {memory}")
         self.budget.next_report = time.monotonic() + self.budget.limits.progress_every
 
     def statistics(self) -> dict[str, Any]:

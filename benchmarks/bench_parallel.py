@@ -1,0 +1,204 @@
+"""Benchmark the partitioned search (fsmcheck/engine/parallel.py): speed-up on worker
+processes, the exchange volume per level, and a projection to a cluster.
+
+1. **Speed-up**: lights N K (default 4 20: 12.96 M states, depth 78) searched by the
+   single search and by the partitioned search on 1 and 2 forked worker processes; each
+   the best of ``--repeat`` runs (default 3), with the load average (``os.getloadavg``)
+   read before each. The machine is shared: measure when the load is below 1 (the
+   script says when it is not).
+2. **Exchange volume**: what the 2-worker run sent between workers, per level (the
+   successors sent to their owners, 24 bytes per reaction that crosses: target, key and
+   source; the keys and ranks of the ranking, 16 bytes per new state that crosses).
+3. **Simulation and projection**: the same search on ``--parts`` (default 16) simulated
+   partitions in this process, each partition's steps timed on their own, and the
+   exchange counted; from it, the time and memory of a search of ``--states`` (default
+   10^10) states on ``--machines`` (default 16) machines, under the assumptions printed
+   with the result (cores per machine, network bandwidth, per-level latency, depth).
+
+Run: ``python benchmarks/bench_parallel.py [--lights 4 20] [--repeat 3] [--parts 16]
+[--simulate 4 12]``. Figures, not assertions: the tests check the answers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import time
+from typing import Any
+
+from bench_lights import lights_text  # type: ignore[import-not-found]
+
+from fsmcheck.engine.model import StateSpace
+from fsmcheck.engine.parallel import LocalExchange, explore_partitioned
+from fsmcheck.engine.search import Search, explore
+from fsmcheck.lang.loader import load_text
+
+# The projection's assumptions (printed with it).
+CORES = 16  # cores per machine, one partition each
+BANDWIDTH = 1.25e9  # bytes/s each machine sends and receives at once (10 Gbit/s)
+STEP_LATENCY = 0.005  # seconds per step of a level (4 steps: Dask round trips on a LAN)
+STEPS = 4  # steps per level: expand, merge, rank, settle
+DEPTH = 1_000  # levels of the projected search
+VISITED = 8  # bytes per state of a sorted visited set (a bitmap is impossible at 10^10)
+STORED = 16  # bytes per state an owner keeps: its packed code and its parent's
+MEMCPY = 5e9  # bytes/s a core copies (the sorted visited set's merge each level)
+
+
+def load() -> float:
+    return os.getloadavg()[0]
+
+
+def space_of(n: int, k: int) -> StateSpace:
+    return StateSpace(load_text(lights_text(n, k), f"<lights {n} {k}>").systems["Lights"])
+
+
+def best(runs: int, search: Any) -> tuple[float, float, Search]:
+    """The fastest of ``runs`` searches, the largest load average read before one, and
+    the search."""
+    times, loads = [], []
+    result: Search | None = None
+    for _ in range(runs):
+        loads.append(load())
+        start = time.perf_counter()
+        result = search()
+        times.append(time.perf_counter() - start)
+    assert result is not None
+    return min(times), max(loads), result
+
+
+def speedup(n: int, k: int, runs: int) -> Search:
+    space = space_of(n, k)
+    single_s, single_load, single = best(runs, lambda: explore(space))
+    print(f"lights {n} {k}: {single.count:,} states, {single.transitions:,} reactions, "
+          f"depth {single.depth}")
+    print(f"  single search:       {single_s:6.2f} s  (load {single_load:.2f})")
+    parted: Search | None = None
+    for workers in (1, 2):
+        seconds, at, parted = best(runs, lambda w=workers: explore_partitioned(
+            space, parts=w, where="processes"))
+        assert (parted.count, parted.transitions, parted.depth) == \
+            (single.count, single.transitions, single.depth)
+        print(f"  {workers} worker process{'es' if workers > 1 else ''}:  {seconds:6.2f} s  "
+              f"(load {at:.2f}): speed-up {single_s / seconds:.2f}x")
+    if max(single_load, at) >= 1.0:
+        print("  (the load was 1 or more: others were using the cores; these figures are "
+              "low)")
+    assert parted is not None
+    return parted
+
+
+def exchange(parted: Search) -> None:
+    p = parted.parallel
+    assert p is not None
+    levels = p["levels"]
+    total = p["bytes_exchanged"]
+    print(f"  exchanged by 2 workers: {total / 1e6:,.1f} MB in {len(levels)} levels, "
+          f"{total / parted.count:.1f} bytes per state, "
+          f"{total / parted.transitions:.1f} per reaction")
+    big = max(levels, key=lambda x: x["bytes"])
+    print(f"  largest level: depth {big['depth']}, {big['frontier']:,} states expanded, "
+          f"{big['new']:,} new, {big['bytes'] / 1e6:.1f} MB exchanged")
+    print("  per level (depth: MB):", ", ".join(
+        f"{x['depth']}: {x['bytes'] / 1e6:.1f}" for x in levels[::max(1, len(levels) // 12)]))
+
+
+class TimedExchange(LocalExchange):
+    """Simulated partitions, each one's steps timed on their own."""
+
+    def __init__(self, *args: Any) -> None:
+        super().__init__(*args)
+        self.seconds = [0.0] * self.parts
+
+    def call(self, method: str, args: Any) -> list[dict[str, Any]]:
+        out = []
+        for p, (part, a) in enumerate(zip(self.partitions, args, strict=True)):
+            start = time.process_time()
+            out.append(getattr(part, method)(*a))
+            self.seconds[p] += time.process_time() - start
+        if all(parcels is not None for _s, parcels in out):
+            for q, part in enumerate(self.partitions):
+                part.deliver([parcels[q] for _s, parcels in out])
+        return [summary for summary, _p in out]
+
+
+def simulate(n: int, k: int, parts: int, states: float, machines: int) -> None:
+    from fsmcheck.engine import parallel
+
+    space = space_of(n, k)
+    timed: list[TimedExchange] = []
+
+    def opened(task: Any, where: Any = None) -> TimedExchange:
+        timed.append(TimedExchange(task))
+        return timed[-1]
+
+    original = parallel.open_exchange
+    parallel.open_exchange = opened  # type: ignore[assignment]
+    try:
+        s = explore_partitioned(space, parts=parts, where="simulated")
+    finally:
+        parallel.open_exchange = original
+    p = s.parallel
+    assert p is not None
+    seconds = timed[0].seconds
+    cpu = sum(seconds)
+    per_state = cpu / s.count  # CPU seconds per state, all partitions together
+    crossing = p["bytes_exchanged"] / s.count  # bytes sent between partitions per state
+    memory = max(p["worker_memory"])
+    print(f"\nsimulated: lights {n} {k} on {parts} partitions in one process: "
+          f"{s.count:,} states, depth {s.depth}")
+    print(f"  CPU {cpu:.2f} s in all ({per_state * 1e9:.0f} ns per state), the busiest "
+          f"partition {max(seconds):.2f} s, the idlest {min(seconds):.2f} s "
+          f"(balance {min(seconds) / max(seconds):.2f})")
+    print(f"  exchanged {p['bytes_exchanged'] / 1e6:,.1f} MB: {crossing:.1f} bytes per state "
+          f"({parts - 1}/{parts} of what is sent crosses)")
+    print(f"  memory per partition {memory / 1e6:.1f} MB (bitmap visited sets here: "
+          f"{space.size / 8 / 1e6:.1f} MB each)")
+    cores = machines * CORES
+    sent = p["bytes_exchanged"] / s.count * parts / (parts - 1)  # per state, to anyone
+    wire = sent * (machines - 1) / machines  # what leaves a machine (16 partitions each)
+    compute = states * per_state / cores
+    network = states * wire / (machines * BANDWIDTH)
+    latency = DEPTH * STEPS * STEP_LATENCY
+    # A sorted visited set takes each level's new codes by a merge that copies it: on
+    # average half of a partition's final set, once per level, at MEMCPY bytes/s.
+    merges = DEPTH * (states / cores * VISITED / 2) / MEMCPY
+    stored = states * (STORED + VISITED) / machines
+    level = states / DEPTH  # an average level's new states
+    parcels = level * (s.transitions / s.count) * 24 * 2 / machines  # sent and received
+    print(f"\nprojection: {states:.0e} states on {machines} machines of {CORES} cores "
+          f"({cores} partitions, one per core)")
+    print(f"  assumptions: {per_state * 1e9:.0f} ns of CPU per state (measured above: the "
+          f"same kind of model, {s.transitions / s.count:.2f} reactions per state); "
+          f"{sent:.1f} bytes sent per state, of which {wire:.1f} leave the machine; "
+          f"{BANDWIDTH * 8 / 1e9:.0f} Gbit/s per machine; {STEP_LATENCY * 1e3:.0f} ms per "
+          f"step x {STEPS} steps x {DEPTH:,} levels; {STORED + VISITED} bytes per state "
+          f"stored (code, parent's code, sorted visited set)")
+    total = compute + merges + network + latency
+    print(f"  time: compute {compute:,.0f} s + visited-set merges {merges:,.0f} s + "
+          f"network {network:,.0f} s + latency {latency:,.0f} s = {total:,.0f} s "
+          f"({total / 60:,.1f} min) if none overlaps")
+    print(f"  memory per machine: {stored / 2**30:,.1f} GiB stored + "
+          f"{parcels / 2**30:,.2f} GiB of parcels for an average level "
+          f"({level:,.0f} states; in proportion for a larger one)")
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--lights", nargs=2, type=int, default=[4, 20], metavar=("N", "K"))
+    p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--parts", type=int, default=16)
+    p.add_argument("--simulate", nargs=2, type=int, default=[4, 12], metavar=("N", "K"))
+    p.add_argument("--states", type=float, default=1e10)
+    p.add_argument("--machines", type=int, default=16)
+    p.add_argument("--no-speedup", action="store_true", help="only the simulation")
+    args = p.parse_args()
+    importlib.import_module("numpy")  # its one-time import is start-up, not search
+    print(f"load average at start: {load():.2f} ({os.cpu_count()} cores)")
+    if not args.no_speedup:
+        exchange(speedup(*args.lights, args.repeat))
+    simulate(*args.simulate, args.parts, args.states, args.machines)
+
+
+if __name__ == "__main__":
+    main()
