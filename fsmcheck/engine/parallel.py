@@ -79,14 +79,17 @@ Summary = dict[str, Any]
 
 def owners(codes: I64, parts: int) -> I64:
     """The partition that owns each packed code (uint16): the high bits of the code times
-    a large odd constant, modulo ``parts``, so that neighbouring codes spread out."""
-    h = (codes.astype(np.uint64) * np.uint64(HASH)) >> np.uint64(40)
-    return (h % np.uint64(parts)).astype(np.uint16)
+    a large odd constant (24 bits, so that neighbouring codes spread out), scaled to
+    ``0..parts-1`` by a multiplication (no division)."""
+    if parts == 1:
+        return np.zeros(len(codes), dtype=np.uint16)
+    h = (codes.view(np.uint64) * np.uint64(HASH)) >> np.uint64(40)
+    return ((h * np.uint64(parts)) >> np.uint64(24)).astype(np.uint16)
 
 
 def owner(code: int, parts: int) -> int:
     """:func:`owners` of one code."""
-    return (((code * HASH) & 0xFFFF_FFFF_FFFF_FFFF) >> 40) % parts
+    return ((((code * HASH) & 0xFFFF_FFFF_FFFF_FFFF) >> 40) * parts) >> 24
 
 
 @dataclass(frozen=True, slots=True)
@@ -197,11 +200,15 @@ class Partition:
                 if task.stop_on_violation and bad[:cut].any():
                     cut = int(np.argmax(bad))
                     event = (int(keys[cut]), "violation")
-                bad_keys.append(keys[bad])
-                good = ~bad[:cut]
-                out_t.append(targets[:cut][good])
-                out_k.append(keys[:cut][good])
-                out_s.append(block[src[:cut][good]])
+                if bad.any():
+                    bad_keys.append(keys[bad])
+                    good = np.flatnonzero(~bad[:cut])
+                    targets, keys, src = targets[good], keys[good], src[good]
+                elif cut < len(src):
+                    targets, keys, src = targets[:cut], keys[:cut], src[:cut]
+                out_t.append(targets)
+                out_k.append(keys)
+                out_s.append(block[src])
                 i += len(block)
         except LimitReached as stop:
             return {"limit": stop.limit}, None
@@ -221,12 +228,11 @@ class Partition:
         its share of the ``level`` sources."""
         t, k, s = (np.concatenate([p[j] for p in self.inbox]) for j in range(3))
         self.inbox = []
-        if before is not None:
-            keep = k < before
-            t, k, s = t[keep], k[keep], s[keep]
         fresh = self.visited.fresh(t)
-        t, k, s = t[fresh], k[fresh], s[fresh]
-        order = np.argsort(k, kind="stable")  # the senders' sorted runs, merged
+        if before is not None:
+            fresh &= k < before
+        at = np.flatnonzero(fresh)
+        order = at[np.argsort(k[at], kind="stable")]  # the senders' sorted runs, merged
         first = order[first_occurrences(t[order], self.task.space.size)]  # smallest keys
         self.pending = (t[first], k[first], s[first])
         goal: int | None = None
