@@ -44,6 +44,7 @@ class Info:
     engine: str = ""  # how the engine expanded states: "per-state" or "vector (numpy ...)"
     memory: int = 0  # bytes of the search's visited set, states and parent links
     parallel: dict[str, Any] | None = None  # a partitioned search's workers and exchange
+    bdd: dict[str, Any] | None = None  # ``--engine bdd``: the manager's figures
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -62,6 +63,8 @@ class Info:
             out["limit"] = self.limit
         if self.parallel is not None:
             out["parallel"] = self.parallel
+        if self.bdd is not None:
+            out["bdd"] = self.bdd
         return out
 
 
@@ -78,6 +81,17 @@ def describe(subject: Subject, limits: Limits | None = None) -> Info:
     space = StateSpace(subject)
     search = explore(space, limits or current_limits(), stop_on_violation=False,
                      partitioned=True)
+    return Info(**declared(subject, space), reachable=search.count,
+                transitions=search.transitions, diameter=search.depth,
+                violations=search.violations, complete=search.complete, limit=search.limit,
+                seconds=search.seconds, engine=search.engine, memory=search.memory,
+                parallel=search.parallel)
+
+
+def declared(subject: Subject, space: StateSpace | None = None) -> dict[str, Any]:
+    """The fields of :class:`Info` that no exploration needs: names, signals, declared
+    states and valuations, the initial states."""
+    space = space or StateSpace(subject)
     modes = 1
     valuations = 1
     for c in space.components:
@@ -94,7 +108,7 @@ def describe(subject: Subject, limits: Limits | None = None) -> Info:
         assert isinstance(subject, Machine)
         members, hidden, kind = (), (), "machine"
         variables = tuple(v.name for v in subject.variables)
-    return Info(subject.name, kind, subject.inputs, subject.outputs, hidden, members,
-                variables, modes, valuations, initial, search.count, search.transitions,
-                search.depth, search.violations, search.complete, search.limit, search.seconds,
-                search.engine, search.memory, search.parallel)
+    return {"name": subject.name, "kind": kind, "inputs": subject.inputs,
+            "outputs": subject.outputs, "hidden": hidden, "members": members,
+            "variables": variables, "states": modes, "valuations": valuations,
+            "initial": initial}

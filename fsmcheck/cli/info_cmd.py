@@ -23,6 +23,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.add_argument("file", metavar="FILE", help=FILE_HELP)
     add_machine_argument(p, "name", "NAME")
     p.add_argument("--format", choices=["text", "json"], default="text")
+    p.add_argument("--engine", choices=["explicit", "bdd"], default="explicit",
+                   help="explicit: enumerate the reachable states (default); bdd: count "
+                        "them on binary decision diagrams, exactly, where there are too "
+                        "many to enumerate")
     add_limit_options(p, states="stop exploring after N states (exit 3)")
     add_worker_options(p)
     p.set_defaults(execute=execute)
@@ -32,8 +36,19 @@ def execute(args: argparse.Namespace) -> int:
     limits = limits_of(args)
     spec = load_file(args.file)
     subject = subject_of(spec, subject_name(spec, args.name, "info", "describe"))
-    with workers_of(args, note=False):
-        info = describe(subject, limits)
+    if args.engine == "bdd":
+        from ..compile.bdd import Unsupported
+        from ..symbolic.bdd_reach import describe_bdd
+
+        try:
+            info = describe_bdd(subject, limits)
+        except Unsupported as err:
+            print(f"fsmcheck: info --engine bdd cannot count {subject.name}: {err}; use "
+                  "--engine explicit", file=sys.stderr)
+            return exit_codes.INCONCLUSIVE
+    else:
+        with workers_of(args, note=False):
+            info = describe(subject, limits)
     if args.format == "json":
         jsonout.dump(info.to_json(), sys.stdout)
     else:
@@ -62,10 +77,20 @@ def format_info(i: Info) -> str:
     lines.append(f"  initial:     {names(i.initial)}")
     more = "" if i.complete else f" so far (stopped by {i.limit})"
     lines.append(f"  reachable:   {i.reachable:,} states{more}")
-    lines.append(f"  transitions: {i.transitions:,} (state, input cube, successor)")
+    if i.bdd is None:
+        lines.append(f"  transitions: {i.transitions:,} (state, input cube, successor)")
+    else:
+        lines.append(f"  reactions:   {i.transitions:,} (state, input values, the "
+                     "transition each member takes)")
     lines.append(f"  diameter:    {i.diameter} reactions from an initial state")
-    lines.append(f"  engine:      {i.engine}, {i.memory:,} bytes "
-                 f"({i.memory / max(i.reachable, 1):.1f} per state), {i.seconds:.2f} s")
+    if i.bdd is None:
+        lines.append(f"  engine:      {i.engine}, {i.memory:,} bytes "
+                     f"({i.memory / max(i.reachable, 1):.1f} per state), {i.seconds:.2f} s")
+    else:
+        b = i.bdd
+        lines.append(f"  engine:      {i.engine}: {b['peak_nodes']:,} nodes at the peak, "
+                     f"{b['reorderings']} reorderings, {b['bdd_variables']} variables, "
+                     f"{i.seconds:.2f} s")
     if i.parallel is not None:
         p = i.parallel
         memory = ", ".join(format_size(m) for m in p["worker_memory"])

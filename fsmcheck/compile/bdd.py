@@ -113,6 +113,10 @@ def manager_statistics(bdd: Any) -> dict[str, object]:
             "reorderings": int(raw.get("n_reorderings", 0)), "variables": len(bdd.vars)}
 
 
+def _no_tick(bdd: Any) -> None:
+    """No limits while the relation is built."""
+
+
 def _width(lo: int, hi: int) -> int:
     """Bits of a two's-complement number that holds every value in ``lo..hi``."""
     w = 1
@@ -272,12 +276,17 @@ class Encoding:
         self.visible = frozenset(o for o in self.outputs if o not in hidden)
         self.bdd = bdd if bdd is not None else manager()
         # called with the manager after each member's relation and each cluster: a
-        # limit stops a long construction there (by an exception of the caller's)
-        self.tick: Callable[[Any], None] = tick or (lambda bdd: None)
+        # limit stops a long construction there (by an exception of the caller's); not
+        # kept after it, so that no cycle through the caller holds the manager's nodes
+        # past its own end
+        self.tick: Callable[[Any], None] = tick or _no_tick
         self.arith = _Arith(self.bdd)
         self._moves: Bdd | None = None
         self._declare(order)
-        self._build()
+        try:
+            self._build()
+        finally:
+            self.tick = _no_tick
 
     # -- variables ---------------------------------------------------------------------
 
@@ -670,11 +679,15 @@ class Encoding:
             memo.clear()  # the closure outlives the call: let go of the nodes now
 
     def count_states(self, states: Bdd) -> int:
-        if BACKEND == "cudd":  # CUDD's count is a double: exact below 2^52
-            approx = self.bdd.count(states, nvars=len(self.state_vars))
+        return self.count_over(states, self.state_vars)
+
+    def count_over(self, u: Bdd, names: tuple[str, ...]) -> int:
+        """:meth:`count`, by CUDD where its double is exact (below 2^52)."""
+        if BACKEND == "cudd":
+            approx = self.bdd.count(u, nvars=len(names))
             if approx < 2.0 ** 52:
                 return int(approx)
-        return self.count(states, self.state_vars)
+        return self.count(u, names)
 
     def nodes(self) -> int:
         """The live nodes of the manager now (:func:`manager_statistics`)."""

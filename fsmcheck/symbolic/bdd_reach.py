@@ -33,6 +33,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..analyses.info import Info, declared
 from ..analyses.simulate import reactions
 from ..analyses.statespace import Subject, replayed
 from ..compile.bdd import (
@@ -444,6 +445,56 @@ def reachable_count(subject: Subject, limits: Limits | Budget | None = None) -> 
     except Stopped:
         return None
     return s.states
+
+
+def describe_bdd(subject: Subject, limits: Limits | Budget | None = None) -> Info:
+    """What ``fsmcheck info --engine bdd`` reports: the declared parts, the exact number
+    of reachable states (a Python integer), the reachable reactions (a state, a value
+    of every input, the transition each member takes) and how many leave a range, the
+    depth of the search (the diameter from the initial states), and the manager's
+    figures. A limit leaves the counts of what was reached so far.
+
+    Raises
+    ------
+    Unsupported
+        For a model the encoding does not cover.
+
+    Examples
+    --------
+    >>> from fsmcheck.lang.loader import load_file
+    >>> i = describe_bdd(load_file("specs/intersection.fsm").systems["Intersection"])
+    >>> i.states, i.reachable, i.diameter, i.complete
+    (24, 16, 15, True)
+    """
+    static = declared(subject)
+    budget = as_budget(limits)
+    try:
+        s = Session(subject, budget)
+    except Stopped as stop:
+        return Info(**static, reachable=0, transitions=0, diameter=0, violations=0,
+                    complete=False, limit=stop.limit, seconds=budget.elapsed,
+                    engine=f"bdd on {backend_name()}", memory=budget.peak,
+                    bdd={"backend": BACKEND, "phase": "building the relation"})
+    enc = s.enc
+    limit: str | None = None
+    try:
+        r = reach(s, stop_on_violation=False)
+        reached = r.reached
+    except Stopped as stop:
+        limit = stop.limit
+        reached = s.reached if s.reached is not None else enc.init & enc.valid
+    s.states = enc.count_states(reached)
+    moves = enc.moves()
+    reactions = enc.count_over(reached & moves, enc.position_vars)
+    violations = enc.count_over(reached & enc.violation, enc.position_vars)
+    stats = s.statistics(limit)
+    figures = {k: stats[k] for k in ("backend", "peak_nodes", "nodes", "reorderings",
+                                     "bdd_variables")}
+    return Info(**static, reachable=s.states, transitions=reactions, diameter=s.depth,
+                violations=violations, complete=limit is None, limit=limit,
+                seconds=budget.elapsed, engine=f"bdd on {backend_name()}",
+                memory=int(stats["resident_memory"]),  # type: ignore[call-overload]
+                bdd=figures)
 
 
 def _confirm(subject: Subject, guard: E.Expr, trace: Trace, on_reaction: bool) -> None:

@@ -4,6 +4,7 @@ limit, and a usage error for a bad ``--max-nodes``."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -30,3 +31,22 @@ def test_failures_and_the_node_limit(capsys: pytest.CaptureFixture[str]) -> None
     assert "the BDD node limit (--max-nodes)" in capsys.readouterr().out
     assert main(["check", "specs/liveness.fsm", "--engine", "bdd", "--max-nodes", "0"]) == 2
     assert "--max-nodes must be at least 1" in capsys.readouterr().err
+
+
+def test_info_counts_exactly_beyond_a_double(tmp_path: Path,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    """``info --engine bdd``: sixty members with a flag each, set from an input of its
+    own, reach 2^60 states after one reaction, each with 2^60 reactions: 2^120, counted
+    in Python's integers past the 2^52 where CUDD's double stops being exact. The JSON
+    has the manager's figures, and the text says the same."""
+    members = ", ".join(f"m{k} = Flag(i -> i{k})" for k in range(60))
+    spec = tmp_path / "flags.fsm"
+    spec.write_text("machine Flag {\n    input i\n    var f : bool = false\n    initial s\n"
+                    f"    s -> s do f := i\n}}\nsystem Flags {{\n    compose {members}\n}}\n")
+    assert main(["info", str(spec), "Flags", "--engine", "bdd", "--format", "json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["reachable"] == 2 ** 60 and info["diameter"] == 1 and info["complete"]
+    assert info["transitions"] == 2 ** 120 and info["range_violations"] == 0
+    assert info["bdd"]["backend"] in ("cudd", "autoref") and info["bdd"]["peak_nodes"] > 0
+    assert main(["info", str(spec), "Flags", "--engine", "bdd"]) == 0
+    assert f"reachable:   {2 ** 60:,} states" in capsys.readouterr().out

@@ -10,6 +10,7 @@ from __future__ import annotations
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from fsmcheck.analyses.info import describe
 from fsmcheck.analyses.invariants import check_always, check_never, check_reachable
 from fsmcheck.analyses.statespace import replayed
 from fsmcheck.engine.limits import Limits
@@ -24,6 +25,7 @@ from fsmcheck.symbolic.bdd_reach import (
     check_always_bdd,
     check_never_bdd,
     check_reachable_bdd,
+    describe_bdd,
     reachable_count,
 )
 
@@ -131,3 +133,18 @@ def test_the_limits_stop_the_construction_of_the_relation() -> None:
     r = check_never_bdd(system, guard, Limits(timeout=1e-9))
     assert r.status == "unknown" and "while the relation was built" in r.message, r.message
     assert check_never_bdd(system, guard).status == "holds"
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.data())
+def test_info_counts_agree(data: st.DataObject) -> None:
+    """``info --engine bdd`` against the explicit exploration: the same reachable states,
+    diameter and declared parts, and a range violation where the explicit engine has
+    one."""
+    m = data.draw(st.one_of(machines(max_inputs=2, max_states=4), machines_with_variables(),
+                            composed(), cascades()))
+    bdd, explicit = describe_bdd(m), describe(m)
+    assert bdd.complete and explicit.complete
+    assert (bdd.reachable, bdd.diameter, bdd.states, bdd.initial) == \
+        (explicit.reachable, explicit.diameter, explicit.states, explicit.initial)
+    assert (bdd.violations > 0) == (explicit.violations > 0)
