@@ -56,7 +56,7 @@ def row(model: str, check: str, engine: str, run: object) -> None:
     start = time.perf_counter()
     try:
         r = run()  # type: ignore[operator]
-    except Exception as err:  # the explicit LTL product's keys past 64 bits, say
+    except Exception as err:  # an internal error of an engine: a row, not a crash
         r = CheckResult("error", f"stopped at {type(err).__name__}: {err}")  # type: ignore[arg-type]
     assert isinstance(r, CheckResult)
     seconds = time.perf_counter() - start
