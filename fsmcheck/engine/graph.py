@@ -151,9 +151,10 @@ def reaction_graph(space: StateSpace, search: Search,
     # The frontier expansion lists reactions unsplit: observed inputs are split after.
     plain = space if not space.observe_mask else (
         search.space if not search.space.observe_mask else StateSpace(space.subject))
-    if not wide and _vector_reason(plain) is None:
-        return _by_chunks(space, plain, search, budget)
-    return _by_state(space, search, budget, wide)
+    with space.limited(budget), plain.limited(budget):
+        if not wide and _vector_reason(plain) is None:
+            return _by_chunks(space, plain, search, budget)
+        return _by_state(space, search, budget, wide)
 
 
 def _require(budget: Budget, search: Search, done: int, more: int = 0) -> None:

@@ -9,7 +9,8 @@ which local reaction every member took, so a trace can be written out from it.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 from ..model.machine import Machine, ProductState
@@ -17,6 +18,9 @@ from ..model.signals import Exclusion
 from ..model.system import System
 from ..model.trace import Valuation
 from .component import VIOLATION, Component, LocalReaction
+from .limits import Budget, LimitReached
+
+PULSE = 4096  # reactions of one state built between two looks at the limits
 
 
 @dataclass(frozen=True, slots=True)
@@ -130,6 +134,52 @@ class StateSpace:
         self.size = m_acc  # every combination of member modes and valuations
         self.cycles = self.system.cycles if self.system is not None else ()
         self.internal_mask = sum(self.internal_masks)
+        # The limits of the search under way (set by the engine's searches): a state of
+        # a system of many members with free inputs has a reaction per combination of
+        # their input cubes (2^100 for 100 free toggles), so the limits are looked at
+        # while one state's reactions are built, not only between states.
+        self.budget: Budget | None = None
+        self._states: Callable[[], int] | None = None
+        self._built = 0
+
+    @contextmanager
+    def limited(self, budget: Budget, states: Callable[[], int] | None = None
+                ) -> Iterator[None]:
+        """Within the block, :meth:`pulse` looks at ``budget``'s limits (every search
+        that builds reactions runs inside one). ``states()``, the count of states the
+        search holds, is held to the state limit too, with an overshoot of
+        :data:`PULSE` (the search itself stops exactly at the limit between states)."""
+        previous = self.budget, self._states
+        self.budget, self._states = budget, states
+        try:
+            yield
+        finally:
+            self.budget, self._states = previous
+
+    def pulse(self, reactions: int, pending: int = 0) -> None:
+        """Count ``reactions`` built; every :data:`PULSE` of them, look at the limits
+        of :attr:`budget`. ``pending``: the reactions of the state being expanded so
+        far; when they alone exceed the state limit by :data:`PULSE` (they are listed
+        before their targets are numbered), the state limit is reached too.
+
+        Raises
+        ------
+        LimitReached
+            When a limit was reached: the state being expanded is not.
+        """
+        self._built += reactions
+        if self._built < PULSE:
+            return
+        self._built = 0
+        b, states = self.budget, self._states
+        if b is None:
+            return
+        cap = b.limits.max_states
+        held = states() if states is not None else 0
+        if cap is not None and max(held, pending) >= cap + PULSE:
+            raise b.stop("max-states", held)
+        if b.tick() is not None:
+            raise LimitReached(str(b.reached), b, held, 0)
 
     # -- encoding ------------------------------------------------------------------------
 
@@ -206,6 +256,8 @@ class StateSpace:
                             grown.append((ncare, nvalue | (r.outputs & imask),
                                           packed + t * m, broken))
             partial = grown
+            if len(partial) >= PULSE:
+                self.pulse(len(partial), len(partial))
         return [None if broken else packed for _c, _v, packed, broken in partial]
 
     def edges(self, code: int, stuck: list[Stuck] | None = None) -> Iterator[Edge]:
@@ -224,10 +276,15 @@ class StateSpace:
         comps, order, n = self.components, self.order, len(self.components)
         imasks, mult = self.internal_masks, self.mult
         choice: list[LocalReaction | None] = [None] * n
+        made = [0]  # reactions of this state so far
 
         def go(k: int, care: int, value: int, outs: int, packed: int,
                broken: bool) -> Iterator[Edge]:
             if k == n:
+                made[0] += 1
+                self._built += 1
+                if self._built >= PULSE:
+                    self.pulse(0, made[0])
                 yield from self._split(Edge(None if broken else packed, care, value, outs,
                                             tuple(choice)))
                 return
@@ -268,6 +325,7 @@ class StateSpace:
                 read |= c & self.input_mask
         bits = [1 << i for i in range(read.bit_length()) if read >> i & 1]
         for pattern in range(1 << len(bits)):
+            self.pulse(1, pattern)
             care = read
             value = sum(b for j, b in enumerate(bits) if pattern >> j & 1)
             if not self.exclusion.valid_pos(value):

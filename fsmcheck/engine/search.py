@@ -22,6 +22,7 @@ from typing import Any
 
 from .limits import (
     Budget,
+    LimitReached,
     Limits,
     Progress,
     as_budget,
@@ -29,7 +30,7 @@ from .limits import (
     resident_memory,
     use_limits,
 )
-from .model import Edge, StateSpace, Stuck
+from .model import PULSE, Edge, StateSpace, Stuck
 from .workers import Workers, current_workers
 
 StateGoal = Callable[[int], bool]  # packed state -> found?
@@ -154,123 +155,134 @@ def explore(space: StateSpace, limits: Limits | Budget | None = None, *,
                                     edge_goal_array=edge_goal_array,
                                     stop_on_violation=stop_on_violation)
             workers.used.append(f"one worker ({reason})")
-    start = time.monotonic()
-    index: dict[int, int] = {}
-    states: list[int] = []
-    parent = array("q")
-    s = Search(space, states, parent, index, budget=budget)
-    if count_symbols:
-        s.symbol_transitions = 0
-    vectorise = vector is not False and (edge_goal is None or edge_goal_array is not None) \
-        and on_expand is None and _vector_reason(space) is None
-    switch_at = 0 if vector else SWITCH_AT
-    for code in space.initial():
-        if code in index:
-            continue
-        index[code] = len(states)
-        states.append(code)
-        parent.append(-1)
-        if state_goal is not None and state_goal(code):
-            s.found = Found(index[code])
-            return _done(s, start)
-    max_states = budget.limits.max_states
-    successors = space.successors
-    fast = edge_goal is None and on_expand is None and not count_symbols
-    weight = space.symbol_count
-    level_end = len(states)
-    depth = 0
-    i = 0
-    transitions = 0
-    edges = space.edges
-    collect = on_expand is not None
-    tick = budget.tick
-    if vectorise and switch_at == 0:
-        from .vector import continue_search
-        return continue_search(s, budget, start, level_start=0, level_end=level_end,
-                               depth=0, transitions=0, state_goal=state_goal,
-                               state_goal_array=state_goal_array, edge_goal=edge_goal,
-                               edge_goal_array=edge_goal_array,
-                               stop_on_violation=stop_on_violation)
-    while i < len(states):
-        if i == level_end:
-            if vectorise and len(states) >= switch_at:
-                from .vector import continue_search
-                return continue_search(s, budget, start, level_start=i, level_end=i,
-                                       depth=depth, transitions=transitions,
-                                       state_goal=state_goal,
-                                       state_goal_array=state_goal_array,
-                                       edge_goal=edge_goal, edge_goal_array=edge_goal_array,
-                                       stop_on_violation=stop_on_violation)
-            depth += 1
-            level_end = len(states)
-        code = states[i]
-        if fast:
-            targets = successors(code)
-            transitions += len(targets)
-            for t in targets:
-                if t is None:
-                    s.violations += 1
-                    if stop_on_violation:
-                        e = next(e for e in edges(code) if e.target is None)
-                        s.found = Found(i, e, "violation")
+    with space.limited(budget):  # its limits are looked at while reactions are built
+        start = time.monotonic()
+        index: dict[int, int] = {}
+        states: list[int] = []
+        parent = array("q")
+        s = Search(space, states, parent, index, budget=budget)
+        if count_symbols:
+            s.symbol_transitions = 0
+        vectorise = vector is not False and (edge_goal is None or edge_goal_array is not None) \
+            and on_expand is None and _vector_reason(space) is None
+        switch_at = 0 if vector else SWITCH_AT
+        for code in space.initial():
+            if code in index:
+                continue
+            index[code] = len(states)
+            states.append(code)
+            parent.append(-1)
+            if state_goal is not None and state_goal(code):
+                s.found = Found(index[code])
+                return _done(s, start)
+        max_states = budget.limits.max_states
+        # The state limit is looked at after each state's expansion, and within one when
+        # its successors alone overshoot it by PULSE (a state with 2^40 reactions)
+        overshoot = -1 if max_states is None else max_states + PULSE
+        successors = space.successors
+        fast = edge_goal is None and on_expand is None and not count_symbols
+        weight = space.symbol_count
+        level_end = len(states)
+        depth = 0
+        i = 0
+        transitions = 0
+        edges = space.edges
+        collect = on_expand is not None
+        tick = budget.tick
+        if vectorise and switch_at == 0:
+            from .vector import continue_search
+            return continue_search(s, budget, start, level_start=0, level_end=level_end,
+                                   depth=0, transitions=0, state_goal=state_goal,
+                                   state_goal_array=state_goal_array, edge_goal=edge_goal,
+                                   edge_goal_array=edge_goal_array,
+                                   stop_on_violation=stop_on_violation)
+        try:
+            while i < len(states):
+                if i == level_end:
+                    if vectorise and len(states) >= switch_at:
+                        from .vector import continue_search
+                        return continue_search(s, budget, start, level_start=i, level_end=i,
+                                               depth=depth, transitions=transitions,
+                                               state_goal=state_goal,
+                                               state_goal_array=state_goal_array,
+                                               edge_goal=edge_goal, edge_goal_array=edge_goal_array,
+                                               stop_on_violation=stop_on_violation)
+                    depth += 1
+                    level_end = len(states)
+                code = states[i]
+                if fast:
+                    targets = successors(code)
+                    transitions += len(targets)
+                    for t in targets:
+                        if t is None:
+                            s.violations += 1
+                            if stop_on_violation:
+                                e = next(e for e in edges(code) if e.target is None)
+                                s.found = Found(i, e, "violation")
+                                s.transitions, s.depth = transitions, depth
+                                return _done(s, start)
+                            continue
+                        if t not in index:
+                            index[t] = len(states)
+                            states.append(t)
+                            parent.append(i)
+                            if state_goal is not None and state_goal(t):
+                                s.found = Found(index[t])
+                                s.transitions, s.depth = transitions, depth + 1
+                                return _done(s, start)
+                            if len(states) == overshoot:
+                                raise budget.stop("max-states", len(states), depth)
+                    i += 1
+                    if i & 127 == 0 and i < len(states) and tick(len(states), depth) is not None:
+                        s.limit = budget.reached
+                        break
+                    if max_states is not None and len(states) >= max_states and i < len(states):
+                        s.limit = budget.reached = "max-states"
+                        break
+                    continue
+                stuck: list[Stuck] | None = [] if collect else None
+                for e in edges(code, stuck):
+                    transitions += 1
+                    if count_symbols:
+                        s.symbol_transitions = (s.symbol_transitions or 0) + weight(e.care, e.value)
+                    if edge_goal is not None and edge_goal(code, e):
+                        s.found = Found(i, e)
                         s.transitions, s.depth = transitions, depth
                         return _done(s, start)
-                    continue
-                if t not in index:
-                    index[t] = len(states)
-                    states.append(t)
-                    parent.append(i)
-                    if state_goal is not None and state_goal(t):
-                        s.found = Found(index[t])
-                        s.transitions, s.depth = transitions, depth + 1
-                        return _done(s, start)
-            i += 1
-            if i & 127 == 0 and i < len(states) and tick(len(states), depth) is not None:
-                s.limit = budget.reached
-                break
-            if max_states is not None and len(states) >= max_states and i < len(states):
-                s.limit = budget.reached = "max-states"
-                break
-            continue
-        stuck: list[Stuck] | None = [] if collect else None
-        for e in edges(code, stuck):
-            transitions += 1
-            if count_symbols:
-                s.symbol_transitions = (s.symbol_transitions or 0) + weight(e.care, e.value)
-            if edge_goal is not None and edge_goal(code, e):
-                s.found = Found(i, e)
-                s.transitions, s.depth = transitions, depth
-                return _done(s, start)
-            t = e.target
-            if t is None:
-                s.violations += 1
-                if stop_on_violation:
-                    s.found = Found(i, e, "violation")
+                    t = e.target
+                    if t is None:
+                        s.violations += 1
+                        if stop_on_violation:
+                            s.found = Found(i, e, "violation")
+                            s.transitions, s.depth = transitions, depth
+                            return _done(s, start)
+                        continue
+                    if t not in index:
+                        index[t] = len(states)
+                        states.append(t)
+                        parent.append(i)
+                        if state_goal is not None and state_goal(t):
+                            s.found = Found(index[t])
+                            s.transitions, s.depth = transitions, depth + 1
+                            return _done(s, start)
+                        if len(states) == overshoot:
+                            raise budget.stop("max-states", len(states), depth)
+                if collect and on_expand is not None and stuck and on_expand(code, stuck):
+                    s.found = Found(i, None, "stuck", stuck)
                     s.transitions, s.depth = transitions, depth
                     return _done(s, start)
-                continue
-            if t not in index:
-                index[t] = len(states)
-                states.append(t)
-                parent.append(i)
-                if state_goal is not None and state_goal(t):
-                    s.found = Found(index[t])
-                    s.transitions, s.depth = transitions, depth + 1
-                    return _done(s, start)
-        if collect and on_expand is not None and stuck and on_expand(code, stuck):
-            s.found = Found(i, None, "stuck", stuck)
-            s.transitions, s.depth = transitions, depth
-            return _done(s, start)
-        i += 1
-        if i & 127 == 0 and i < len(states) and tick(len(states), depth) is not None:
-            s.limit = budget.reached
-            break
-        if max_states is not None and len(states) >= max_states and i < len(states):
-            s.limit = budget.reached = "max-states"
-            break
-    s.transitions, s.depth = transitions, depth
-    s.complete = s.limit is None
-    return _done(s, start)
+                i += 1
+                if i & 127 == 0 and i < len(states) and tick(len(states), depth) is not None:
+                    s.limit = budget.reached
+                    break
+                if max_states is not None and len(states) >= max_states and i < len(states):
+                    s.limit = budget.reached = "max-states"
+                    break
+        except LimitReached as stop:  # while a state's reactions were built (StateSpace.pulse)
+            s.limit = stop.limit
+        s.transitions, s.depth = transitions, depth
+        s.complete = s.limit is None
+        return _done(s, start)
 
 
 def partition_reason(space: StateSpace, state_goal: StateGoal | None,

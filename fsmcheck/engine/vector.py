@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any, overload
 import numpy as np
 
 from .component import VIOLATION
+from .model import PULSE
 
 if TYPE_CHECKING:
     from .limits import Budget
@@ -284,6 +285,7 @@ class _Expansion:
     def __init__(self, space: StateSpace, budget: Budget, signals: bool = False,
                  symbols: bool = False, cubes: bool = False):
         self.space = space
+        self.budget = budget
         self.signals = signals or cubes  # also give each reaction's present signals
         self.symbols = symbols  # also count the input symbols each reaction covers
         self.weights: I64 | None = None  # those counts, for the last chunk
@@ -318,6 +320,11 @@ class _Expansion:
             digits = (frontier[src] // t.mult) % t.size
             t.ensure(digits)
             cnt = t.count[digits]
+            rows = int(cnt.sum())
+            if rows > PULSE:  # a chunk's reactions multiply with every member that joins
+                if not self.budget.room(TEMPORARIES * rows):
+                    raise self.budget.stop("max-memory")
+                self.space.pulse(rows)
             rep = np.repeat(np.arange(len(src), dtype=np.int64), cnt)
             starts = np.cumsum(cnt) - cnt
             e = np.arange(len(rep), dtype=np.int64) - starts[rep] + t.offset[digits][rep]

@@ -277,8 +277,9 @@ class Product:
         ``"timeout"``, ``"max-memory"``)."""
         self.stop_on_violation = stop_on_violation
         try:
-            return self._explore(budget, goals, on_goal, on_level)
-        except LimitReached as stop:  # building a member's table, or asked by a hook
+            with self.space.limited(budget, lambda: self.graph.count):
+                return self._explore(budget, goals, on_goal, on_level)
+        except LimitReached as stop:  # building a member's table or a state's reactions
             return stop.limit
 
     def _explore(self, budget: Budget, goals: frozenset[int],

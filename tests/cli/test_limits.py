@@ -105,6 +105,18 @@ def wide_text() -> str:
     return "\n".join([*lines, "    check deterministic", "}"]) + "\n"
 
 
+def toggles_text(n: int = 40) -> str:
+    """``n`` toggles, each with an input of its own: every state has 2^n reactions, so
+    the limits must hold while one state's reactions are built."""
+    members = ", ".join(f"t{k} = T(x -> x{k}, y -> y{k})" for k in range(n))
+    return (
+        "machine T {\n  input x\n  output y\n  initial a\n  a -> b when x / y\n"
+        "  a -> a else\n  b -> a when x\n  b -> b else\n}\n"
+        f"system Toggles {{\n  compose {members}\n"
+        f"  check never {' && '.join(f'y{k}' for k in range(n))} && !x0\n"
+        "  check ltl G !(t0.a && t0.b)\n  check ctl AG !(t0.a && t0.b)\n}\n")
+
+
 @pytest.fixture(scope="module")
 def models(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     d = tmp_path_factory.mktemp("limits")
@@ -113,7 +125,8 @@ def models(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         "    check ctl AG !(l1.red && l1.green)\n"
         "    check ltl G (l1.yellow -> F l1.red)\n}\n")
     files = {"lights": lights_with_checks(4, 20) + GUARDED, "wide": wide_text(),
-             "grid": GRID, "small": lights_with_checks(3, 8), "temporal": temporal}
+             "grid": GRID, "small": lights_with_checks(3, 8), "temporal": temporal,
+             "toggles": toggles_text()}
     out = {}
     for name, text in files.items():
         out[name] = d / f"{name}.fsm"
@@ -138,17 +151,17 @@ LIMITS = {
 }
 KINDS = {"lights": ["never", "always", "reachable", "deterministic", "receptive"],
          "wide": ["deterministic"], "grid": ["refines", "simulates", "equivalent"],
-         "temporal": ["ltl", "ctl", "ltl"]}
+         "temporal": ["ltl", "ctl", "ltl"], "toggles": ["never", "ltl", "ctl"]}
 
 
-def assert_stopped(result: dict[str, Any], limit: str, text: str, bound: int = 1000
-                   ) -> None:
+def assert_stopped(result: dict[str, Any], limit: str, text: str,
+                   bound: int | None = 1000) -> None:
     assert result["status"] == "unknown", result
     assert text in result["message"], result["message"]
     stats = result["statistics"]
     assert stats["limit"] == limit, stats
     assert stats["states"] >= 0 and stats["seconds"] >= 0 and stats["resident_memory"] > 0
-    if limit == "max-states":
+    if limit == "max-states" and bound is not None:
         # The engine stops after the state at which it holds the limit (with that
         # state's successors), the other searches before storing one more.
         assert bound <= stats["states"] <= bound + 256
@@ -161,9 +174,11 @@ def assert_stopped(result: dict[str, Any], limit: str, text: str, bound: int = 1
 def test_every_check_line_stops_at_every_limit(models: dict[str, Path], model: str,
                                                limit: str) -> None:
     args, text = LIMITS[limit]
-    bound = 1000
+    bound: int | None = 1000
     if model == "wide" and limit == "max-states":
         args, bound = ["--max-states", "5"], 5  # z3 counts the 40 states it examines
+    if model == "toggles" and limit == "max-states":
+        bound = None  # the first state's 2^40 reactions alone exceed it: any count
     proc = run("check", models[model], *args, "--format", "json")
     assert proc.returncode == 3, proc.stdout + proc.stderr
     results = json.loads(proc.stdout)["results"]
