@@ -21,16 +21,19 @@ partition, each range's keys are merged by one partition, and the ranges' sizes 
 number per partition, through the driver) give every key its global rank.
 
 A level takes these steps, each one a call on every partition (:class:`Partition`),
-with one all-to-all exchange of numpy arrays after the calls that post parcels:
+with one all-to-all exchange of numpy arrays after each of the first three:
 
 1. ``expand``: the partition's frontier, in rank order; parcels of (target, key,
    source) to each owner; the first reaction that ends the search (an edge goal, a
    range violation) is reported, and nothing after it is sent.
 2. ``merge``: an owner filters what it was sent by its visited set, keeps the smallest
-   key per target, and reports its first new state satisfying the state goal.
-3. ``rank_send``/``rank_count``/``rank_back``/``rank_set``: the global ranks (above).
-4. ``commit``: the new states up to where the search stops are stored; they are the next
-   frontier.
+   key per target, reports its first new state satisfying the state goal, and sends
+   each new state's key to the partition that ranks its share of the keys.
+3. ``rank_count``: a share's keys ranked among themselves, the ranks sent back.
+4. ``settle`` (``rank_set`` then ``commit`` under a state limit, which needs the driver
+   to look at the ranks first): the level ranks (a share's rank plus the sizes of the
+   shares before it), then the new states up to where the search stops are stored;
+   they are the next frontier.
 
 What an exchange is differs by where the partitions live: :class:`LocalExchange` (every
 partition in this process, the bytes that would cross counted: the simulation the
