@@ -279,5 +279,7 @@ def format_outcome(o: CheckOutcome, spec: Spec, verbose: bool = False) -> str:
     if trace is not None and (o.status == "fails" or (evidence and o.status == "holds")):
         from .run_cmd import format_trace
 
-        lines.append(format_trace(spec.machines[c.subject], trace, indent="    "))
+        # the subject as such: flattening a system of many members only for the names
+        # of its signals and variables could take longer than the check
+        lines.append(format_trace(subject_of(spec, c.subject), trace, indent="    "))
     return "\n".join(lines)

@@ -10,6 +10,7 @@ from ..analyses.simulate import NondeterministicRunError, all_traces, random_tra
 from ..errors import Diagnostic, FsmUsageError
 from ..lang.loader import load_file
 from ..model.machine import Machine, ProductState, Symbol
+from ..model.system import System
 from ..model.trace import Trace, format_symbol, trace_table
 from . import exit_codes, jsonout, terminal
 from .inputs import parse_inputs, read_inputs_file, validate_inputs
@@ -115,8 +116,9 @@ def print_traces(machine: Machine, traces: list[Trace], truncated: bool, fmt: st
         print(f"(more traces exist; raise --max-traces above {len(traces)} to see them)")
 
 
-def format_trace(machine: Machine, trace: Trace, indent: str = "") -> str:
-    """The trace as a table, then the final state (and why it stopped, if it did)."""
+def format_trace(machine: Machine | System, trace: Trace, indent: str = "") -> str:
+    """The trace of ``machine`` (or of a system, its variables ``member.variable``) as a
+    table, then the final state (and why it stopped, if it did)."""
     names = [v.name for v in machine.variables]
     header = ["step", "state", "input", "output"] + (["vars"] if names else [])
     rows = trace_table(trace, names, machine.inputs, machine.outputs)

@@ -23,7 +23,6 @@ from ..model.machine import (
     Machine,
     ProductState,
     Transition,
-    Variable,
     member_transitions,
 )
 from ..model.rewrite import specialise
@@ -46,9 +45,7 @@ def flatten(system: System) -> Machine:
     internal = system.internal
     hidden = system.hidden
     renames = [_var_names(m) for m in members]
-    variables = tuple(
-        Variable(f"{m.name}.{v.name}", v.low, v.high, v.initial, v.is_bool)
-        for m in members for v in m.machine.variables)
+    variables = system.variables
     states: list[ProductState] = []
     index: dict[tuple[str, ...], ProductState] = {}
     for combo in itertools.product(*(m.machine.states for m in members)):
@@ -139,9 +136,7 @@ def _flatten_explored(system: System) -> Machine:
     search = explore(space, stop_on_violation=False)
     members = system.members
     renames = [_var_names(m) for m in members]
-    variables = tuple(
-        Variable(f"{m.name}.{v.name}", v.low, v.high, v.initial, v.is_bool)
-        for m in members for v in m.machine.variables)
+    variables = system.variables
     states = [ProductState(tuple((m.name, s) for m, s in zip(members, combo, strict=True)))
               for combo in itertools.product(*(m.machine.states for m in members))]
     by_modes = {tuple(p for _m, p in s.parts): s for s in states}

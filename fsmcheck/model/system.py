@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 
 from ..errors import Span
 from . import expr as E
-from .machine import Assignment, Machine, Transition
+from .machine import Assignment, Machine, Transition, Variable
 from .signals import groups, split, value_text, values_of
 
 
@@ -69,6 +69,13 @@ class System:
         """Every member's outputs, except the hidden ones."""
         return tuple(o for m in self.members for o in m.machine.outputs
                      if o not in self.hidden)
+
+    @property
+    def variables(self) -> tuple[Variable, ...]:
+        """Every member's variables, named ``member.variable`` (as in the flattened
+        machine and in the system's traces)."""
+        return tuple(Variable(f"{m.name}.{v.name}", v.low, v.high, v.initial, v.is_bool)
+                     for m in self.members for v in m.machine.variables)
 
     @property
     def internal(self) -> frozenset[str]:

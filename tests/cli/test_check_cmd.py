@@ -137,3 +137,27 @@ def test_help_and_version() -> None:
     assert proc.returncode == 0 and "--format" in proc.stdout
     proc = fsmcheck("check")
     assert proc.returncode == 2 and "the following arguments are required: PATH" in proc.stderr
+
+
+def test_a_system_counterexample_is_printed_without_flattening_the_system(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """The trace table of a system's counterexample needs only its signals and its
+    members' variables: flattening 100 free toggles (2^100 product states) to print
+    them never ended."""
+    import fsmcheck.lang.lower_system as lower_system
+    from fsmcheck.cli.main import main
+
+    def refuse(system: object) -> None:
+        raise AssertionError("the system was flattened")
+
+    monkeypatch.setattr(lower_system, "flatten", refuse)
+    members = ", ".join(f"t{k} = T(x -> x{k}, y -> y{k})" for k in range(100))
+    spec = tmp_path / "toggles.fsm"
+    spec.write_text("machine T {\n  input x\n  output y\n  var n : 0..1 = 0\n  initial a\n"
+                    "  a -> b when x / y do n := 1\n  a -> a else\n  b -> b\n}\n"
+                    f"system S {{\n  compose {members}\n  check never y7\n}}\n")
+    assert main(["check", str(spec), "--engine", "bdd"]) == 1
+    out = capsys.readouterr().out
+    assert "check never y7 ... FAILS" in out
+    assert "t7.n=0" in out and "final: (" in out  # the members' variables, by their names
