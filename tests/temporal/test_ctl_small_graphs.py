@@ -70,20 +70,26 @@ def test_components_and_breadth_first_order_are_scipys(g: Edges, data: st.DataOb
     assert [parent[v] for v in order[1:]] == [int(s_parent[v]) for v in s_order[1:]]
 
 
-@settings(max_examples=120, deadline=None)
-@given(st.one_of(machines(max_inputs=2, max_states=4), machines_with_variables()),
-       ctl_formulas(max_leaves=5), st.booleans())
-def test_the_python_path_gives_scipys_verdicts_and_evidence(m, f, fair) -> None:  # type: ignore[no-untyped-def]
+def same_with_and_without_the_python_path(check, module, m, f, fair) -> None:  # type: ignore[no-untyped-def]
+    """``check`` on ``m`` gives the same verdict, message and evidence with the Python
+    search of small graphs and with ``module.SMALL`` forcing the numpy/scipy one."""
     fairness = Fairness((m.transitions[0].guard,)) if fair and m.transitions else Fairness()
-    small = check_ctl(m, f, fairness)
+    small = check(m, f, fairness)
     mp = pytest.MonkeyPatch()
     try:
-        mp.setattr(ctl_graph, "SMALL", -1)
-        large = check_ctl(m, f, fairness)
+        mp.setattr(module, "SMALL", -1)
+        large = check(m, f, fairness)
     finally:
         mp.undo()
     assert (small.status, small.message) == (large.status, large.message)
     assert small.counterexample == large.counterexample
+
+
+@settings(max_examples=120, deadline=None)
+@given(st.one_of(machines(max_inputs=2, max_states=4), machines_with_variables()),
+       ctl_formulas(max_leaves=5), st.booleans())
+def test_the_python_path_gives_scipys_verdicts_and_evidence(m, f, fair) -> None:  # type: ignore[no-untyped-def]
+    same_with_and_without_the_python_path(check_ctl, ctl_graph, m, f, fair)
 
 
 @settings(max_examples=120, deadline=None)
@@ -92,16 +98,7 @@ def test_the_python_path_gives_scipys_verdicts_and_evidence(m, f, fair) -> None:
 def test_small_lassos_are_numpys(m, f, fair) -> None:  # type: ignore[no-untyped-def]
     """An LTL lasso of a small product is searched in Python (``ltl_lasso.SMALL``): the
     same stem and cycle as the numpy search over the same product."""
-    fairness = Fairness((m.transitions[0].guard,)) if fair and m.transitions else Fairness()
-    small = check_ltl(m, f, fairness)
-    mp = pytest.MonkeyPatch()
-    try:
-        mp.setattr(ltl_lasso, "SMALL", -1)
-        large = check_ltl(m, f, fairness)
-    finally:
-        mp.undo()
-    assert (small.status, small.message) == (large.status, large.message)
-    assert small.counterexample == large.counterexample
+    same_with_and_without_the_python_path(check_ltl, ltl_lasso, m, f, fair)
 
 
 @st.composite
