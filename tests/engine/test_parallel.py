@@ -53,9 +53,16 @@ def same(single: Search, parted: Search) -> None:
         assert [parted.states[i] for i in parted.path(fb.index)] == path
 
 
+def drawn(space: StateSpace) -> StateSpace:
+    """A drawn space that the partitioned search takes (not asynchronous, no feedback
+    loops: the numpy expansion); hypothesis draws another one otherwise."""
+    assume(expansion_of(space) == "vector (numpy)")
+    return space
+
+
 def compare(space: StateSpace, parts: int, where: object = "simulated", **kw: object
             ) -> Search:
-    assume(expansion_of(space) == "vector (numpy)")  # not async, no feedback loops
+    assert expansion_of(space) == "vector (numpy)", "the partitioned search needs it"
     single = explore(space, vector=True, **kw)  # type: ignore[arg-type]
     parted = explore_partitioned(space, parts=parts, where=where, **kw)  # type: ignore[arg-type]
     same(single, parted)
@@ -75,7 +82,7 @@ def test_owners_spread_codes_and_agree_with_one_code() -> None:
 @given(systems(), simulated, st.booleans())
 def test_partitioned_exploration_is_the_single_search(system: System, parts: int,
                                                       stop: bool) -> None:
-    space = StateSpace(system)
+    space = drawn(StateSpace(system))
     s = compare(space, parts, stop_on_violation=stop)
     if s.found is not None:  # a range violation: the counterexample replays, blocked
         trace = replayed(system, trace_to(s, s.found.index, s.found.edge))
@@ -89,7 +96,7 @@ def test_partitioned_goals_are_the_single_search_goals(data: st.DataObject, part
     system = data.draw(systems())
     g = data.draw(properties(system))
     if E.signals_of(g):  # a property of reactions: an edge goal
-        space = StateSpace(system, E.signals_of(g))
+        space = drawn(StateSpace(system, E.signals_of(g)))
         test = compile_guard(g, space)
 
         def goal(code: int, e: Edge) -> bool:
@@ -99,7 +106,7 @@ def test_partitioned_goals_are_the_single_search_goals(data: st.DataObject, part
         s = compare(space, parts, stop_on_violation=stop, edge_goal=goal,
                     edge_goal_array=compile_guard_array(g, space))
     else:
-        space = StateSpace(system)
+        space = drawn(StateSpace(system))
         test = compile_guard(g, space)
         s = compare(space, parts, stop_on_violation=stop,
                     state_goal=lambda code: test(space.unpack(code), 0),
@@ -112,14 +119,14 @@ def test_partitioned_goals_are_the_single_search_goals(data: st.DataObject, part
 @given(systems(), simulated, st.integers(1, 30))
 def test_partitioned_state_limit_stops_where_the_single_search_stops(
         system: System, parts: int, limit: int) -> None:
-    compare(StateSpace(system), parts, stop_on_violation=False,
+    compare(drawn(StateSpace(system)), parts, stop_on_violation=False,
             limits=Limits(max_states=limit))
 
 
 @settings(max_examples=15, deadline=None, phases=PHASES)
 @given(machines(max_states=4, variables=True), simulated)
 def test_partitioned_exploration_of_generated_machines(machine: object, parts: int) -> None:
-    space = StateSpace(machine)  # type: ignore[arg-type]
+    space = drawn(StateSpace(machine))  # type: ignore[arg-type]
     compare(space, parts, stop_on_violation=False)
 
 
