@@ -178,7 +178,7 @@ class StateSpace:
         held = states() if states is not None else 0
         if cap is not None and max(held, pending) >= cap + PULSE:
             raise b.stop("max-states", held)
-        if b.tick() is not None:
+        if b.tick(held) is not None:
             raise LimitReached(str(b.reached), b, held, 0)
 
     # -- encoding ------------------------------------------------------------------------

@@ -155,10 +155,11 @@ def explore(space: StateSpace, limits: Limits | Budget | None = None, *,
                                     edge_goal_array=edge_goal_array,
                                     stop_on_violation=stop_on_violation)
             workers.used.append(f"one worker ({reason})")
-    with space.limited(budget):  # its limits are looked at while reactions are built
+    states: list[int] = []
+    # its limits are looked at while reactions are built, with the states held so far
+    with space.limited(budget, states.__len__):
         start = time.monotonic()
         index: dict[int, int] = {}
-        states: list[int] = []
         parent = array("q")
         s = Search(space, states, parent, index, budget=budget)
         if count_symbols:
