@@ -140,7 +140,6 @@ class StateSpace:
         # while one state's reactions are built, not only between states.
         self.budget: Budget | None = None
         self._states: Callable[[], int] | None = None
-        self._built = 0
 
     @contextmanager
     def limited(self, budget: Budget, states: Callable[[], int] | None = None
@@ -156,21 +155,18 @@ class StateSpace:
         finally:
             self.budget, self._states = previous
 
-    def pulse(self, reactions: int, pending: int = 0) -> None:
-        """Count ``reactions`` built; every :data:`PULSE` of them, look at the limits
-        of :attr:`budget`. ``pending``: the reactions of the state being expanded so
-        far; when they alone exceed the state limit by :data:`PULSE` (they are listed
-        before their targets are numbered), the state limit is reached too.
+    def pulse(self, pending: int = 0) -> None:
+        """Look at the limits of :attr:`budget` (the builders of reactions call this
+        every :data:`PULSE` reactions of one state). ``pending``: the reactions of the
+        state being expanded so far; when they alone exceed the state limit by
+        :data:`PULSE` (they are listed before their targets are numbered), the state
+        limit is reached too.
 
         Raises
         ------
         LimitReached
             When a limit was reached: the state being expanded is not.
         """
-        self._built += reactions
-        if self._built < PULSE:
-            return
-        self._built = 0
         b, states = self.budget, self._states
         if b is None:
             return
@@ -257,7 +253,7 @@ class StateSpace:
                                           packed + t * m, broken))
             partial = grown
             if len(partial) >= PULSE:
-                self.pulse(len(partial), len(partial))
+                self.pulse(len(partial))
         return [None if broken else packed for _c, _v, packed, broken in partial]
 
     def edges(self, code: int, stuck: list[Stuck] | None = None) -> Iterator[Edge]:
@@ -276,15 +272,15 @@ class StateSpace:
         comps, order, n = self.components, self.order, len(self.components)
         imasks, mult = self.internal_masks, self.mult
         choice: list[LocalReaction | None] = [None] * n
-        made = [0]  # reactions of this state so far
+        made = 0  # reactions of this state so far
 
         def go(k: int, care: int, value: int, outs: int, packed: int,
                broken: bool) -> Iterator[Edge]:
+            nonlocal made
             if k == n:
-                made[0] += 1
-                self._built += 1
-                if self._built >= PULSE:
-                    self.pulse(0, made[0])
+                made += 1
+                if made % PULSE == 0:
+                    self.pulse(made)
                 yield from self._split(Edge(None if broken else packed, care, value, outs,
                                             tuple(choice)))
                 return
@@ -325,7 +321,8 @@ class StateSpace:
                 read |= c & self.input_mask
         bits = [1 << i for i in range(read.bit_length()) if read >> i & 1]
         for pattern in range(1 << len(bits)):
-            self.pulse(1, pattern)
+            if pattern % 64 == 63:  # each symbol costs a fixed point: look more often
+                self.pulse(pattern)
             care = read
             value = sum(b for j, b in enumerate(bits) if pattern >> j & 1)
             if not self.exclusion.valid_pos(value):

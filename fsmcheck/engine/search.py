@@ -30,7 +30,7 @@ from .limits import (
     resident_memory,
     use_limits,
 )
-from .model import PULSE, Edge, StateSpace, Stuck
+from .model import Edge, StateSpace, Stuck
 from .workers import Workers, current_workers
 
 StateGoal = Callable[[int], bool]  # packed state -> found?
@@ -177,9 +177,6 @@ def explore(space: StateSpace, limits: Limits | Budget | None = None, *,
                 s.found = Found(index[code])
                 return _done(s, start)
         max_states = budget.limits.max_states
-        # The state limit is looked at after each state's expansion, and within one when
-        # its successors alone overshoot it by PULSE (a state with 2^40 reactions)
-        overshoot = -1 if max_states is None else max_states + PULSE
         successors = space.successors
         fast = edge_goal is None and on_expand is None and not count_symbols
         weight = space.symbol_count
@@ -231,8 +228,6 @@ def explore(space: StateSpace, limits: Limits | Budget | None = None, *,
                                 s.found = Found(index[t])
                                 s.transitions, s.depth = transitions, depth + 1
                                 return _done(s, start)
-                            if len(states) == overshoot:
-                                raise budget.stop("max-states", len(states), depth)
                     i += 1
                     if i & 127 == 0 and i < len(states) and tick(len(states), depth) is not None:
                         s.limit = budget.reached
@@ -266,8 +261,6 @@ def explore(space: StateSpace, limits: Limits | Budget | None = None, *,
                             s.found = Found(index[t])
                             s.transitions, s.depth = transitions, depth + 1
                             return _done(s, start)
-                        if len(states) == overshoot:
-                            raise budget.stop("max-states", len(states), depth)
                 if collect and on_expand is not None and stuck and on_expand(code, stuck):
                     s.found = Found(i, None, "stuck", stuck)
                     s.transitions, s.depth = transitions, depth

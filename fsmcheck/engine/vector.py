@@ -324,7 +324,7 @@ class _Expansion:
             if rows > PULSE:  # a chunk's reactions multiply with every member that joins
                 if not self.budget.room(TEMPORARIES * rows):
                     raise self.budget.stop("max-memory")
-                self.space.pulse(rows)
+                self.space.pulse()  # time and memory (rows of many states)
             rep = np.repeat(np.arange(len(src), dtype=np.int64), cnt)
             starts = np.cumsum(cnt) - cnt
             e = np.arange(len(rep), dtype=np.int64) - starts[rep] + t.offset[digits][rep]

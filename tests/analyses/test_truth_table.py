@@ -62,11 +62,28 @@ def test_not_applied_beyond_its_scope() -> None:
     many = ", ".join(f"s{i}" for i in range(TruthTable.MAX_SIGNALS + 1))
     wide_guard = " && ".join(f"s{i}" for i in range(TruthTable.MAX_SIGNALS + 1))
     spec = load_text(f"""
-        machine Wide {{ input {many}  initial p  p -> p when {wide_guard} }}
-        machine Counted {{ input a  var n : 0..3 = 0  initial p  p -> p when a && n < 3 }}
-        machine Valued {{ input i : {{x, y}}  initial p  p -> p when i == x }}
-        machine Small {{ input a, b  initial p  p -> p when a || !b }}
-    """.replace("  ", "\n"))
+machine Wide {{
+    input {many}
+    initial p
+    p -> p when {wide_guard}
+}}
+machine Counted {{
+    input a
+    var n : 0..3 = 0
+    initial p
+    p -> p when a && n < 3
+}}
+machine Valued {{
+    input i : {{x, y}}
+    initial p
+    p -> p when i == x
+}}
+machine Small {{
+    input a, b
+    initial p
+    p -> p when a || !b
+}}
+""")
     assert [TruthTable.applies(spec.machine(n)) for n in ("Wide", "Counted", "Valued", "Small")
             ] == [False, False, False, True]
 
