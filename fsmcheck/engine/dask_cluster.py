@@ -25,7 +25,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from ..errors import Diagnostic, FsmError
-from .parallel import EXCHANGING, Partition, Summary, Task
+from .parallel import EXCHANGING, Partition, Step, Summary, Task
 
 CONNECT_TIMEOUT = 30  # seconds to reach a scheduler given by --scheduler ADDRESS
 
@@ -91,8 +91,11 @@ class DaskExchange:
         return self.client.submit(fn, *args, workers=[self.workers[part]],
                                   allow_other_workers=False, pure=False)
 
-    def call(self, method: str, args: Sequence[tuple[Any, ...]]) -> list[Summary]:
-        steps = [self._submit(p, _step, self.search, p, method, tuple(args[p]),
+    def run(self, steps: Sequence[Step]) -> list[list[Summary]]:
+        return [self._call(method, args) for method, args in steps]
+
+    def _call(self, method: str, args: tuple[Any, ...]) -> list[Summary]:
+        steps = [self._submit(p, _step, self.search, p, method, tuple(args),
                               *self.inbox[p]) for p in range(self.parts)]
         self.inbox = [[] for _ in self.workers]
         if method in EXCHANGING:  # each parcel a future, on its sender until needed

@@ -55,6 +55,7 @@ state in a sorted array), and the level's parcels while it is exchanged.
 from __future__ import annotations
 
 import contextlib
+import gc
 import mmap
 import multiprocessing
 import threading
@@ -107,10 +108,18 @@ class Task:
     stop_on_violation: bool = True
 
 
-def _split(parts: int, dest: I64, *arrays: I64) -> list[Parcel]:
-    """``arrays`` cut by destination partition, each cut in its original order."""
+HASH_SIGNED = np.int64(HASH - (1 << 64))  # the same multiplier, as an int64
+
+
+def _split(parts: int, codes: I64, *arrays: I64) -> list[Parcel]:
+    """``arrays`` cut by the owner of ``codes``, each cut in its original order."""
     if parts == 1:
         return [tuple(arrays)]
+    if parts == 2:  # the owner is the product's top bit, its sign as an int64
+        second = (codes * HASH_SIGNED) < 0
+        first = ~second
+        return [tuple(a[first] for a in arrays), tuple(a[second] for a in arrays)]
+    dest = owners(codes, parts)
     if parts <= 4:  # a few masks are faster than sorting by destination
         masks = [dest == q for q in range(parts)]
         return [tuple(a[m] for a in arrays) for m in masks]
@@ -118,6 +127,13 @@ def _split(parts: int, dest: I64, *arrays: I64) -> list[Parcel]:
     bounds = np.searchsorted(dest[order], np.arange(parts + 1, dtype=np.uint16))
     sorted_arrays = [a[order] for a in arrays]
     return [tuple(a[bounds[q]:bounds[q + 1]] for a in sorted_arrays) for q in range(parts)]
+
+
+def _column(parcels: Sequence[Parcel], j: int) -> I64:
+    """Array ``j`` of every parcel, one after the other (an empty parcel, ``()``, is
+    what a partition that stopped sends)."""
+    pieces = [p[j] for p in parcels if p]
+    return np.concatenate(pieces) if pieces else np.zeros(0, dtype=np.int64)
 
 
 def _nbytes(parcels: Sequence[Parcel], me: int) -> int:
@@ -146,6 +162,7 @@ class Partition:
         self.inbox: list[Parcel] = []
         self.pending = (empty, empty, empty)  # new states: codes, keys, parents (by key)
         self.pending_ranks = empty
+        self.stored = 0  # the new states of the last level, in every partition
         self._lookup: tuple[I64, I64] | None = None
 
     def deliver(self, parcels: list[Parcel]) -> None:
@@ -167,7 +184,7 @@ class Partition:
         self.frontier, self.ranks = own, mine.astype(np.int64)
         return self._memory(), None
 
-    def expand(self, seconds: float | None) -> tuple[Summary, list[Parcel] | None]:
+    def expand(self, seconds: float | None) -> tuple[Summary, list[Parcel]]:
         """Expand this partition's frontier (``seconds`` left before the timeout)."""
         self.budget.restart(seconds)
         task = self.task
@@ -178,21 +195,23 @@ class Partition:
         out_s: list[I64] = []
         bad_keys: list[I64] = []
         event: tuple[int, str] | None = None
+        stopped = [()] * self.parts  # what a partition that stops sends
         i, chunk = 0, CHUNK
         try:
             while i < len(frontier) and event is None:
                 if i and self.budget.tick() is not None:
-                    return {"limit": self.budget.reached}, None
+                    return {"limit": self.budget.reached}, stopped
                 block = frontier[i:i + chunk]
                 src, targets, bits = self.expansion(block)
                 chunk = max(1, min(CHUNK, EDGES * len(block) // max(len(src), 1)))
                 n = np.bincount(src, minlength=len(block))
                 counts[i:i + len(block)] = n
-                pos = np.arange(len(src), dtype=np.int64) - (np.cumsum(n) - n)[src]
-                if len(pos) and int(pos.max()) > POS_MASK:
+                if len(n) and int(n.max()) > POS_MASK + 1:
                     raise ValueError(f"a state with more than {POS_MASK + 1:,} reactions: "
                                      "too many for a partitioned search")
-                keys = (ranks[i:i + len(block)][src] << POS_BITS) | pos
+                # key = rank << POS_BITS | position among the source's reactions
+                base = (ranks[i:i + len(block)] << POS_BITS) - (np.cumsum(n) - n)
+                keys = base[src] + np.arange(len(src), dtype=np.int64)
                 bad = targets < 0
                 cut = len(src)
                 if task.edge_goal_array is not None:
@@ -214,27 +233,28 @@ class Partition:
                 out_s.append(block[src])
                 i += len(block)
         except LimitReached as stop:
-            return {"limit": stop.limit}, None
+            return {"limit": stop.limit}, stopped
         self.counts = counts
         self.bad_keys = np.concatenate(bad_keys) if bad_keys else np.zeros(0, np.int64)
-        t, k, s = (np.concatenate(x) if x else np.zeros(0, np.int64)
-                   for x in (out_t, out_k, out_s))
-        parcels = _split(self.parts, owners(t, self.parts), t, k, s)
+        t, k, s = (np.concatenate(x) if len(x) != 1 else x[0]
+                   for x in (out_t, out_k, out_s)) if out_t else (np.zeros(0, np.int64),) * 3
+        parcels = _split(self.parts, t, t, k, s)
         return {"limit": None, "event": event, "sent": _nbytes(parcels, self.part),
                 "reactions": len(t)}, parcels
 
-    def merge(self, before: int | None, level: int) -> tuple[Summary, list[Parcel]]:
+    def merge(self, level: int | None) -> tuple[Summary, list[Parcel]]:
         """The new states among what this owner was sent: not visited, each with the
-        smallest key that reaches it (only keys below ``before``, the first reaction that
-        ends the search); the first one satisfying the state goal. Their keys go to the
+        smallest key that reaches it; the first one satisfying the state goal (by key:
+        the driver compares it with the first reaction that ends the search, and
+        :meth:`commit` keeps only the states before it). Their keys go to the
         partitions that rank them: partition ``r`` the keys whose sources' ranks are in
-        its share of the ``level`` sources."""
-        t, k, s = (np.concatenate([p[j] for p in self.inbox]) for j in range(3))
+        its share of the ``level`` sources (None: the states the last level stored, as
+        the ranks' exchange told every partition)."""
+        if level is None:
+            level = self.stored
+        t, k, s = (_column(self.inbox, j) for j in range(3))
         self.inbox = []
-        fresh = self.visited.fresh(t)
-        if before is not None:
-            fresh &= k < before
-        at = np.flatnonzero(fresh)
+        at = np.flatnonzero(self.visited.fresh(t))
         order = at[np.argsort(k[at], kind="stable")]  # the senders' sorted runs, merged
         first = order[first_occurrences(t[order], self.task.space.size)]  # smallest keys
         self.pending = (t[first], k[first], s[first])
@@ -251,22 +271,27 @@ class Partition:
 
     def rank_count(self) -> tuple[Summary, list[Parcel]]:
         """Rank the keys of this partition's share (each sender's already sorted) among
-        themselves, and send each sender the ranks of its keys."""
-        pieces = [p[0] for p in self.inbox]
+        themselves, and send each sender the ranks of its keys, with the share's size
+        (from which every partition knows the shares' offsets)."""
+        pieces = [p[0] if p else np.zeros(0, np.int64) for p in self.inbox]
         self.inbox = []
         merged = np.concatenate(pieces) if pieces else np.zeros(0, np.int64)
         ranks = np.empty(len(merged), dtype=np.int64)
         ranks[np.argsort(merged, kind="stable")] = np.arange(len(merged), dtype=np.int64)
         sizes = np.cumsum([len(p) for p in pieces])[:-1]
-        parcels: list[Parcel] = [(p,) for p in np.split(ranks, sizes)]
+        size = np.array([len(merged)], dtype=np.int64)
+        parcels: list[Parcel] = [(p, size) for p in np.split(ranks, sizes)]
         return {"count": len(merged), "sent": _nbytes(parcels, self.part)}, parcels
 
-    def rank_set(self, offsets: list[int], wanted: int | None) -> tuple[Summary, None]:
+    def rank_set(self, wanted: int | None) -> tuple[Summary, None]:
         """The level ranks of this owner's new states: their ranks in each share, plus
-        the share's ``offsets`` (the keys of the shares before it); the key of the new
+        the share's offset (the sizes of the shares before it); the key of the new
         state of rank ``wanted`` when this owner has it."""
-        self.pending_ranks = np.concatenate(
-            [p[0] + offset for p, offset in zip(self.inbox, offsets, strict=True)])
+        sizes = [int(p[1][0]) for p in self.inbox]
+        offsets = np.cumsum([0, *sizes[:-1]])
+        self.stored = sum(sizes)  # (when nothing cuts the level: see merge)
+        self.pending_ranks = _column(
+            [(p[0] + offset,) for p, offset in zip(self.inbox, offsets, strict=True)], 0)
         self.inbox = []
         key: int | None = None
         if wanted is not None:
@@ -307,11 +332,11 @@ class Partition:
         return {"states": len(codes), "transitions": transitions, "violations": violations,
                 "code": code, **self._memory()}, None
 
-    def settle(self, offsets: list[int], below: int | None, looked: int | None,
+    def settle(self, below: int | None, looked: int | None,
                find: tuple[int | None, int | None] | None) -> tuple[Summary, None]:
         """:meth:`rank_set` then :meth:`commit`, in one step (when no state limit needs
         the driver to look at the ranks first)."""
-        self.rank_set(offsets, None)
+        self.rank_set(None)
         return self.commit(below, looked, find)
 
     # -- the counterexample's path ------------------------------------------------------
@@ -350,6 +375,8 @@ class Partition:
 
 EXCHANGING = frozenset({"expand", "merge", "rank_count"})  # the steps that post parcels
 
+Step = tuple[str, tuple[Any, ...]]  # a method of Partition and its arguments
+
 
 class Exchange(Protocol):
     """The partitions of one search and the all-to-all exchange between them."""
@@ -357,9 +384,10 @@ class Exchange(Protocol):
     parts: int
     kind: str  # "simulated", "processes" or "dask"
 
-    def call(self, method: str, args: Sequence[tuple[Any, ...]]) -> list[Summary]:
-        """Run step ``method`` on every partition (``args[p]`` for partition ``p``); the
-        parcels it posts are delivered before this returns."""
+    def run(self, steps: Sequence[Step]) -> list[list[Summary]]:
+        """Run ``steps`` in order on every partition (the same arguments for each); the
+        parcels a step posts are delivered before the next step. The summaries of each
+        step, by partition."""
         ...
 
     def call_one(self, part: int, method: str, *args: Any) -> Summary:
@@ -380,12 +408,15 @@ class LocalExchange:
         self.parts = task.parts
         self.partitions = [Partition(task, p) for p in range(task.parts)]
 
-    def call(self, method: str, args: Sequence[tuple[Any, ...]]) -> list[Summary]:
-        out = [getattr(part, method)(*a) for part, a in zip(self.partitions, args, strict=True)]
-        if all(parcels is not None for _s, parcels in out):
-            for q, part in enumerate(self.partitions):
-                part.deliver([parcels[q] for _s, parcels in out])
-        return [summary for summary, _p in out]
+    def run(self, steps: Sequence[Step]) -> list[list[Summary]]:
+        out: list[list[Summary]] = []
+        for method, args in steps:
+            done = [getattr(part, method)(*args) for part in self.partitions]
+            if method in EXCHANGING:
+                for q, part in enumerate(self.partitions):
+                    part.deliver([parcels[q] for _s, parcels in done])
+            out.append([summary for summary, _p in done])
+        return out
 
     def call_one(self, part: int, method: str, *args: Any) -> Summary:
         summary: Summary = getattr(self.partitions[part], method)(*args)[0]
@@ -395,39 +426,47 @@ class LocalExchange:
         self.partitions = []
 
 
-MAILBOX = 64 << 20  # bytes of shared memory from each worker to each other one
+MAILBOX = 256 << 20  # bytes of shared memory from one worker to another, at most
+MAILBOXES = 4 << 30  # bytes of address space for every mailbox together, at most
 
 
 class ProcessExchange:
     """One worker process per partition, forked (they inherit the space: nothing is
-    pickled but commands and summaries). The driver sends each worker its step through
-    a pipe; the workers exchange parcels directly: each writes its parcel for another
-    into a shared memory mailbox (:data:`MAILBOX` bytes, mapped before the fork) and
-    says so through a pipe between the two, which carries the parcel itself when it is
-    larger (each worker sends from a thread while it receives)."""
+    pickled but commands and summaries). The driver sends each worker the steps of a
+    level in one message through a pipe; the workers exchange parcels directly: each
+    writes its parcel for another into a shared memory mailbox (mapped before the fork:
+    two per pair of workers, used in turn, so that a worker may write the next parcel
+    while its peer still reads the last) and says so through a pipe between the two;
+    the peer reads the parcel where it lies. A parcel larger than a mailbox goes
+    through the pipe itself (sent from a thread while the worker receives)."""
 
     kind = "processes"
 
     def __init__(self, task: Task):
-        self.parts = task.parts
+        self.parts = parts = task.parts
         ctx = multiprocessing.get_context("fork")
-        ends: list[list[Connection | None]] = [[None] * task.parts for _ in range(task.parts)]
-        for p in range(task.parts):
-            for q in range(p + 1, task.parts):
+        ends: list[list[Connection | None]] = [[None] * parts for _ in range(parts)]
+        for p in range(parts):
+            for q in range(p + 1, parts):
                 ends[p][q], ends[q][p] = ctx.Pipe(duplex=True)
-        box = MAILBOX if task.parts > 1 else 0
-        boxes = [[mmap.mmap(-1, box) if p != q else None for q in range(task.parts)]
-                 for p in range(task.parts)]  # boxes[p][q]: from p to q
+        size = max(1 << 20, min(MAILBOX, MAILBOXES // max(2 * parts * (parts - 1), 1)))
+        # boxes[p][q]: from p to q, two halves used in turn (mapped only where touched)
+        boxes = [[mmap.mmap(-1, 2 * size) if p != q else None for q in range(parts)]
+                 for p in range(parts)]
         self.control: list[Connection] = []
         self.workers: list[Any] = []
-        for p in range(task.parts):
-            mine, theirs = ctx.Pipe(duplex=True)
-            w = ctx.Process(target=_serve, args=(task, p, theirs, ends[p], boxes),
-                            daemon=True, name=f"fsmcheck-partition-{p}")
-            w.start()
-            theirs.close()
-            self.control.append(mine)
-            self.workers.append(w)
+        gc.freeze()  # the driver's objects stay shared with the workers' copies
+        try:
+            for p in range(parts):
+                mine, theirs = ctx.Pipe(duplex=True)
+                w = ctx.Process(target=_serve, args=(task, p, theirs, ends[p], boxes, size),
+                                daemon=True, name=f"fsmcheck-partition-{p}")
+                w.start()
+                theirs.close()
+                self.control.append(mine)
+                self.workers.append(w)
+        finally:
+            gc.unfreeze()
         for row in ends:
             for conn in row:
                 if conn is not None:
@@ -437,25 +476,26 @@ class ProcessExchange:
                 if b is not None:
                     b.close()  # and their own mappings
 
-    def call(self, method: str, args: Sequence[tuple[Any, ...]]) -> list[Summary]:
-        for conn, a in zip(self.control, args, strict=True):
-            conn.send((method, a))
-        return [self._answer(conn) for conn in self.control]
+    def run(self, steps: Sequence[Step]) -> list[list[Summary]]:
+        for conn in self.control:
+            conn.send(list(steps))
+        answers = [self._answer(conn) for conn in self.control]
+        return [[answer[k] for answer in answers] for k in range(len(steps))]
 
     def call_one(self, part: int, method: str, *args: Any) -> Summary:
-        self.control[part].send((method, args))
-        return self._answer(self.control[part])
+        self.control[part].send([(method, args)])
+        return self._answer(self.control[part])[0]
 
     @staticmethod
-    def _answer(conn: Connection) -> Summary:
+    def _answer(conn: Connection) -> list[Summary]:
         try:
             status, value = conn.recv()
         except EOFError:
             raise RuntimeError("a worker process of the partitioned search died") from None
         if status != "ok":
             raise RuntimeError(f"a worker of the partitioned search failed: {value}")
-        summary: Summary = value
-        return summary
+        summaries: list[Summary] = value
+        return summaries
 
     def close(self) -> None:
         for conn in self.control:
@@ -475,9 +515,11 @@ Mailboxes = list[list[mmap.mmap | None]]
 
 
 def _serve(task: Task, part: int, control: Connection, peers: list[Connection | None],
-           boxes: Mailboxes) -> None:
+           boxes: Mailboxes, size: int) -> None:
     """A worker process: the steps the driver asks for, on partition ``part``."""
+    gc.disable()  # numpy arrays make no cycles; the few objects a step makes are freed
     partition = Partition(task, part)
+    mail = _Mail(part, peers, boxes, size)
     while True:
         try:
             message = control.recv()
@@ -485,57 +527,77 @@ def _serve(task: Task, part: int, control: Connection, peers: list[Connection | 
             return
         if message is None:
             return
-        method, args = message
-        try:
-            summary, parcels = getattr(partition, method)(*args)
-            answer: tuple[str, Any] = ("ok", summary)
-        except Exception as err:  # reported by the driver, after the exchange
-            parcels, answer = None, ("error", f"{type(err).__name__}: {err}")
-        if method in EXCHANGING:  # always, so that no peer waits for this one
-            if parcels is None:
-                parcels = [()] * task.parts
-            partition.deliver(_swap(part, parcels, peers, boxes))
-        control.send(answer)
+        summaries: list[Summary] = []
+        failed: str | None = None
+        for method, args in message:
+            parcels: list[Parcel] | None = None
+            if failed is None:
+                try:
+                    summary, parcels = getattr(partition, method)(*args)
+                    summaries.append(summary)
+                except Exception as err:  # reported by the driver, after the exchanges
+                    failed = f"{type(err).__name__}: {err}"
+            if method in EXCHANGING:  # always, so that no peer waits for this one
+                partition.deliver(mail.swap(parcels or [()] * task.parts))
+        control.send(("ok", summaries) if failed is None else ("error", failed))
 
 
-def _swap(me: int, parcels: list[Parcel], peers: list[Connection | None],
-          boxes: Mailboxes) -> list[Parcel]:
-    """Send ``parcels[q]`` to every peer ``q`` and receive theirs (in the order of the
-    partitions, on both sides: no two workers wait for each other). A mailbox is
-    written again only at the next exchange, which the driver starts once every worker
-    has copied out what this one wrote."""
+class _Mail:
+    """A worker's side of the exchange: its mailboxes and the pipes to its peers."""
 
-    def send() -> None:
-        for q, conn in enumerate(peers):
+    def __init__(self, me: int, peers: list[Connection | None], boxes: Mailboxes, size: int):
+        self.me, self.peers, self.boxes, self.size = me, peers, boxes, size
+        self.turn = 0  # which half of each mailbox this exchange uses
+
+    def swap(self, parcels: list[Parcel]) -> list[Parcel]:
+        """Send ``parcels[q]`` to every peer ``q`` and receive theirs (in the order of the
+        partitions). What is received lies in the sender's mailbox until the exchange
+        after next, which the driver starts only when every worker has finished the step
+        that reads it."""
+        me, size = self.me, self.size
+        base = self.turn * size
+        self.turn ^= 1
+        large = []
+        for q, conn in enumerate(self.peers):
             if conn is None:
                 continue
-            box = boxes[me][q]
-            assert box is not None
-            if sum(a.nbytes for a in parcels[q]) > len(box):
-                conn.send(("pipe", parcels[q]))
+            parcel = parcels[q]
+            if sum(a.nbytes for a in parcel) > size:
+                large.append(q)
                 continue
-            header, at = [], 0
-            for a in parcels[q]:
+            box = self.boxes[me][q]
+            assert box is not None
+            header, at = [], base
+            for a in parcel:
                 np.frombuffer(box, dtype=a.dtype, count=len(a), offset=at)[:] = a
                 header.append((a.dtype.str, len(a), at))
                 at += a.nbytes
             conn.send(("box", header))
+        sender = None
+        if large:  # through the pipes, from a thread: the peer may be sending too
+            def send() -> None:
+                for q in large:
+                    conn = self.peers[q]
+                    assert conn is not None
+                    conn.send(("pipe", parcels[q]))
 
-    def receive(q: int, conn: Connection) -> Parcel:
+            sender = threading.Thread(target=send, daemon=True)
+            sender.start()
+        got = [parcels[q] if conn is None else self._receive(q, conn)
+               for q, conn in enumerate(self.peers)]
+        if sender is not None:
+            sender.join()
+        return got
+
+    def _receive(self, q: int, conn: Connection) -> Parcel:
         how, what = conn.recv()
         if how == "pipe":
             parcel: Parcel = what
             return parcel
-        box = boxes[q][me]
+        box = self.boxes[q][self.me]
         assert box is not None
-        return tuple(np.frombuffer(box, dtype=dtype, count=n, offset=at).copy()
+        return tuple(np.frombuffer(box, dtype=dtype, count=n, offset=at)
                      for dtype, n, at in what)
-
-    sender = threading.Thread(target=send, daemon=True)
-    sender.start()
-    got = [parcels[q] if conn is None else receive(q, conn) for q, conn in enumerate(peers)]
-    sender.join()
-    return got
 
 
 def open_exchange(task: Task, where: Any = "processes") -> Exchange:
@@ -645,43 +707,50 @@ def _search(run: _Run, initial: list[int], state_goal: Callable[[int], bool] | N
             edge_goal: Callable[[int, Any], bool] | None, stop_on_violation: bool,
             per_edge: bool) -> Search:
     ex, budget, space = run.exchange, run.budget, run.space
-    every = [()] * ex.parts
-    run.account(ex.call("seed", [(initial,)] * ex.parts))
+    (seeded,) = ex.run([("seed", (initial,))])
+    run.account(seeded)
     run.count = level = len(initial)
     max_states = budget.limits.max_states
+    # Without a state limit (whose cut needs the ranks) or a memory limit (tested between
+    # levels), a level's settling and the next level's expansion go in one message: one
+    # round trip from the driver per level.
+    chained = max_states is None and budget.limits.max_memory is None
+    expanded, merged = ex.run([("expand", (budget.remaining(),)), ("merge", (level,))])
     while True:
-        summaries = ex.call("expand", [(budget.remaining(),)] * ex.parts)
-        limit = next((x["limit"] for x in summaries if x["limit"] is not None), None)
+        limit = next((x["limit"] for x in expanded if x["limit"] is not None), None)
         if limit is not None:
             return _finish(run, [], limit)
-        sent = sum(x["sent"] for x in summaries)
-        events = [x["event"] for x in summaries if x["event"] is not None]
+        sent = sum(x["sent"] for x in expanded) + sum(x["sent"] for x in merged)
+        events = [x["event"] for x in expanded if x["event"] is not None]
         first: tuple[int, str] | None = min(events) if events else None
-        merged = ex.call("merge", [(first[0] if first else None, level)] * ex.parts)
         goals = [x["goal"] for x in merged if x["goal"] is not None]
         goal = min(goals) if goals else None
-        counted = ex.call("rank_count", every)
-        sizes = [x["count"] for x in counted]
-        offsets = [sum(sizes[:r]) for r in range(ex.parts)]
-        sent += sum(x["sent"] for x in merged) + sum(x["sent"] for x in counted)
-        new = sum(sizes)  # (past a goal too: the ranks before it are the same)
+        new = sum(x["new"] for x in merged)  # (past a goal too: the ranks before it agree)
         need = None if max_states is None else max_states - run.count
-        # Where the single search stops in this level, and what it has looked at then.
+        # Where the single search stops in this level, and what it has looked at then:
+        # at the first new state satisfying the state goal, unless a reaction that ends
+        # the search (an edge goal, a range violation) comes before it.
         kind: str | None = None
         key = below = looked = None
-        if goal is not None:
+        if goal is not None and (first is None or goal < first[0]):
             kind, key = "goal", goal
             below, looked = goal + 1, goal if per_edge else goal | POS_MASK
         elif first is not None:
             key, kind = first
             below = key
             looked = key if per_edge or kind == "edge" else key | POS_MASK
+        following = kind is None and chained
         if need is None:
-            find = _find(kind, key)
-            committed = ex.call("settle", [(offsets, below, looked, find)] * ex.parts)
+            steps: list[Step] = [("rank_count", ()), ("settle", (below, looked, _find(kind, key)))]
+            if following:
+                steps += [("expand", (budget.remaining(),)), ("merge", (None,))]
+            done = ex.run(steps)
+            counted, committed = done[0], done[1]
+            if following:
+                expanded, merged = done[2], done[3]
         else:
             wanted = need - 1 if 0 < need <= new else None
-            ranked = ex.call("rank_set", [(offsets, wanted)] * ex.parts)
+            counted, ranked = ex.run([("rank_count", ()), ("rank_set", (wanted,))])
             j: int | None = None
             if need <= 0:  # already there: it stops after the level's first state...
                 if level + sum(x["from_first"] for x in ranked) > 1:  # ...if more remain
@@ -691,7 +760,8 @@ def _search(run: _Run, initial: list[int], state_goal: Callable[[int], bool] | N
             if j is not None and (key is None or j < key >> POS_BITS):
                 kind, below, looked = "max-states", (j + 1) << POS_BITS, \
                     (j << POS_BITS) | POS_MASK
-            committed = ex.call("commit", [(below, looked, _find(kind, key))] * ex.parts)
+            (committed,) = ex.run([("commit", (below, looked, _find(kind, key)))])
+        sent += sum(x["sent"] for x in counted)
         where = next((x["code"] for x in committed if x["code"] is not None), None)
         run.account(committed)
         stored = sum(x["states"] for x in committed)
@@ -729,6 +799,9 @@ def _search(run: _Run, initial: list[int], state_goal: Callable[[int], bool] | N
             return _finish(run, [], budget.reached)
         if budget.limits.max_memory is not None and run.peak > budget.limits.max_memory:
             return _finish(run, [], "max-memory")
+        if not following:
+            expanded, merged = ex.run([("expand", (budget.remaining(),)),
+                                       ("merge", (level,))])
 
 
 def describe_workers(parts: int, kind: str) -> str:

@@ -35,9 +35,13 @@ if TYPE_CHECKING:
 
 I64 = Any  # numpy int64 arrays (numpy's own generic aliases add nothing to read here)
 
-CHUNK = 1 << 17  # frontier states expanded at once, at most
-EDGES = 1 << 19  # reactions expanded at once, about: bounds the temporaries (~60 MB)
+# Chunks are small enough that a chunk's arrays (256 KiB each) stay in a core's cache:
+# lights 4 20 is searched 10% faster than with chunks of 2^19 reactions, and two workers
+# searching at once do not compete for memory bandwidth as much.
+CHUNK = 1 << 15  # frontier states expanded at once, at most
+EDGES = 1 << 15  # reactions expanded at once, about: bounds the temporaries (~4 MB)
 TEMPORARIES = 14 * 8  # bytes per reaction that expanding a chunk holds at its peak
+BYTEMAP_STATES = 1 << 26  # largest packed space tracked a byte per state (64 MiB)
 BITMAP_BITS = 1 << 30  # largest packed space tracked by a bitmap (128 MiB)
 
 
@@ -58,18 +62,24 @@ class _Table:
         self.imask = space.internal_masks[i]
         self.mult = space.mult[i]
         self.size = self.comp.size
-        self.built = np.zeros(self.size, dtype=bool)
-        self.count = np.zeros(self.size, dtype=np.int64)
+        self.unbuilt = self.size  # local codes whose rows are not built yet
+        self.count = np.full(self.size, -1, dtype=np.int64)  # -1: not built yet
         self.offset = np.zeros(self.size, dtype=np.int64)
         self.used = 0
         self.buffer = np.zeros((self.FIELDS, 0), dtype=np.int64)
         self.care = self.value = self.target = self.emits = self.outs = self.buffer[0]
         self.violates = False
 
-    def ensure(self, digits: I64) -> None:
-        missing = digits[~self.built[digits]]
-        if missing.size == 0:
-            return
+    def counts(self, digits: I64) -> I64:
+        """The number of rows of each local code in ``digits``, building the rows of
+        those not built yet (their count is -1 until then)."""
+        cnt = self.count[digits]
+        if self.unbuilt and int(cnt.min(initial=0)) < 0:
+            self._build(digits[cnt < 0])
+            cnt = self.count[digits]
+        return cnt
+
+    def _build(self, missing: I64) -> None:
         flat: list[tuple[int, int, int, int]] = []
         # sorted(set(...)), not np.unique: numpy's unique loads numpy.ma (12 ms of a
         # small spec's start-up) to ask whether the array is masked
@@ -81,7 +91,7 @@ class _Table:
                 for r in reactions:
                     flat.append((c, v, r.target, r.outputs))
             self.count[code] = self.used + len(flat) - self.offset[code]
-            self.built[code] = True
+            self.unbuilt -= 1
         self._append(flat)
 
     def _append(self, flat: list[tuple[int, int, int, int]]) -> None:
@@ -100,8 +110,7 @@ class _Table:
 
     @property
     def nbytes(self) -> int:
-        return int(self.built.nbytes + self.count.nbytes + self.offset.nbytes
-                   + self.buffer.nbytes)
+        return int(self.count.nbytes + self.offset.nbytes + self.buffer.nbytes)
 
 
 class _Column(Sequence[int]):
@@ -218,20 +227,33 @@ class _Index(Mapping[int, int]):
 
 
 class _Visited:
-    """Packed codes already reached: a bitmap, or a sorted array when the space is big."""
+    """Packed codes already reached: a byte per possible state when the packed space is
+    small (:data:`BYTEMAP_STATES`), a bit per possible state up to
+    :data:`BITMAP_BITS`, else a sorted array of the codes reached. (A byte costs eight
+    times a bit, but it is set by a plain assignment, where a bit needs numpy's
+    ``bitwise_or.at``, seven times slower.)"""
 
     def __init__(self, space_size: int, codes: I64, budget: Budget):
-        bitmap_bytes = (space_size + 7) // 8
-        self.bitmap = space_size <= BITMAP_BITS and budget.room(2 * bitmap_bytes)
-        if self.bitmap:
-            self.bits = np.zeros(bitmap_bytes, dtype=np.uint8)
-            self.add(codes)
-        else:
-            self.sorted = np.sort(codes)
+        self.kind = "sorted array"
+        for kind, limit, nbytes in (("bytemap", BYTEMAP_STATES, space_size),
+                                    ("bitmap", BITMAP_BITS, (space_size + 7) // 8)):
+            if space_size <= limit and budget.room(2 * nbytes):
+                self.kind = kind
+                self.bits = np.zeros(nbytes, dtype=np.uint8)
+                self.add(codes)
+                return
+        self.sorted = np.sort(codes)
+
+    @property
+    def bitmap(self) -> bool:
+        """Whether memory is set aside per possible state (not per state reached)."""
+        return self.kind != "sorted array"
 
     def fresh(self, codes: I64) -> I64:
         """A mask of the codes not yet visited."""
-        if self.bitmap:
+        if self.kind == "bytemap":
+            return self.bits[codes] == 0
+        if self.kind == "bitmap":
             return (self.bits[codes >> 3] >> (codes & 7).astype(np.uint8)) & 1 == 0
         if len(self.sorted) == 0:
             return np.ones(len(codes), dtype=bool)
@@ -240,7 +262,9 @@ class _Visited:
 
     def add(self, codes: I64) -> None:
         """Mark ``codes`` (distinct, none visited before) as visited."""
-        if self.bitmap:
+        if self.kind == "bytemap":
+            self.bits[codes] = 1
+        elif self.kind == "bitmap":
             np.bitwise_or.at(self.bits, codes >> 3,
                              np.left_shift(1, codes & 7).astype(np.uint8))
         else:
@@ -250,10 +274,6 @@ class _Visited:
     @property
     def nbytes(self) -> int:
         return int(self.bits.nbytes if self.bitmap else self.sorted.nbytes)
-
-    @property
-    def kind(self) -> str:
-        return "bitmap" if self.bitmap else "sorted array"
 
 
 def first_occurrences(codes: I64, bound: int) -> I64:
@@ -313,21 +333,21 @@ class _Expansion:
         n = len(frontier)
         src = np.arange(n, dtype=np.int64)
         packed = np.zeros(n, dtype=np.int64)
-        broken = np.zeros(n, dtype=bool)
+        broken: I64 | None = None  # which reactions leave a range (None: none so far)
         care = value = outputs = np.zeros(n, dtype=np.int64)
         for k, i in enumerate(self.order):
             t = self.tables[i]
             digits = (frontier[src] // t.mult) % t.size
-            t.ensure(digits)
-            cnt = t.count[digits]
+            cnt = t.counts(digits)
             rows = int(cnt.sum())
             if rows > PULSE:  # a chunk's reactions multiply with every member that joins
                 if not self.budget.room(TEMPORARIES * rows):
                     raise self.budget.stop("max-memory")
                 self.space.pulse()  # time and memory (rows of many states)
             rep = np.repeat(np.arange(len(src), dtype=np.int64), cnt)
-            starts = np.cumsum(cnt) - cnt
-            e = np.arange(len(rep), dtype=np.int64) - starts[rep] + t.offset[digits][rep]
+            # row of each reaction: its source's first row, plus its place among them
+            first_row = t.offset[digits] - (np.cumsum(cnt) - cnt)
+            e = first_row[rep] + np.arange(len(rep), dtype=np.int64)
             if self.track:
                 c, v = t.care[e], t.value[e]
                 ca, va = care[rep], value[rep]
@@ -343,10 +363,11 @@ class _Expansion:
             if t.violates:
                 bad = target == VIOLATION
                 packed = packed[rep] + np.where(bad, 0, target) * t.mult
-                broken = broken[rep] | bad
+                broken = bad if broken is None else broken[rep] | bad
             else:  # no reaction of this member leaves a range: skip the masking
                 packed = packed[rep] + target * t.mult
-                broken = broken[rep]
+                if broken is not None:
+                    broken = broken[rep]
             src = src[rep]
         bits = (value & care & self.bits_mask) | (outputs & self.shown) if self.signals \
             else None
@@ -354,7 +375,7 @@ class _Expansion:
             self.weights = _symbol_counts(self.space, care, value)
         if self.cubes:
             self.cube = (care, value, outputs)
-        return src, np.where(broken, -1, packed), bits
+        return src, packed if broken is None else np.where(broken, -1, packed), bits
 
 
 def _symbol_counts(space: StateSpace, care: I64, value: I64) -> I64:

@@ -39,7 +39,9 @@ from ..compose.test_composition_properties import (
 PHASES = tuple(p for p in Phase if p != Phase.explain)
 # Chunks that split levels, or not (at most this many states, about as many reactions).
 settings_ = st.sampled_from([1, 2, 7, vector.CHUNK])
-visited_sets = st.sampled_from([vector.BITMAP_BITS, 0])  # a bitmap, or sorted arrays
+# a byte per possible state, a bit per possible state, or sorted arrays
+visited_sets = st.sampled_from([(vector.BYTEMAP_STATES, vector.BITMAP_BITS),
+                                (0, vector.BITMAP_BITS), (0, 0)])
 
 
 def same(a: Search, b: Search) -> None:
@@ -53,11 +55,13 @@ def same(a: Search, b: Search) -> None:
         assert (fa.index, fa.reason, fa.edge) == (fb.index, fb.reason, fb.edge)
 
 
-def both(space: StateSpace, chunk: int, bitmap: int, **kw: object) -> tuple[Search, Search]:
+def both(space: StateSpace, chunk: int, visited: tuple[int, int],
+         **kw: object) -> tuple[Search, Search]:
     plain = explore(space, vector=False, **kw)  # type: ignore[arg-type]
     with mock.patch.object(vector, "CHUNK", chunk), \
             mock.patch.object(vector, "EDGES", chunk), \
-            mock.patch.object(vector, "BITMAP_BITS", bitmap), \
+            mock.patch.object(vector, "BYTEMAP_STATES", visited[0]), \
+            mock.patch.object(vector, "BITMAP_BITS", visited[1]), \
             mock.patch.object(vector._Column, "BLOCK", 4):  # states span storage blocks
         fast = explore(space, vector=True, **kw)  # type: ignore[arg-type]
     at_start = fast.found is not None and fast.parent[fast.found.index] == -1 \
@@ -69,10 +73,10 @@ def both(space: StateSpace, chunk: int, bitmap: int, **kw: object) -> tuple[Sear
 
 @settings(max_examples=80, deadline=None, phases=PHASES)
 @given(systems(), settings_, visited_sets, st.booleans())
-def test_vector_search_is_the_per_state_search(system: System, chunk: int, bitmap: int,
+def test_vector_search_is_the_per_state_search(system: System, chunk: int, visited: tuple[int, int],
                                                stop: bool) -> None:
     space = StateSpace(system)
-    plain, fast = both(space, chunk, bitmap, stop_on_violation=stop)
+    plain, fast = both(space, chunk, visited, stop_on_violation=stop)
     same(plain, fast)
     if fast.found is None:
         ref = reference(system)
@@ -97,15 +101,15 @@ def test_vector_search_is_the_per_state_search(system: System, chunk: int, bitma
 @settings(max_examples=60, deadline=None, phases=PHASES)
 @given(st.data(), settings_, visited_sets)
 def test_state_goals_give_the_shortest_counterexample(data: st.DataObject, chunk: int,
-                                                      bitmap: int) -> None:
+                                                      visited: tuple[int, int]) -> None:
     system = data.draw(systems())
     g = data.draw(properties(system).filter(lambda p: not E.signals_of(p)))
     space = StateSpace(system)
     test = compile_guard(g, space)
     goal = lambda code: test(space.unpack(code), 0)  # noqa: E731
-    plain, fast = both(space, chunk, bitmap, stop_on_violation=False, state_goal=goal)
+    plain, fast = both(space, chunk, visited, stop_on_violation=False, state_goal=goal)
     same(plain, fast)
-    _plain, arrays = both(space, chunk, bitmap, stop_on_violation=False, state_goal=goal,
+    _plain, arrays = both(space, chunk, visited, stop_on_violation=False, state_goal=goal,
                           state_goal_array=compile_state_guard_array(g, space))
     same(plain, arrays)
     ref = reference(system)
@@ -118,7 +122,7 @@ def test_state_goals_give_the_shortest_counterexample(data: st.DataObject, chunk
 
 @settings(max_examples=60, deadline=None, phases=PHASES)
 @given(st.data(), settings_, visited_sets, st.booleans())
-def test_edge_goals_give_the_same_search(data: st.DataObject, chunk: int, bitmap: int,
+def test_edge_goals_give_the_same_search(data: st.DataObject, chunk: int, visited: tuple[int, int],
                                          stop: bool) -> None:
     system = data.draw(systems())
     g = data.draw(properties(system))
@@ -130,7 +134,7 @@ def test_edge_goals_give_the_same_search(data: st.DataObject, chunk: int, bitmap
         bits = (e.value & e.care & mask) | (e.outputs & space.visible_mask)
         return e.target is not None and test(space.unpack(code), bits)
 
-    plain, fast = both(space, chunk, bitmap, stop_on_violation=stop, edge_goal=goal,
+    plain, fast = both(space, chunk, visited, stop_on_violation=stop, edge_goal=goal,
                        edge_goal_array=compile_guard_array(g, space))
     same(plain, fast)
     if fast.found is not None and fast.found.reason == "goal":
@@ -142,15 +146,15 @@ def test_edge_goals_give_the_same_search(data: st.DataObject, chunk: int, bitmap
 def test_state_limit_stops_where_the_per_state_search_stops(system: System, chunk: int,
                                                             limit: int) -> None:
     space = StateSpace(system)
-    plain, fast = both(space, chunk, vector.BITMAP_BITS, stop_on_violation=False,
-                       limits=Limits(max_states=limit))
+    plain, fast = both(space, chunk, (vector.BYTEMAP_STATES, vector.BITMAP_BITS),
+                       stop_on_violation=False, limits=Limits(max_states=limit))
     same(plain, fast)
 
 
 @pytest.mark.parametrize(("n", "k"), [(2, 3), (3, 8)])
 def test_lights_reach_3k_to_the_n_states_on_both_expansions(n: int, k: int) -> None:
     space = StateSpace(lights(n, k).systems["Lights"])
-    plain, fast = both(space, 5, 0)
+    plain, fast = both(space, 5, (0, 0))
     same(plain, fast)
     assert fast.count == (3 * k) ** n and fast.complete
     assert fast.memory > 0
