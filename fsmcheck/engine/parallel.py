@@ -252,22 +252,61 @@ class Partition:
         the ranks' exchange told every partition)."""
         if level is None:
             level = self.stored
-        t, k, s = (_column(self.inbox, j) for j in range(3))
+        runs = [p for p in self.inbox if p and len(p[0])]  # each sender's, sorted by key
         self.inbox = []
-        at = np.flatnonzero(self.visited.fresh(t))
-        order = at[np.argsort(k[at], kind="stable")]  # the senders' sorted runs, merged
-        first = order[first_occurrences(t[order], self.task.space.size)]  # smallest keys
-        self.pending = (t[first], k[first], s[first])
+        self.pending = self._new_states(runs)
         goal: int | None = None
         test = self.task.state_goal_array
-        if test is not None and len(first):
+        if test is not None and len(self.pending[0]):
             hits = np.flatnonzero(np.asarray(test(self.pending[0])))
             if hits.size:
                 goal = int(self.pending[1][hits[0]])
         keys = self.pending[1]
         bounds = [(level * r // self.parts) << POS_BITS for r in range(1, self.parts)]
         parcels: list[Parcel] = [(p,) for p in np.split(keys, np.searchsorted(keys, bounds))]
-        return {"new": len(first), "goal": goal, "sent": _nbytes(parcels, self.part)}, parcels
+        return {"new": len(keys), "goal": goal, "sent": _nbytes(parcels, self.part)}, parcels
+
+    def _new_states(self, runs: list[Parcel]) -> tuple[I64, I64, I64]:
+        """The targets of ``runs`` (target, key, source; each run sorted by key) not
+        visited before, each once with its smallest key and that key's source, by key;
+        they are marked visited. (Were the level cut short, by a goal or a limit, the
+        search ends with it: no later level looks at what is marked.)
+
+        The runs are taken a range of keys at a time, about :data:`.vector.EDGES`
+        reactions, so that each range's sort stays in a core's cache, as the single
+        search's chunks do."""
+        empty = np.zeros(0, dtype=np.int64)
+        if not runs:
+            return empty, empty, empty
+        longest = max(runs, key=lambda r: len(r[0]))[1]
+        pieces = max(1, sum(len(r[0]) for r in runs) // EDGES)
+        bounds = longest[np.linspace(0, len(longest), pieces, endpoint=False,
+                                     dtype=np.int64)[1:]].tolist()
+        cuts = [np.searchsorted(r[1], bounds).tolist() for r in runs]
+        out: tuple[list[I64], list[I64], list[I64]] = ([], [], [])
+        size, visited = self.task.space.size, self.visited
+        for c in range(len(bounds) + 1):
+            parts = []
+            for r, cut in zip(runs, cuts, strict=True):
+                lo = cut[c - 1] if c else 0
+                hi = cut[c] if c < len(cut) else len(r[0])
+                if hi > lo:
+                    parts.append((r[0][lo:hi], r[1][lo:hi], r[2][lo:hi]))
+            if not parts:
+                continue
+            t, k, s = (np.concatenate([x[j] for x in parts]) if len(parts) > 1
+                       else parts[0][j] for j in range(3))
+            at = np.flatnonzero(visited.fresh(t))
+            if len(parts) > 1:  # the senders' sorted runs, merged
+                at = at[np.argsort(k[at], kind="stable")]
+            first = at[first_occurrences(t[at], size)]  # smallest keys
+            new = t[first]
+            visited.add(new)
+            out[0].append(new)
+            out[1].append(k[first])
+            out[2].append(s[first])
+        t, k, s = (np.concatenate(x) if x else empty for x in out)
+        return t, k, s
 
     def rank_count(self) -> tuple[Summary, list[Parcel]]:
         """Rank the keys of this partition's share (each sender's already sorted) among
@@ -313,8 +352,7 @@ class Partition:
         if below is not None:
             n = int(np.searchsorted(keys, below))
             codes, parents, ranks = codes[:n], parents[:n], ranks[:n]
-        self.visited.add(codes)
-        self.codes.extend(codes)
+        self.codes.extend(codes)  # (merge marked them visited)
         self.parents.extend(parents)
         self._lookup = None
         transitions = int(self.counts.sum())
