@@ -94,9 +94,13 @@ def format_info(i: Info) -> str:
     if i.parallel is not None:
         p = i.parallel
         memory = ", ".join(format_size(m) for m in p["worker_memory"])
-        lines.append(f"  workers:     {p['workers']} ({p['exchange']}), "
-                     f"{format_size(p['bytes_exchanged'])} exchanged over "
-                     f"{len(p['levels'])} levels; memory per worker {memory}")
+        if p["exchange"] == "shared memory":
+            lines.append(f"  workers:     {p['workers']} (processes, shared memory), "
+                         f"{len(p['levels'])} levels; memory per worker {memory}")
+        else:
+            lines.append(f"  workers:     {p['workers']} ({p['exchange']}), "
+                         f"{format_size(p['bytes_exchanged'])} exchanged over "
+                         f"{len(p['levels'])} levels; memory per worker {memory}")
     if i.violations:
         n = i.violations
         lines.append(f"  violations:  {n:,} reaction{'' if n == 1 else 's'} "

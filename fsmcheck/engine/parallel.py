@@ -703,7 +703,8 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
                         edge_goal: Callable[[int, Any], bool] | None = None,
                         edge_goal_array: Callable[[Any, Any], Any] | None = None,
                         stop_on_violation: bool = True,
-                        report: Callable[[str], None] | None = None) -> Search:
+                        report: Callable[[str], None] | None = None,
+                        shared: bool | None = None) -> Search:
     """:func:`.search.explore` on ``parts`` partitions (module docstring): the same
     count, transitions, depth, violations, limit and found goal; ``states`` and
     ``parent`` hold only the path to what was found (what a counterexample needs), and
@@ -711,7 +712,9 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
 
     A state goal needs its numpy form (``state_goal_array``), an edge goal too
     (``edge_goal_array``); ``space`` must be one the numpy expansion takes
-    (:func:`.search.expansion_of`). ``where``: see :func:`open_exchange`."""
+    (:func:`.search.expansion_of`). ``where``: see :func:`open_exchange`; on worker
+    processes, a space whose visited set is a byte per possible state is searched in
+    shared memory (:mod:`.shared`) unless ``shared`` is False."""
     if (state_goal is not None and state_goal_array is None) \
             or (edge_goal is not None and edge_goal_array is None):
         raise ValueError("a partitioned search needs the goals' numpy forms")
@@ -721,6 +724,7 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
     if reason is not None:
         raise ValueError(f"a partitioned search needs the numpy expansion, not {reason}")
     from .limits import as_budget
+    from .shared import explore_shared, takes
 
     budget = as_budget(limits or Limits())
     start = time.monotonic()
@@ -731,6 +735,11 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
             s.found = Found(0)
             s.seconds, s.resident = time.monotonic() - start, resident_memory()
             return s
+    if where == "processes" and parts > 1 and shared is not False and takes(space):
+        return explore_shared(space, budget, parts=parts, state_goal=state_goal,
+                              state_goal_array=state_goal_array, edge_goal=edge_goal,
+                              edge_goal_array=edge_goal_array,
+                              stop_on_violation=stop_on_violation, report=report)
     task = Task(space, parts, state_goal_array, edge_goal_array, stop_on_violation)
     exchange = open_exchange(task, where)
     try:

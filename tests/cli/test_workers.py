@@ -61,7 +61,7 @@ def test_info_on_workers_and_bad_values(spec: Path) -> None:
     proc = run("info", spec, "Lights", "--workers", "2")
     assert proc.returncode == 0
     assert "reachable:   81 states" in proc.stdout  # (3K)^N
-    assert "workers:     2 (processes)" in proc.stdout
+    assert "workers:     2 (processes, shared memory)" in proc.stdout
     bad = run("info", spec, "Lights", "--workers", "0")
     assert bad.returncode == 2
     assert "--workers must be a number of workers (1 or more) or auto, got '0'" in bad.stderr

@@ -63,7 +63,8 @@ def drawn(space: StateSpace) -> StateSpace:
 def compare(space: StateSpace, parts: int, where: object = "simulated", **kw: object
             ) -> Search:
     assert expansion_of(space) == "vector (numpy)", "the partitioned search needs it"
-    single = explore(space, vector=True, **kw)  # type: ignore[arg-type]
+    single = explore(space, vector=True,  # type: ignore[arg-type]
+                     **{k: v for k, v in kw.items() if k != "shared"})
     parted = explore_partitioned(space, parts=parts, where=where, **kw)  # type: ignore[arg-type]
     same(single, parted)
     return parted
@@ -147,26 +148,93 @@ system Two {
 """
 
 
-@pytest.mark.parametrize("parts", [1, 2, 4])
-def test_worker_processes_give_the_single_search(parts: int) -> None:
-    """Forked worker processes: a complete search, a goal at depth > 1, a range
-    violation, a state limit, several initial states."""
+# Level 1 is eight states, cut in slices between the workers; every one of them leads
+# to `z` (and to its own `y` states): the workers meet `z` in several slices at once.
+def _cube(k: int) -> str:
+    return " && ".join(("" if k >> b & 1 else "!") + v for b, v in enumerate("pqr"))
+
+
+FAN = "machine Fan {\n    input p, q, r\n    output o\n    initial i\n" + "".join(
+    f"    i -> a{k} when {_cube(k)}\n" for k in range(8)) + "".join(
+    f"    a{k} -> z when p / o\n    a{k} -> y{k} when !p\n    y{k} -> z\n" for k in range(8)) + \
+    "    z -> i when p && q\n    z -> z else\n}\n"
+
+
+def test_workers_that_meet_the_same_state_store_it_once_where_it_is_first_met() -> None:
+    space = StateSpace(load_text(FAN).machines["Fan"])
+    z = compile_guard(E.InState("z"), space)
+    for parts in (2, 3, 4):
+        s = compare(space, parts, "processes")
+        assert s.count == 18 and "shared memory" in s.engine
+        compare(space, parts, "processes", shared=False)
+        s = compare(space, parts, "processes",
+                    state_goal=lambda code: z(space.unpack(code), 0),
+                    state_goal_array=compile_state_guard_array(E.InState("z"), space))
+        assert s.found is not None and s.depth == 2
+        for limit in (2, 9, 12, 17):
+            compare(space, parts, "processes", limits=Limits(max_states=limit))
+
+
+@pytest.mark.parametrize(("parts", "shared"), [(1, None), (2, True), (4, True), (2, False),
+                                               (4, False)])
+def test_worker_processes_give_the_single_search(parts: int, shared: bool) -> None:
+    """Forked worker processes, sharing memory or owning states: a complete search, a
+    goal at depth > 1, a range violation, a state limit, several initial states."""
     space = StateSpace(lights(3, 4).systems["Lights"])
-    s = compare(space, parts, "processes")
+    s = compare(space, parts, "processes", shared=shared)
+    assert ("shared memory" in s.engine) == (bool(shared) and parts > 1)
     assert s.count == 12 ** 3 and s.complete
     assert s.parallel is not None and len(s.parallel["worker_memory"]) == parts
     assert len(s.parallel["levels"]) == s.depth + 1
     green = E.And(tuple(E.InState("green", f"l{i}") for i in (1, 2, 3)))
     goal = compile_guard(green, space)
-    s = compare(space, parts, "processes",
+    s = compare(space, parts, "processes", shared=shared,
                 state_goal=lambda code: goal(space.unpack(code), 0),
                 state_goal_array=compile_state_guard_array(green, space))
     assert s.found is not None and s.depth > 1
-    compare(space, parts, "processes", limits=Limits(max_states=500))
+    compare(space, parts, "processes", shared=shared, limits=Limits(max_states=500))
     two = StateSpace(load_text(SEVERAL_INITIAL).systems["Two"])
     assert len(two.initial()) == 4
-    compare(two, parts, "processes")  # the counter leaves its range: a violation
-    compare(two, parts, "processes", stop_on_violation=False)
+    compare(two, parts, "processes", shared=shared)  # the counter leaves its range
+    compare(two, parts, "processes", shared=shared, stop_on_violation=False)
+
+
+# The shared-memory search on drawn systems: its slices, chain and cuts are its own code,
+# not the owners' partitions that the simulated tests above check.
+processes = st.integers(2, 3)
+
+
+@settings(max_examples=20, deadline=None, phases=PHASES)
+@given(st.data(), processes, st.booleans(), st.sampled_from([None, 1, 2, 5, 30]))
+def test_shared_memory_search_is_the_single_search(data: st.DataObject, parts: int,
+                                                   stop: bool, limit: int | None) -> None:
+    system = data.draw(systems())
+    g = data.draw(properties(system))
+    limits = Limits(max_states=limit)
+    kind = data.draw(st.sampled_from(["none", "goal"]))
+    if kind == "goal" and E.signals_of(g):
+        space = drawn(StateSpace(system, E.signals_of(g)))
+        test = compile_guard(g, space)
+
+        def goal(code: int, e: Edge) -> bool:
+            bits = (e.value & e.care & space.input_mask) | (e.outputs & space.visible_mask)
+            return e.target is not None and test(space.unpack(code), bits)
+
+        s = compare(space, parts, "processes", stop_on_violation=stop, limits=limits,
+                    edge_goal=goal, edge_goal_array=compile_guard_array(g, space))
+    elif kind == "goal":
+        space = drawn(StateSpace(system))
+        test = compile_guard(g, space)
+        s = compare(space, parts, "processes", stop_on_violation=stop, limits=limits,
+                    state_goal=lambda code: test(space.unpack(code), 0),
+                    state_goal_array=compile_state_guard_array(g, space))
+    else:
+        space = drawn(StateSpace(system))
+        s = compare(space, parts, "processes", stop_on_violation=stop, limits=limits)
+    # (a goal among the initial states is found before any worker starts)
+    assert "shared memory" in s.engine or (s.found is not None and len(s.states) == 1)
+    if s.found is not None:
+        replayed(system, trace_to(s, s.found.index, s.found.edge))
 
 
 def test_checks_on_workers_give_the_single_verdicts_and_counterexamples() -> None:

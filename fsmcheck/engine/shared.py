@@ -1,0 +1,488 @@
+"""The partitioned search on one machine: worker processes that share the search's memory.
+
+Across machines (:mod:`.parallel` on Dask) every state has an owner, and each level's
+successors travel to their owners, are ranked there and come back as keys. On one
+machine none of that travel is needed: the visited set and the table of states and
+parent links live in shared memory, mapped before the workers are forked, and the
+single search's numbering (:func:`.search.explore`) is kept as it is, by construction:
+
+1. ``expand``: the level's states (numbers ``lo..hi``) are cut into one contiguous
+   slice per worker, in order. Worker ``p`` expands its slice chunk by chunk, with the
+   engine's numpy expansion, exactly as :func:`.vector.continue_search` does: the
+   successors not visited before the level (the shared visited set) and not met before
+   in its own slice (its private marks), each at its first occurrence; it stops at the
+   slice's first state goal, edge goal or range violation. These are its *candidates*,
+   in the order the single search would meet them.
+2. ``store``: a chain from worker 0 to the last. Worker ``p`` receives from ``p - 1``
+   the number of states stored so far, drops the candidates that an earlier worker
+   stored (they are visited now: an earlier slice met them first), marks its own as
+   visited, passes the new count to ``p + 1``, and writes its states and their parents
+   into the shared table at that position. The level's new states are therefore numbered
+   slice after slice, each slice's in the order it met them: the single search's order.
+
+The first worker whose slice ends the search (a goal, a violation, the state limit,
+applied along the chain as the single search applies it per state) ends it there: the
+workers after it store nothing. Counterexamples are the single search's, state for
+state.
+
+It needs a visited set of one byte per possible state (:data:`.vector.BYTEMAP_STATES`):
+concurrent workers then never write the same byte with different values, and the table
+of states is bounded by the packed space (mapped, not touched, until states arrive).
+Larger spaces take the owner-based partitioned search on worker processes.
+
+Memory: the shared table holds 12 bytes per state (the packed code, the parent's number),
+as the single search does, the visited set a byte per possible state, and each worker a
+private byte per possible state (its marks) and its members' tables.
+"""
+
+from __future__ import annotations
+
+import bisect
+import contextlib
+import gc
+import mmap
+import multiprocessing
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from multiprocessing.connection import Connection
+from typing import Any
+
+import numpy as np
+
+from .limits import Budget, LimitReached, Limits, format_size, resident_memory
+from .model import StateSpace
+from .search import Found, Search
+from .vector import BYTEMAP_STATES, CHUNK, EDGES, I64, _Column, _Expansion, first_occurrences
+
+Summary = dict[str, Any]
+BALANCE = 4096  # states per worker of a level from which its speed is measured
+
+
+def takes(space: StateSpace) -> bool:
+    """Whether the shared-memory search can take ``space`` (its visited set is a byte
+    per possible state)."""
+    return space.size <= BYTEMAP_STATES
+
+
+@dataclass(frozen=True, slots=True)
+class _Task:
+    space: StateSpace
+    parts: int
+    state_goal_array: Callable[[Any], Any] | None
+    edge_goal_array: Callable[[Any, Any], Any] | None
+    stop_on_violation: bool
+
+
+class _Memory:
+    """The shared arrays: the visited set, and the level's states in number order (the
+    level being expanded; then, as the workers store them, the next level's). The
+    same pages serve every level, so each worker maps them once: a page of shared
+    memory costs a fault per process the first time it is touched (shared memory has
+    no huge pages), which a table of every state would pay for every page."""
+
+    def __init__(self, size: int, parts: int):
+        self.maps = [mmap.mmap(-1, max(n, 1)) for n in [size, 8 * size] + [size] * parts]
+        self.seen = np.frombuffer(self.maps[0], dtype=np.uint8, count=size)
+        self.level = np.frombuffer(self.maps[1], dtype=np.int64, count=size)
+        # each worker's marks of the states it met in its slice (the level's stamp)
+        self.marks = [np.frombuffer(m, dtype=np.uint8, count=size) for m in self.maps[2:]]
+
+
+class _Worker:
+    """One worker: its slice of each level, its candidates, its place in the chain."""
+
+    def __init__(self, task: _Task, part: int, memory: _Memory):
+        self.task, self.part, self.memory = task, part, memory
+        self.budget = Budget(Limits())
+        self.expansion = _Expansion(task.space, self.budget,
+                                    signals=task.edge_goal_array is not None)
+        self.marks = memory.marks[part]  # the states met in this level's slice
+        self.stamp = 0
+        self.lo = self.hi = 0
+        self.new: I64 = np.zeros(0, np.int64)
+        self.src: I64 = np.zeros(0, np.int64)
+        self.counts: I64 = np.zeros(0, np.int64)  # reactions of each slice state looked at
+        self.bad: I64 = np.zeros(0, np.int64)  # sources of the reactions that leave a range
+        # what ends the search in this slice: its kind, the state (the goal, or the
+        # source of the reaction) and the reaction's place among that state's reactions
+        self.event: tuple[str, int, int] | None = None
+        # the states this worker stored: packed codes, parents' numbers, and the number
+        # of the first state of each run of them (with its place in the columns)
+        self.codes = _Column([], np.int64)
+        self.parents = _Column([], np.int64)
+        self.runs: list[tuple[int, int]] = []
+
+    def expand(self, lo: int, hi: int, first: int, seconds: float | None) -> Summary:
+        """Candidates of states ``lo..hi-1`` of the level whose first state is number
+        ``first`` (module docstring, step 1)."""
+        began = time.perf_counter()
+        self.budget.restart(seconds)
+        task, memory = self.task, self.memory
+        self.stamp = self.stamp % 255 + 1
+        if self.stamp == 1:
+            self.marks[:] = 0
+        stamp, seen, marks = self.stamp, memory.seen, self.marks
+        self.lo, self.hi, self.event = lo, hi, None
+        new: list[I64] = []
+        srcs: list[I64] = []
+        counts: list[I64] = []
+        bad_src: list[I64] = []
+        per_edge = task.edge_goal_array is not None
+        i, chunk = lo, CHUNK
+        try:
+            while i < hi and self.event is None:
+                if i > lo and self.budget.tick() is not None:
+                    return {"limit": self.budget.reached}
+                stop = min(hi, i + chunk)
+                frontier = memory.level[i - first:stop - first]
+                all_src, targets, bits = self.expansion(frontier)
+                chunk = max(1, min(CHUNK, EDGES * len(frontier) // max(len(all_src), 1)))
+                rows = np.arange(len(all_src), dtype=np.int64)
+                bad = targets < 0
+                erow: int | None = None
+                if per_edge:
+                    assert task.edge_goal_array is not None
+                    hits = np.asarray(task.edge_goal_array(frontier[all_src], bits)) & ~bad
+                    if hits.any():
+                        erow = int(np.argmax(hits))
+                vrow: int | None = None
+                if task.stop_on_violation and bad.any():
+                    vrow = int(np.argmax(bad))
+                cut = min((r for r in (erow, vrow) if r is not None), default=len(rows))
+                keep = ~bad[:cut]
+                src, tg, rsel = all_src[:cut][keep], targets[:cut][keep], rows[:cut][keep]
+                fresh = (seen[tg] == 0) & (marks[tg] != stamp)
+                cand, cand_src, cand_rows = tg[fresh], src[fresh], rsel[fresh]
+                firsts = first_occurrences(cand, task.space.size)
+                found, found_src = cand[firsts], cand_src[firsts]
+                last, at_row = len(frontier) - 1, len(rows) - 1
+                if task.state_goal_array is not None and len(found):
+                    hits_ = np.flatnonzero(np.asarray(task.state_goal_array(found)))
+                    if hits_.size:
+                        k = int(hits_[0])
+                        found, found_src = found[:k + 1], found_src[:k + 1]
+                        last, at_row = int(found_src[k]), int(cand_rows[firsts][k])
+                        self.event = ("goal", i + last, at_row)
+                if self.event is None and cut < len(rows):
+                    last, at_row = int(all_src[cut]), cut
+                    place = cut - int(np.searchsorted(all_src, last))  # among its reactions
+                    self.event = ("edge" if cut == erow else "violation", i + last, place)
+                looked = int(np.searchsorted(all_src, last + 1))
+                if per_edge and self.event is not None:
+                    looked = at_row + 1
+                n = np.bincount(all_src[:looked], minlength=last + 1)
+                counts.append(n)
+                if not task.stop_on_violation and bad[:looked].any():
+                    bad_src.append(all_src[:looked][bad[:looked]] + i)
+                marks[found] = stamp
+                new.append(found)
+                srcs.append(found_src + i)
+                i = stop
+        except LimitReached as stopped:
+            return {"limit": stopped.limit}
+        empty = np.zeros(0, np.int64)
+        self.new = np.concatenate(new) if new else empty
+        self.src = np.concatenate(srcs) if srcs else empty
+        self.counts = np.concatenate(counts) if counts else empty
+        self.bad = np.concatenate(bad_src) if bad_src else empty
+        return {"limit": None, "event": self.event, "candidates": len(self.new),
+                "seconds": time.perf_counter() - began}
+
+    def store(self, receive: Callable[[], int | None], send: Callable[[int | None], None],
+              first: int, max_states: int | None, ended: bool) -> Summary:
+        """Step 2 of the module docstring. ``receive()`` gives the number of states stored
+        before this worker's (None: an earlier worker ended the level), ``send`` passes
+        it on (None when this worker ends the level); ``ended``: an earlier worker's
+        slice ended the search. The new level starts at state number ``first``.
+
+        The candidates that an earlier worker met too are dropped first, by that
+        worker's marks (shared), while the earlier workers do the same: only the count
+        goes from worker to worker."""
+        memory = self.memory
+        out: Summary = {"stored": 0, "transitions": 0, "violations": 0, "kind": None,
+                        "resident": resident_memory(), "memory": self.nbytes}
+        new, src = self.new, self.src
+        self.new = self.src = np.zeros(0, np.int64)
+        if not ended and self.part and len(new):  # met by an earlier slice: stored there
+            fresh = memory.marks[0][new] != self.stamp
+            for q in range(1, self.part):
+                fresh &= memory.marks[q][new] != self.stamp
+            if not fresh.all():
+                new, src = new[fresh], src[fresh]
+        count = receive()
+        if count is None or ended:
+            send(None)
+            return out
+        kind: str | None = None if self.event is None else self.event[0]
+        last = None if self.event is None else self.event[1]
+        if max_states is not None:  # as the single search: after each state it expands
+            need = max_states - count
+            j: int | None = None
+            if need <= 0:
+                if self.lo + 1 < count + int(np.count_nonzero(src <= self.lo)):
+                    j = self.lo
+            elif need <= len(new):
+                j = int(src[need - 1])
+            if j is not None and (last is None or j < last):
+                keep = src <= j
+                new, src, kind, last = new[keep], src[keep], "max-states", j
+        n = len(new)
+        send(None if kind is not None else count + n)
+        memory.seen[new] = 1
+        memory.level[count - first:count - first + n] = new
+        if n:
+            self.runs.append((count, len(self.codes)))
+            self.codes.extend(new)
+            self.parents.extend(src)
+        looked = len(self.counts) if last is None or kind != "max-states" \
+            else last - self.lo + 1
+        out.update(stored=n, kind=kind, transitions=int(self.counts[:looked].sum()),
+                   violations=int(np.count_nonzero(self.bad < self.lo + looked)))
+        return out
+
+    @property
+    def nbytes(self) -> int:
+        """What this worker holds: its states, their parents, its members' tables and
+        its marks (shared, but written by this worker only)."""
+        return self.codes.nbytes + self.parents.nbytes + int(self.marks.nbytes) \
+            + sum(t.nbytes for t in self.expansion.tables)
+
+    def state(self, number: int) -> Summary:
+        """The packed code and the parent's number of a state this worker stored."""
+        k = bisect.bisect_right(self.runs, (number, 1 << 62)) - 1
+        start, at = self.runs[k]
+        i = at + number - start
+        return {"code": self.codes[i], "parent": self.parents[i]}
+
+
+class _Workers:
+    """The forked workers, their control pipes and the pipes of the chain."""
+
+    def __init__(self, task: _Task, memory: _Memory):
+        self.parts = task.parts
+        ctx = multiprocessing.get_context("fork")
+        links = [ctx.Pipe(duplex=False) for _ in range(task.parts - 1)]  # p -> p + 1
+        self.control: list[Connection] = []
+        self.procs: list[Any] = []
+        gc.freeze()  # the driver's objects stay shared with the workers' copies
+        try:
+            for p in range(task.parts):
+                mine, theirs = ctx.Pipe(duplex=True)
+                before = links[p - 1][0] if p else None
+                after = links[p][1] if p < task.parts - 1 else None
+                w = ctx.Process(target=_serve, args=(task, p, memory, theirs, before, after),
+                                daemon=True, name=f"fsmcheck-worker-{p}")
+                w.start()
+                theirs.close()
+                self.control.append(mine)
+                self.procs.append(w)
+        finally:
+            gc.unfreeze()
+        for a, b in links:
+            a.close()
+            b.close()
+
+    def all(self, messages: list[Any]) -> list[Summary]:
+        for conn, m in zip(self.control, messages, strict=True):
+            conn.send(m)
+        return [self._answer(conn) for conn in self.control]
+
+    @staticmethod
+    def _answer(conn: Connection) -> Summary:
+        try:
+            status, value = conn.recv()
+        except EOFError:
+            raise RuntimeError("a worker process of the parallel search died") from None
+        if status != "ok":
+            raise RuntimeError(f"a worker of the parallel search failed: {value}")
+        summary: Summary = value
+        return summary
+
+    def one(self, part: int, message: Any) -> Summary:
+        self.control[part].send(message)
+        return self._answer(self.control[part])
+
+    def close(self) -> None:
+        for conn in self.control:
+            with contextlib.suppress(OSError):
+                conn.send(None)
+        for w in self.procs:
+            w.join(timeout=5)
+            if w.is_alive():  # pragma: no cover - a worker that does not stop
+                w.terminate()
+                w.join()
+        for conn in self.control:
+            conn.close()
+
+
+def _serve(task: _Task, part: int, memory: _Memory, control: Connection,
+           before: Connection | None, after: Connection | None) -> None:
+    gc.disable()  # numpy arrays make no cycles; the few objects a step makes are freed
+    worker = _Worker(task, part, memory)
+    while True:
+        try:
+            message = control.recv()
+        except EOFError:
+            return
+        if message is None:
+            return
+        method, args = message
+        try:
+            if method == "store":
+                given, first, max_states, ended = args
+                passed = False
+
+                def receive(given: int | None = given) -> int | None:
+                    return given if before is None else before.recv()
+
+                def send(count: int | None) -> None:
+                    nonlocal passed
+                    passed = True
+                    if after is not None:
+                        after.send(count)
+
+                summary = worker.store(receive, send, first, max_states, ended)
+            else:
+                summary = getattr(worker, method)(*args)
+            control.send(("ok", summary))
+        except Exception as err:
+            if method == "store" and after is not None and not passed:
+                with contextlib.suppress(OSError):
+                    after.send(None)  # the chain goes on: no later worker waits forever
+            control.send(("error", f"{type(err).__name__}: {err}"))
+
+
+def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
+                   state_goal: Callable[[int], bool] | None,
+                   state_goal_array: Callable[[Any], Any] | None,
+                   edge_goal: Callable[[int, Any], bool] | None,
+                   edge_goal_array: Callable[[Any, Any], Any] | None,
+                   stop_on_violation: bool,
+                   report: Callable[[str], None] | None) -> Search:
+    """:func:`.parallel.explore_partitioned` on ``parts`` worker processes sharing memory
+    (module docstring); the space must be one :func:`takes` takes."""
+    from .parallel import _path_search
+
+    start = time.monotonic()
+    initial = list(dict.fromkeys(space.initial()))
+    memory = _Memory(space.size, parts)
+    codes = np.array(initial, dtype=np.int64)
+    memory.level[:len(codes)] = codes
+    memory.seen[codes] = 1
+    task = _Task(space, parts, state_goal_array, edge_goal_array, stop_on_violation)
+    workers = _Workers(task, memory)
+    count, depth, transitions, violations, peak = len(initial), 0, 0, 0, 0
+    runs: list[tuple[int, int]] = []  # (first state number, worker) of each stored run
+    levels: list[dict[str, int]] = []
+    held = [0] * parts  # bytes each worker holds
+
+    def path_to(number: int) -> list[int]:
+        """The packed codes from an initial state to state ``number``."""
+        out: list[int] = []
+        while number >= len(initial):
+            part = runs[bisect.bisect_right(runs, (number, parts)) - 1][1]
+            got = workers.one(part, ("state", (number,)))
+            out.append(got["code"])
+            number = got["parent"]
+        out.append(initial[number])
+        return out[::-1]
+
+    def finish(limit: str | None, found: Found | None = None,
+               path: list[int] | None = None) -> Search:
+        s = _path_search(space, budget, path or [], count)
+        s.transitions, s.depth, s.violations, s.found = transitions, depth, violations, found
+        s.limit, s.complete = limit, limit is None and found is None
+        if limit is not None:
+            budget.reached = limit
+        s.engine = f"partitioned ({parts} worker processes, shared memory, numpy)"
+        s.memory = sum(held) + space.size * 9  # the workers', the visited set, the level
+        s.resident = max(peak, resident_memory())
+        s.seconds = time.monotonic() - start
+        s.parallel = {"workers": parts, "exchange": "shared memory", "bytes_exchanged": 0,
+                      "worker_memory": held,
+                      "levels": levels}
+        return s
+
+    try:
+        for k, code in enumerate(initial):
+            if state_goal is not None and state_goal(code):
+                return finish(None, Found(k), [code])
+        lo, hi = 0, count
+        # Each worker's share of a level, in proportion to the states per second it
+        # expanded in the levels before (equal at first): workers are not equally fast
+        # (the one whose core also serves the driver and the pipes is slower).
+        speed = [1.0] * parts
+        while lo < hi:
+            size = hi - lo
+            total = sum(speed)
+            cuts = np.cumsum([0.0, *speed]) / total
+            bounds = [lo + int(size * c) for c in cuts[:-1]] + [hi]
+            seconds = budget.remaining()
+            summaries = workers.all([("expand", (bounds[p], bounds[p + 1], lo, seconds))
+                                     for p in range(parts)])
+            limit = next((x["limit"] for x in summaries if x["limit"] is not None), None)
+            if limit is not None:
+                return finish(limit)
+            ender = next((p for p, x in enumerate(summaries) if x["event"] is not None),
+                         None)
+            if size >= BALANCE * parts:
+                for p, x in enumerate(summaries):
+                    rate = (bounds[p + 1] - bounds[p]) / max(x["seconds"], 1e-6)
+                    speed[p] = rate if speed[p] == 1.0 else (speed[p] + rate) / 2
+            stored = workers.all([("store", (count, hi, budget.limits.max_states,
+                                             ender is not None and p > ender))
+                                  for p in range(parts)])
+            at = count
+            for p, x in enumerate(stored):
+                if x["stored"]:
+                    runs.append((at, p))
+                    at += x["stored"]
+            new = at - count
+            transitions += sum(x["transitions"] for x in stored)
+            if stop_on_violation:
+                violations += sum(1 for x in stored if x["kind"] == "violation")
+            else:
+                violations += sum(x["violations"] for x in stored)
+            peak = max(peak, resident_memory() + sum(x["resident"] for x in stored))
+            held = [x["memory"] for x in stored]
+            levels.append({"depth": depth, "frontier": size, "new": new, "bytes": 0})
+            count = at
+            kind = next((x["kind"] for x in stored if x["kind"] is not None), None)
+            if kind == "max-states":
+                return finish("max-states")
+            if kind is not None:
+                assert ender is not None
+                _kind, last, place = summaries[ender]["event"]
+                if kind == "goal":
+                    depth += 1
+                    path = path_to(count - 1)
+                    if state_goal is not None and not state_goal(path[-1]):
+                        raise AssertionError("internal error: state goals disagree")
+                    return finish(None, Found(len(path) - 1), path)
+                path = path_to(last)
+                code = path[-1]
+                if kind == "edge":
+                    e = list(space.edges(code))[place]
+                    if edge_goal is not None and not edge_goal(code, e):
+                        raise AssertionError("internal error: edge goals disagree")
+                    return finish(None, Found(len(path) - 1, e), path)
+                e = next(e for e in space.edges(code) if e.target is None)
+                return finish(None, Found(len(path) - 1, e, "violation"), path)
+            if new == 0:
+                return finish(None)
+            depth += 1
+            lo, hi = hi, count
+            if report is not None and time.monotonic() >= budget.next_report:
+                rate = count / max(time.monotonic() - start, 1e-9)
+                report(f"exploring: {count:,} states, depth {depth}, {rate:,.0f} states/s "
+                       f"on {parts} worker processes (shared memory); resident "
+                       f"{format_size(peak)}")
+                budget.next_report = time.monotonic() + budget.limits.progress_every
+            if budget.tick(count, depth) is not None:
+                return finish(budget.reached)
+            if budget.limits.max_memory is not None and peak > budget.limits.max_memory:
+                return finish("max-memory")
+        return finish(None)
+    finally:
+        workers.close()
