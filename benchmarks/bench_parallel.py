@@ -1,12 +1,13 @@
-"""Benchmark the partitioned search (fsmcheck/engine/parallel.py): speed-up on worker
+"""Benchmark the partitioned search (fsmcheck/engine/parallel.py, shared.py): speed-up on worker
 processes, the exchange volume per level, and a projection to a cluster.
 
 1. **Speed-up**: lights N K (default 4 20: 12.96 M states, depth 78) searched by the
-   single search and by the partitioned search on 1 and 2 forked worker processes; each
+   single search and by the partitioned search on forked worker processes: 2 sharing
+   memory (fsmcheck/engine/shared.py), and 1 and 2 owning states by a hash (each
    the best of ``--repeat`` runs (default 3), with the load average (``os.getloadavg``)
-   read before each. The machine is shared: measure when the load is below 1 (the
+   read before each). The machine is shared: measure when the load is below 1 (the
    script says when it is not).
-2. **Exchange volume**: what the 2-worker run sent between workers, per level (the
+2. **Exchange volume**: what the 2-worker run of owners sent between workers, per level (the
    successors sent to their owners, 24 bytes per reaction that crosses: target, key and
    source; the keys and ranks of the ranking, 16 bytes per new state that crosses).
 3. **Simulation and projection**: the same search on ``--parts`` (default 16) simulated
@@ -30,7 +31,7 @@ from typing import Any
 from bench_lights import lights_text  # type: ignore[import-not-found]
 
 from fsmcheck.engine.model import StateSpace
-from fsmcheck.engine.parallel import LocalExchange, explore_partitioned
+from fsmcheck.engine.parallel import EXCHANGING, LocalExchange, explore_partitioned
 from fsmcheck.engine.search import Search, explore
 from fsmcheck.lang.loader import load_text
 
@@ -67,25 +68,32 @@ def best(runs: int, search: Any) -> tuple[float, float, Search]:
     return min(times), max(loads), result
 
 
-def speedup(n: int, k: int, runs: int) -> Search:
+def speedup(n: int, k: int, runs_count: int) -> Search:
     space = space_of(n, k)
-    single_s, single_load, single = best(runs, lambda: explore(space))
+    single_s, single_load, single = best(runs_count, lambda: explore(space))
     print(f"lights {n} {k}: {single.count:,} states, {single.transitions:,} reactions, "
           f"depth {single.depth}")
-    print(f"  single search:       {single_s:6.2f} s  (load {single_load:.2f})")
-    parted: Search | None = None
-    for workers in (1, 2):
-        seconds, at, parted = best(runs, lambda w=workers: explore_partitioned(
-            space, parts=w, where="processes"))
+    print(f"  {'single search:':40} {single_s:6.2f} s  (load {single_load:.2f})")
+    owned: Search | None = None
+    runs = [(2, True, "2 worker processes, shared memory"),
+            (1, False, "1 worker process, owner partition"),
+            (2, False, "2 worker processes, owner partitions")]
+    at = single_load
+    for workers, shared, label in runs:
+        seconds, at, parted = best(runs_count, lambda w=workers, sh=shared:
+                                   explore_partitioned(space, parts=w, where="processes",
+                                                       shared=sh))
         assert (parted.count, parted.transitions, parted.depth) == \
             (single.count, single.transitions, single.depth)
-        print(f"  {workers} worker process{'es' if workers > 1 else ''}:  {seconds:6.2f} s  "
-              f"(load {at:.2f}): speed-up {single_s / seconds:.2f}x")
+        print(f"  {label + ':':40} {seconds:6.2f} s  (load {at:.2f}): speed-up "
+              f"{single_s / seconds:.2f}x")
+        if workers == 2 and not shared:
+            owned = parted
     if max(single_load, at) >= 1.0:
         print("  (the load was 1 or more: others were using the cores; these figures are "
               "low)")
-    assert parted is not None
-    return parted
+    assert owned is not None
+    return owned
 
 
 def exchange(parted: Search) -> None:
@@ -110,16 +118,19 @@ class TimedExchange(LocalExchange):
         super().__init__(*args)
         self.seconds = [0.0] * self.parts
 
-    def call(self, method: str, args: Any) -> list[dict[str, Any]]:
-        out = []
-        for p, (part, a) in enumerate(zip(self.partitions, args, strict=True)):
-            start = time.process_time()
-            out.append(getattr(part, method)(*a))
-            self.seconds[p] += time.process_time() - start
-        if all(parcels is not None for _s, parcels in out):
-            for q, part in enumerate(self.partitions):
-                part.deliver([parcels[q] for _s, parcels in out])
-        return [summary for summary, _p in out]
+    def run(self, steps: Any) -> list[list[dict[str, Any]]]:
+        out: list[list[dict[str, Any]]] = []
+        for method, args in steps:
+            done = []
+            for p, part in enumerate(self.partitions):
+                start = time.process_time()
+                done.append(getattr(part, method)(*args))
+                self.seconds[p] += time.process_time() - start
+            if method in EXCHANGING:
+                for q, part in enumerate(self.partitions):
+                    part.deliver([parcels[q] for _s, parcels in done])
+            out.append([summary for summary, _p in done])
+        return out
 
 
 def simulate(n: int, k: int, parts: int, states: float, machines: int) -> None:

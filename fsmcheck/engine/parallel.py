@@ -1,5 +1,10 @@
 """Partitioned level-synchronous search: the breadth-first search on several workers.
 
+This module partitions states by *owner*, for workers that share no memory (Dask, and
+spaces too large for :mod:`.shared`); worker processes on one machine search spaces
+whose visited set is a byte per possible state in shared memory instead
+(:mod:`.shared`, chosen by :func:`explore_partitioned`), with the same result.
+
 States are owned by a hash of their packed code (:func:`owners`): partition ``p`` holds
 the visited states it owns and expands its part of each level's frontier, with the
 engine's numpy expansion (:class:`.vector._Expansion`), and each reaction's target is

@@ -56,6 +56,7 @@ from .search import Found, Search
 from .vector import BYTEMAP_STATES, CHUNK, EDGES, I64, _Column, _Expansion, first_occurrences
 
 Summary = dict[str, Any]
+VISITED, MET = 255, 1  # a worker's marks: visited before the level, met in its slice
 BALANCE = 4096  # states per worker of a level from which its speed is measured
 
 
@@ -82,11 +83,11 @@ class _Memory:
     no huge pages), which a table of every state would pay for every page."""
 
     def __init__(self, size: int, parts: int):
-        self.maps = [mmap.mmap(-1, max(n, 1)) for n in [size, 8 * size] + [size] * parts]
-        self.seen = np.frombuffer(self.maps[0], dtype=np.uint8, count=size)
-        self.level = np.frombuffer(self.maps[1], dtype=np.int64, count=size)
-        # each worker's marks of the states it met in its slice (the level's stamp)
-        self.marks = [np.frombuffer(m, dtype=np.uint8, count=size) for m in self.maps[2:]]
+        self.maps = [mmap.mmap(-1, max(n, 1)) for n in [8 * size] + [size] * parts]
+        self.level = np.frombuffer(self.maps[0], dtype=np.int64, count=size)
+        # each worker's view of the visited set, a byte per possible state (written by
+        # that worker only): VISITED, MET (by this worker, in this level) or 0
+        self.marks = [np.frombuffer(m, dtype=np.uint8, count=size) for m in self.maps[1:]]
 
 
 class _Worker:
@@ -97,37 +98,40 @@ class _Worker:
         self.budget = Budget(Limits())
         self.expansion = _Expansion(task.space, self.budget,
                                     signals=task.edge_goal_array is not None)
-        self.marks = memory.marks[part]  # the states met in this level's slice
-        self.stamp = 0
+        self.marks = memory.marks[part]
         self.lo = self.hi = 0
-        self.new: I64 = np.zeros(0, np.int64)
-        self.src: I64 = np.zeros(0, np.int64)
-        self.counts: I64 = np.zeros(0, np.int64)  # reactions of each slice state looked at
+        self.found: list[tuple[I64, I64]] = []  # candidates and sources, chunk by chunk
+        self.looked = 0  # reactions looked at
+        self.counts: I64 = np.zeros(0, np.int64)  # of each state (with a state limit)
         self.bad: I64 = np.zeros(0, np.int64)  # sources of the reactions that leave a range
+        self.mine = (0, 0)  # where this worker's states of the level lie in the shared one
         # what ends the search in this slice: its kind, the state (the goal, or the
         # source of the reaction) and the reaction's place among that state's reactions
         self.event: tuple[str, int, int] | None = None
         # the states this worker stored: packed codes, parents' numbers, and the number
         # of the first state of each run of them (with its place in the columns)
         self.codes = _Column([], np.int64)
-        self.parents = _Column([], np.int64)
+        self.parents = _Column([], np.int32)  # (fewer states than 2^26: see takes)
         self.runs: list[tuple[int, int]] = []
 
-    def expand(self, lo: int, hi: int, first: int, seconds: float | None) -> Summary:
-        """Candidates of states ``lo..hi-1`` of the level whose first state is number
-        ``first`` (module docstring, step 1)."""
+    def expand(self, lo: int, hi: int, first: int, end: int, seconds: float | None,
+               per_state: bool) -> Summary:
+        """Candidates of states ``lo..hi-1`` of the level of states ``first..end-1``
+        (module docstring, step 1); ``per_state``: count each state's reactions (for a
+        state limit, which may cut the level after any state)."""
         began = time.perf_counter()
         self.budget.restart(seconds)
-        task, memory = self.task, self.memory
-        self.stamp = self.stamp % 255 + 1
-        if self.stamp == 1:
-            self.marks[:] = 0
-        stamp, seen, marks = self.stamp, memory.seen, self.marks
+        task, memory, marks = self.task, self.memory, self.marks
+        # The level's states are visited now: the others' (this worker's own are MET)
+        mine_lo, mine_hi = self.mine
+        marks[memory.level[:max(0, min(mine_lo, end - first))]] = VISITED
+        marks[memory.level[max(0, mine_hi):end - first]] = VISITED
+        self.mine = (0, 0)
         self.lo, self.hi, self.event = lo, hi, None
-        new: list[I64] = []
-        srcs: list[I64] = []
+        self.found = []
         counts: list[I64] = []
         bad_src: list[I64] = []
+        looked_in_all = 0
         per_edge = task.edge_goal_array is not None
         i, chunk = lo, CHUNK
         try:
@@ -138,7 +142,6 @@ class _Worker:
                 frontier = memory.level[i - first:stop - first]
                 all_src, targets, bits = self.expansion(frontier)
                 chunk = max(1, min(CHUNK, EDGES * len(frontier) // max(len(all_src), 1)))
-                rows = np.arange(len(all_src), dtype=np.int64)
                 bad = targets < 0
                 erow: int | None = None
                 if per_edge:
@@ -149,44 +152,47 @@ class _Worker:
                 vrow: int | None = None
                 if task.stop_on_violation and bad.any():
                     vrow = int(np.argmax(bad))
-                cut = min((r for r in (erow, vrow) if r is not None), default=len(rows))
-                keep = ~bad[:cut]
-                src, tg, rsel = all_src[:cut][keep], targets[:cut][keep], rows[:cut][keep]
-                fresh = (seen[tg] == 0) & (marks[tg] != stamp)
-                cand, cand_src, cand_rows = tg[fresh], src[fresh], rsel[fresh]
-                firsts = first_occurrences(cand, task.space.size)
-                found, found_src = cand[firsts], cand_src[firsts]
-                last, at_row = len(frontier) - 1, len(rows) - 1
+                cut = min((r for r in (erow, vrow) if r is not None), default=len(all_src))
+                if cut < len(all_src) or bad.any():
+                    keep = np.flatnonzero(~bad[:cut])
+                    src, tg = all_src[keep], targets[keep]
+                else:
+                    keep, src, tg = None, all_src, targets
+                fresh = np.flatnonzero(marks[tg] == 0)
+                firsts = fresh[first_occurrences(tg[fresh], task.space.size)]
+                found, found_src = tg[firsts], src[firsts]
+                last, looked = len(frontier) - 1, len(all_src)
                 if task.state_goal_array is not None and len(found):
                     hits_ = np.flatnonzero(np.asarray(task.state_goal_array(found)))
                     if hits_.size:
                         k = int(hits_[0])
                         found, found_src = found[:k + 1], found_src[:k + 1]
-                        last, at_row = int(found_src[k]), int(cand_rows[firsts][k])
-                        self.event = ("goal", i + last, at_row)
-                if self.event is None and cut < len(rows):
-                    last, at_row = int(all_src[cut]), cut
+                        row = int(firsts[k]) if keep is None else int(keep[firsts[k]])
+                        last = int(found_src[k])
+                        looked = row + 1 if per_edge else int(np.searchsorted(all_src, last + 1))
+                        self.event = ("goal", i + last, row)
+                if self.event is None and cut < len(all_src):
+                    last = int(all_src[cut])
                     place = cut - int(np.searchsorted(all_src, last))  # among its reactions
+                    looked = cut + 1 if per_edge or cut == erow \
+                        else int(np.searchsorted(all_src, last + 1))
                     self.event = ("edge" if cut == erow else "violation", i + last, place)
-                looked = int(np.searchsorted(all_src, last + 1))
-                if per_edge and self.event is not None:
-                    looked = at_row + 1
-                n = np.bincount(all_src[:looked], minlength=last + 1)
-                counts.append(n)
+                looked_in_all += looked
+                if per_state:
+                    counts.append(np.bincount(all_src[:looked], minlength=last + 1))
                 if not task.stop_on_violation and bad[:looked].any():
                     bad_src.append(all_src[:looked][bad[:looked]] + i)
-                marks[found] = stamp
-                new.append(found)
-                srcs.append(found_src + i)
+                marks[found] = MET
+                self.found.append((found, found_src + i))
                 i = stop
         except LimitReached as stopped:
             return {"limit": stopped.limit}
         empty = np.zeros(0, np.int64)
-        self.new = np.concatenate(new) if new else empty
-        self.src = np.concatenate(srcs) if srcs else empty
+        self.looked = looked_in_all
         self.counts = np.concatenate(counts) if counts else empty
         self.bad = np.concatenate(bad_src) if bad_src else empty
-        return {"limit": None, "event": self.event, "candidates": len(self.new),
+        return {"limit": None, "event": self.event,
+                "candidates": sum(len(f) for f, _s in self.found),
                 "seconds": time.perf_counter() - began}
 
     def store(self, receive: Callable[[], int | None], send: Callable[[int | None], None],
@@ -202,43 +208,57 @@ class _Worker:
         memory = self.memory
         out: Summary = {"stored": 0, "transitions": 0, "violations": 0, "kind": None,
                         "resident": resident_memory(), "memory": self.nbytes}
-        new, src = self.new, self.src
-        self.new = self.src = np.zeros(0, np.int64)
-        if not ended and self.part and len(new):  # met by an earlier slice: stored there
-            fresh = memory.marks[0][new] != self.stamp
-            for q in range(1, self.part):
-                fresh &= memory.marks[q][new] != self.stamp
-            if not fresh.all():
-                new, src = new[fresh], src[fresh]
+        found, self.found = self.found, []
+        if not ended and self.part:  # met by an earlier slice: stored there
+            kept = []
+            for new, src in found:
+                fresh = memory.marks[0][new] != MET
+                for q in range(1, self.part):
+                    fresh &= memory.marks[q][new] != MET
+                kept.append((new, src) if fresh.all() else (new[fresh], src[fresh]))
+            found = kept
         count = receive()
         if count is None or ended:
             send(None)
             return out
         kind: str | None = None if self.event is None else self.event[0]
         last = None if self.event is None else self.event[1]
+        n = sum(len(new) for new, _s in found)
         if max_states is not None:  # as the single search: after each state it expands
             need = max_states - count
             j: int | None = None
             if need <= 0:
-                if self.lo + 1 < count + int(np.count_nonzero(src <= self.lo)):
+                at_lo = sum(int(np.count_nonzero(src <= self.lo)) for _n, src in found)
+                if self.lo + 1 < count + at_lo:
                     j = self.lo
-            elif need <= len(new):
-                j = int(src[need - 1])
+            elif need <= n:
+                for _new, src in found:
+                    if need <= len(src):
+                        j = int(src[need - 1])
+                        break
+                    need -= len(src)
             if j is not None and (last is None or j < last):
-                keep = src <= j
-                new, src, kind, last = new[keep], src[keep], "max-states", j
-        n = len(new)
+                found = [(new[:k], src[:k]) for new, src in found
+                         for k in [int(np.searchsorted(src, j, side="right"))]]
+                kind, last = "max-states", j
+                n = sum(len(new) for new, _s in found)
         send(None if kind is not None else count + n)
-        memory.seen[new] = 1
-        memory.level[count - first:count - first + n] = new
+        at = count - first
+        self.mine = (at, at + n)
         if n:
             self.runs.append((count, len(self.codes)))
+        for new, src in found:
+            memory.level[at:at + len(new)] = new
+            at += len(new)
             self.codes.extend(new)
             self.parents.extend(src)
-        looked = len(self.counts) if last is None or kind != "max-states" \
-            else last - self.lo + 1
-        out.update(stored=n, kind=kind, transitions=int(self.counts[:looked].sum()),
-                   violations=int(np.count_nonzero(self.bad < self.lo + looked)))
+        if kind == "max-states":
+            assert last is not None
+            transitions = int(self.counts[:last - self.lo + 1].sum())
+            violations = int(np.count_nonzero(self.bad <= last))
+        else:
+            transitions, violations = self.looked, len(self.bad)
+        out.update(stored=n, kind=kind, transitions=transitions, violations=violations)
         return out
 
     @property
@@ -369,7 +389,6 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
     memory = _Memory(space.size, parts)
     codes = np.array(initial, dtype=np.int64)
     memory.level[:len(codes)] = codes
-    memory.seen[codes] = 1
     task = _Task(space, parts, state_goal_array, edge_goal_array, stop_on_violation)
     workers = _Workers(task, memory)
     count, depth, transitions, violations, peak = len(initial), 0, 0, 0, 0
@@ -396,7 +415,7 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
         if limit is not None:
             budget.reached = limit
         s.engine = f"partitioned ({parts} worker processes, shared memory, numpy)"
-        s.memory = sum(held) + space.size * 9  # the workers', the visited set, the level
+        s.memory = sum(held) + space.size * 8  # the workers' (marks included), the level
         s.resident = max(peak, resident_memory())
         s.seconds = time.monotonic() - start
         s.parallel = {"workers": parts, "exchange": "shared memory", "bytes_exchanged": 0,
@@ -419,8 +438,9 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
             cuts = np.cumsum([0.0, *speed]) / total
             bounds = [lo + int(size * c) for c in cuts[:-1]] + [hi]
             seconds = budget.remaining()
-            summaries = workers.all([("expand", (bounds[p], bounds[p + 1], lo, seconds))
-                                     for p in range(parts)])
+            per_state = budget.limits.max_states is not None
+            summaries = workers.all([("expand", (bounds[p], bounds[p + 1], lo, hi, seconds,
+                                                 per_state)) for p in range(parts)])
             limit = next((x["limit"] for x in summaries if x["limit"] is not None), None)
             if limit is not None:
                 return finish(limit)
