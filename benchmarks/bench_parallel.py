@@ -3,9 +3,10 @@ processes, the exchange volume per level, and a projection to a cluster.
 
 1. **Speed-up**: lights N K (default 4 20: 12.96 M states, depth 78) searched by the
    single search and by the partitioned search on forked worker processes: 2 sharing
-   memory (fsmcheck/engine/shared.py), and 1 and 2 owning states by a hash (each
-   the best of ``--repeat`` runs (default 3), with the load average (``os.getloadavg``)
-   read before each). The machine is shared: measure when the load is below 1 (the
+   memory (fsmcheck/engine/shared.py), and 1 and 2 owning states by a hash: each search
+   once per round, in turn, for ``--repeat`` rounds (default 5), the fastest of each
+   kept, with the load average (``os.getloadavg``) read before each. The machine is
+   shared: measure when the load is below 1 (the
    script says when it is not).
 2. **Exchange volume**: what the 2-worker run of owners sent between workers, per level (the
    successors sent to their owners, 24 bytes per reaction that crosses: target, key and
@@ -16,7 +17,7 @@ processes, the exchange volume per level, and a projection to a cluster.
    10^10) states on ``--machines`` (default 16) machines, under the assumptions printed
    with the result (cores per machine, network bandwidth, per-level latency, depth).
 
-Run: ``python benchmarks/bench_parallel.py [--lights 4 20] [--repeat 3] [--parts 16]
+Run: ``python benchmarks/bench_parallel.py [--lights 4 20] [--repeat 5] [--parts 16]
 [--simulate 4 12]``. Figures, not assertions: the tests check the answers.
 """
 
@@ -54,46 +55,44 @@ def space_of(n: int, k: int) -> StateSpace:
     return StateSpace(load_text(lights_text(n, k), f"<lights {n} {k}>").systems["Lights"])
 
 
-def best(runs: int, search: Any) -> tuple[float, float, Search]:
-    """The fastest of ``runs`` searches, the largest load average read before one, and
-    the search."""
-    times, loads = [], []
-    result: Search | None = None
-    for _ in range(runs):
-        loads.append(load())
-        start = time.perf_counter()
-        result = search()
-        times.append(time.perf_counter() - start)
-    assert result is not None
-    return min(times), max(loads), result
-
-
-def speedup(n: int, k: int, runs_count: int) -> Search:
+def speedup(n: int, k: int, rounds: int) -> Search:
+    """Each search once per round, in turn (so that a slower spell of the machine falls
+    on all of them alike), and the fastest of each."""
     space = space_of(n, k)
-    single_s, single_load, single = best(runs_count, lambda: explore(space))
-    print(f"lights {n} {k}: {single.count:,} states, {single.transitions:,} reactions, "
-          f"depth {single.depth}")
-    print(f"  {'single search:':40} {single_s:6.2f} s  (load {single_load:.2f})")
-    owned: Search | None = None
-    runs = [(2, True, "2 worker processes, shared memory"),
-            (1, False, "1 worker process, owner partition"),
-            (2, False, "2 worker processes, owner partitions")]
-    at = single_load
-    for workers, shared, label in runs:
-        seconds, at, parted = best(runs_count, lambda w=workers, sh=shared:
-                                   explore_partitioned(space, parts=w, where="processes",
-                                                       shared=sh))
-        assert (parted.count, parted.transitions, parted.depth) == \
+    searches: list[tuple[str, Any]] = [
+        ("single search", lambda: explore(space)),
+        ("2 worker processes, shared memory",
+         lambda: explore_partitioned(space, parts=2, where="processes")),
+        ("1 worker process, owner partition",
+         lambda: explore_partitioned(space, parts=1, where="processes", shared=False)),
+        ("2 worker processes, owner partitions",
+         lambda: explore_partitioned(space, parts=2, where="processes", shared=False))]
+    times: list[list[float]] = [[] for _ in searches]
+    loads: list[float] = []
+    results: list[Search] = []
+    for _ in range(rounds):
+        results = []
+        for k_, (_label, search) in enumerate(searches):
+            loads.append(load())
+            start = time.perf_counter()
+            results.append(search())
+            times[k_].append(time.perf_counter() - start)
+    single = results[0]
+    for r in results[1:]:
+        assert (r.count, r.transitions, r.depth) == \
             (single.count, single.transitions, single.depth)
-        print(f"  {label + ':':40} {seconds:6.2f} s  (load {at:.2f}): speed-up "
-              f"{single_s / seconds:.2f}x")
-        if workers == 2 and not shared:
-            owned = parted
-    if max(single_load, at) >= 1.0:
+    print(f"lights {n} {k}: {single.count:,} states, {single.transitions:,} reactions, "
+          f"depth {single.depth}; the fastest of {rounds} rounds (load {min(loads):.2f} to "
+          f"{max(loads):.2f})")
+    base = min(times[0])
+    for (label, _s), t in zip(searches, times, strict=True):
+        ratio = "" if t is times[0] else f"  speed-up {base / min(t):.2f}x"
+        print(f"  {label + ':':40} {min(t):6.2f} s  (median {sorted(t)[len(t) // 2]:.2f} s)"
+              f"{ratio}")
+    if max(loads) >= 1.0:
         print("  (the load was 1 or more: others were using the cores; these figures are "
               "low)")
-    assert owned is not None
-    return owned
+    return results[3]
 
 
 def exchange(parted: Search) -> None:
@@ -197,7 +196,7 @@ def simulate(n: int, k: int, parts: int, states: float, machines: int) -> None:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--lights", nargs=2, type=int, default=[4, 20], metavar=("N", "K"))
-    p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--repeat", type=int, default=5)
     p.add_argument("--parts", type=int, default=16)
     p.add_argument("--simulate", nargs=2, type=int, default=[4, 12], metavar=("N", "K"))
     p.add_argument("--states", type=float, default=1e10)

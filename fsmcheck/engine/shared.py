@@ -205,9 +205,10 @@ class _Worker:
         The candidates that an earlier worker met too are dropped first, by that
         worker's marks (shared), while the earlier workers do the same: only the count
         goes from worker to worker."""
+        began = time.perf_counter()
         memory = self.memory
         out: Summary = {"stored": 0, "transitions": 0, "violations": 0, "kind": None,
-                        "resident": resident_memory(), "memory": self.nbytes}
+                        "resident": resident_memory(), "memory": self.nbytes, "seconds": 0.0}
         found, self.found = self.found, []
         if not ended and self.part:  # met by an earlier slice: stored there
             kept = []
@@ -258,7 +259,8 @@ class _Worker:
             violations = int(np.count_nonzero(self.bad <= last))
         else:
             transitions, violations = self.looked, len(self.bad)
-        out.update(stored=n, kind=kind, transitions=transitions, violations=violations)
+        out.update(stored=n, kind=kind, transitions=transitions, violations=violations,
+                   seconds=time.perf_counter() - began)
         return out
 
     @property
@@ -446,13 +448,14 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
                 return finish(limit)
             ender = next((p for p, x in enumerate(summaries) if x["event"] is not None),
                          None)
-            if size >= BALANCE * parts:
-                for p, x in enumerate(summaries):
-                    rate = (bounds[p + 1] - bounds[p]) / max(x["seconds"], 1e-6)
-                    speed[p] = rate if speed[p] == 1.0 else (speed[p] + rate) / 2
+
             stored = workers.all([("store", (count, hi, budget.limits.max_states,
                                              ender is not None and p > ender))
                                   for p in range(parts)])
+            if size >= BALANCE * parts:  # the time to the level's end: expand and store
+                for p, (x, y) in enumerate(zip(summaries, stored, strict=True)):
+                    rate = (bounds[p + 1] - bounds[p]) / max(x["seconds"] + y["seconds"], 1e-6)
+                    speed[p] = rate if speed[p] == 1.0 else (speed[p] + rate) / 2
             at = count
             for p, x in enumerate(stored):
                 if x["stored"]:
