@@ -434,6 +434,8 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
         # expanded in the levels before (equal at first): workers are not equally fast
         # (the one whose core also serves the driver and the pipes is slower).
         speed = [1.0] * parts
+        done = [0.0] * parts  # states expanded and seconds spent, per worker (levels
+        spent = [0.0] * parts  # large enough to time)
         while lo < hi:
             size = hi - lo
             total = sum(speed)
@@ -454,8 +456,9 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
                                   for p in range(parts)])
             if size >= BALANCE * parts:  # the time to the level's end: expand and store
                 for p, (x, y) in enumerate(zip(summaries, stored, strict=True)):
-                    rate = (bounds[p + 1] - bounds[p]) / max(x["seconds"] + y["seconds"], 1e-6)
-                    speed[p] = rate if speed[p] == 1.0 else (speed[p] + rate) / 2
+                    done[p] += bounds[p + 1] - bounds[p]
+                    spent[p] += x["seconds"] + y["seconds"]
+                    speed[p] = done[p] / max(spent[p], 1e-6)
             at = count
             for p, x in enumerate(stored):
                 if x["stored"]:
