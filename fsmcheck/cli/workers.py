@@ -83,7 +83,8 @@ def _note(workers: Workers, scheduler: str | None) -> str:
     parted = sum(1 for u in workers.used if u.startswith("partitioned"))
     alone = sorted({u for u in workers.used if not u.startswith("partitioned")})
     text = (f"{parted} search{'' if parted == 1 else 'es'} ran partitioned on {where}; "
-            "ltl, ctl, refinement and the other checks run on one worker (docs/parallel.md)")
+            "ltl liveness, ctl, refinement and the other checks run on one worker "
+            "(docs/parallel.md)")
     if alone:
         text += "; on " + "; ".join(alone)
     if workers.auto:

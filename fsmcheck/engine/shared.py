@@ -63,7 +63,12 @@ BALANCE = 4096  # states per worker of a level from which its speed is measured
 def takes(space: StateSpace) -> bool:
     """Whether the shared-memory search can take ``space`` (its visited set is a byte
     per possible state)."""
-    return space.size <= BYTEMAP_STATES
+    return takes_size(space.size)
+
+
+def takes_size(size: int) -> bool:
+    """:func:`takes` of a graph of ``size`` possible states."""
+    return size <= BYTEMAP_STATES
 
 
 @dataclass(frozen=True, slots=True)
@@ -73,6 +78,10 @@ class _Task:
     state_goal_array: Callable[[Any], Any] | None
     edge_goal_array: Callable[[Any, Any], Any] | None
     stop_on_violation: bool
+    size: int  # possible states (codes 0..size-1)
+    # what expands a chunk of states in a worker, made there with its budget (by
+    # default the engine's numpy expansion of ``space``; a product's for LTL)
+    expansion: Callable[[Budget], Any] | None = None
 
 
 class _Memory:
@@ -96,8 +105,10 @@ class _Worker:
     def __init__(self, task: _Task, part: int, memory: _Memory):
         self.task, self.part, self.memory = task, part, memory
         self.budget = Budget(Limits())
-        self.expansion = _Expansion(task.space, self.budget,
-                                    signals=task.edge_goal_array is not None)
+        self.expansion = task.expansion(self.budget) if task.expansion is not None else \
+            _Expansion(task.space, self.budget, signals=task.edge_goal_array is not None)
+        self.rejected: I64 = np.zeros(0, np.int64)  # goals the driver turned down
+        self.goals = True  # whether goals are still looked for
         self.marks = memory.marks[part]
         self.lo = self.hi = 0
         self.found: list[tuple[I64, I64]] = []  # candidates and sources, chunk by chunk
@@ -159,18 +170,21 @@ class _Worker:
                 else:
                     keep, src, tg = None, all_src, targets
                 fresh = np.flatnonzero(marks[tg] == 0)
-                firsts = fresh[first_occurrences(tg[fresh], task.space.size)]
+                firsts = fresh[first_occurrences(tg[fresh], task.size)]
                 found, found_src = tg[firsts], src[firsts]
                 last, looked = len(frontier) - 1, len(all_src)
-                if task.state_goal_array is not None and len(found):
-                    hits_ = np.flatnonzero(np.asarray(task.state_goal_array(found)))
+                if task.state_goal_array is not None and self.goals and len(found):
+                    hit = np.asarray(task.state_goal_array(found))
+                    if len(self.rejected):
+                        hit = hit & ~np.isin(found, self.rejected)
+                    hits_ = np.flatnonzero(hit)
                     if hits_.size:
                         k = int(hits_[0])
                         found, found_src = found[:k + 1], found_src[:k + 1]
                         row = int(firsts[k]) if keep is None else int(keep[firsts[k]])
                         last = int(found_src[k])
                         looked = row + 1 if per_edge else int(np.searchsorted(all_src, last + 1))
-                        self.event = ("goal", i + last, row)
+                        self.event = ("goal", i + last, int(found[k]))
                 if self.event is None and cut < len(all_src):
                     last = int(all_src[cut])
                     place = cut - int(np.searchsorted(all_src, last))  # among its reactions
@@ -267,8 +281,34 @@ class _Worker:
     def nbytes(self) -> int:
         """What this worker holds: its states, their parents, its members' tables and
         its marks (shared, but written by this worker only)."""
-        return self.codes.nbytes + self.parents.nbytes + int(self.marks.nbytes) \
-            + sum(t.nbytes for t in self.expansion.tables)
+        tables = getattr(self.expansion, "tables", ())
+        return int(self.codes.nbytes + self.parents.nbytes + self.marks.nbytes
+                   + sum(t.nbytes for t in tables))
+
+    def again(self, rejected: list[int], goals: bool) -> Summary:
+        """Forget this level's candidates (the driver turned down the goal that ended it,
+        and the level is expanded again, past it): ``rejected`` goals are not goals,
+        nor is any state once ``goals`` is False."""
+        for found, _src in self.found:
+            self.marks[found] = 0
+        self.found = []
+        self.rejected = np.array(sorted(rejected), dtype=np.int64)
+        self.goals = goals
+        return {}
+
+    def facts(self) -> Summary:
+        """What the expansion learnt of the states it expanded (a product's deadlocks)."""
+        facts = getattr(self.expansion, "facts", None)
+        return {} if facts is None else dict(facts())
+
+    def number_of(self, code: int) -> Summary:
+        """The number of the state ``code`` when this worker stored it, else None."""
+        at = np.flatnonzero(self.codes.view() == code)
+        if not len(at):
+            return {"number": None}
+        k = int(at[0])
+        start, first = next(r for r in reversed(self.runs) if r[1] <= k)
+        return {"number": start + k - first}
 
     def state(self, number: int) -> Summary:
         """The packed code and the parent's number of a state this worker stored."""
@@ -381,22 +421,41 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
                    edge_goal: Callable[[int, Any], bool] | None,
                    edge_goal_array: Callable[[Any, Any], Any] | None,
                    stop_on_violation: bool,
-                   report: Callable[[str], None] | None) -> Search:
+                   report: Callable[[str], None] | None,
+                   initial: list[int] | None = None, size: int | None = None,
+                   expansion: Callable[[Budget], Any] | None = None,
+                   accept: Callable[[int], bool | None] | None = None,
+                   facts: list[Summary] | None = None,
+                   paths: dict[int, tuple[int, list[int]]] | None = None) -> Search:
     """:func:`.parallel.explore_partitioned` on ``parts`` worker processes sharing memory
-    (module docstring); the space must be one :func:`takes` takes."""
+    (module docstring); the space must be one :func:`takes` takes.
+
+    Another graph than ``space``'s may be searched: ``expansion`` makes, in each worker,
+    what expands a chunk of its states (as :class:`.vector._Expansion` does: source
+    positions, and targets, -1 for a reaction that leaves a range), from the codes
+    ``initial`` among ``0..size-1``; what is found then carries no reaction (the caller
+    knows its graph's). ``accept`` decides each state the goal test finds, in the order
+    of the single search: True, it is the goal; False, it is not (the level is expanded
+    again past it); None, neither is any later one. ``facts`` receives what each
+    worker's expansion learnt (its ``facts()``), at the end."""
     from .parallel import _path_search
 
     start = time.monotonic()
-    initial = list(dict.fromkeys(space.initial()))
-    memory = _Memory(space.size, parts)
+    initial = list(dict.fromkeys(space.initial() if initial is None else initial))
+    possible = space.size if size is None else size
+    memory = _Memory(possible, parts)
     codes = np.array(initial, dtype=np.int64)
     memory.level[:len(codes)] = codes
-    task = _Task(space, parts, state_goal_array, edge_goal_array, stop_on_violation)
+    task = _Task(space, parts, state_goal_array, edge_goal_array, stop_on_violation,
+                 possible, expansion)
     workers = _Workers(task, memory)
+    rejected: list[int] = []  # goals turned down by ``accept``
+    goals = True
     count, depth, transitions, violations, peak = len(initial), 0, 0, 0, 0
     runs: list[tuple[int, int]] = []  # (first state number, worker) of each stored run
     levels: list[dict[str, int]] = []
     held = [0] * parts  # bytes each worker holds
+    resident = [0] * parts  # each worker's resident memory
 
     def path_to(number: int) -> list[int]:
         """The packed codes from an initial state to state ``number``."""
@@ -417,18 +476,26 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
         if limit is not None:
             budget.reached = limit
         s.engine = f"partitioned ({parts} worker processes, shared memory, numpy)"
-        s.memory = sum(held) + space.size * 8  # the workers' (marks included), the level
+        s.memory = sum(held) + possible * 8  # the workers' (marks included), the level
         s.resident = max(peak, resident_memory())
         s.seconds = time.monotonic() - start
         s.parallel = {"workers": parts, "exchange": "shared memory", "bytes_exchanged": 0,
-                      "worker_memory": held,
+                      "worker_memory": held, "worker_resident_memory": resident,
                       "levels": levels}
         return s
 
     try:
         for k, code in enumerate(initial):
-            if state_goal is not None and state_goal(code):
-                return finish(None, Found(k), [code])
+            if goals and state_goal is not None and state_goal(code):
+                verdict = True if accept is None else accept(code)
+                if verdict:
+                    return finish(None, Found(k), [code])
+                if verdict is None:
+                    goals = False
+                else:
+                    rejected.append(code)
+        if rejected or not goals:
+            workers.all([("again", (rejected, goals))] * parts)
         lo, hi = 0, count
         # Each worker's share of a level, in proportion to the states per second it
         # expanded in the levels before (equal at first): workers are not equally fast
@@ -450,6 +517,17 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
                 return finish(limit)
             ender = next((p for p, x in enumerate(summaries) if x["event"] is not None),
                          None)
+            if ender is not None and accept is not None \
+                    and summaries[ender]["event"][0] == "goal":
+                key = summaries[ender]["event"][2]
+                verdict = accept(key)
+                if not verdict:  # not the goal: this level again, past it
+                    if verdict is None:
+                        goals = False
+                    else:
+                        rejected.append(key)
+                    workers.all([("again", (rejected, goals))] * parts)
+                    continue
 
             stored = workers.all([("store", (count, hi, budget.limits.max_states,
                                              ender is not None and p > ender))
@@ -472,6 +550,7 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
                 violations += sum(x["violations"] for x in stored)
             peak = max(peak, resident_memory() + sum(x["resident"] for x in stored))
             held = [x["memory"] for x in stored]
+            resident = [x["resident"] for x in stored]
             levels.append({"depth": depth, "frontier": size, "new": new, "bytes": 0})
             count = at
             kind = next((x["kind"] for x in stored if x["kind"] is not None), None)
@@ -488,6 +567,8 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
                     return finish(None, Found(len(path) - 1), path)
                 path = path_to(last)
                 code = path[-1]
+                if expansion is not None:  # the caller knows the reactions of its graph
+                    return finish(None, Found(len(path) - 1, None, kind), path)
                 if kind == "edge":
                     e = list(space.edges(code))[place]
                     if edge_goal is not None and not edge_goal(code, e):
@@ -511,4 +592,24 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
                 return finish("max-memory")
         return finish(None)
     finally:
+        if paths:
+            with contextlib.suppress(RuntimeError):
+                for code in paths:
+                    paths[code] = _path_of(code, initial, workers, path_to)
+        if facts is not None:
+            with contextlib.suppress(RuntimeError):
+                facts.extend(workers.all([("facts", ())] * parts))
         workers.close()
+
+
+def _path_of(code: int, initial: list[int], workers: _Workers,
+             path_to: Callable[[int], list[int]]) -> tuple[int, list[int]]:
+    """The number of the state ``code`` and the path to it; -1 and [] when no worker
+    stored it."""
+    if code in initial:
+        return initial.index(code), [code]
+    for part in range(workers.parts):
+        number = workers.one(part, ("number_of", (code,)))["number"]
+        if number is not None:
+            return number, path_to(number)
+    return -1, []

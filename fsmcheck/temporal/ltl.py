@@ -45,13 +45,14 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 
 from ..analyses.statespace import Subject, replayed, stopped, trace_to, unknown
 from ..engine.component import VIOLATION
 from ..engine.limits import Budget, LimitReached, Limits, as_budget, format_size, limit_text
 from ..engine.model import StateSpace
-from ..engine.search import explore
+from ..engine.search import Search, explore
 from ..lang.formula import Formula, Not, to_string
 from ..model import expr as E
 from ..results import CheckResult
@@ -67,7 +68,7 @@ from .ltl_lasso import (
     violation_trace,
 )
 from .ltl_normal import is_cosafe, nnf, simplify
-from .ltl_product import Product, ProductLimit, continues
+from .ltl_product import Product, ProductGraph, ProductLimit, continues
 from .ltl_tableau import Buchi, TableauLimit, to_buchi
 
 __all__ = ["Buchi", "check_ltl", "holds_on_lasso", "is_cosafe", "nnf", "simplify", "to_buchi"]
@@ -141,6 +142,7 @@ class _Check:
         self.subject, self.space, self.buchi, self.fairness = subject, space, buchi, fairness
         self.budget, self.shown, self.vector = budget, shown, vector
         self.product: Product | None = None
+        self.counted: tuple[int, int] | None = None  # states and depth, when on workers
 
     def explore(self, edges: bool, goals: frozenset[int] = frozenset(),
                 on_goal: Callable[[int], bool] | None = None,
@@ -153,8 +155,9 @@ class _Check:
 
     def sized(self) -> str:
         p, n = self.product, self.buchi.size
-        states = "no product" if p is None else \
-            f"{p.graph.count:,} product states, depth {p.graph.depth}"
+        counted = self.counted or ((p.graph.count, p.graph.depth) if p is not None else None)
+        states = "no product" if counted is None else \
+            f"{counted[0]:,} product states, depth {counted[1]}"
         return f"{states}, automaton of {n} node{'' if n == 1 else 's'}"
 
     def ended(self, how: str) -> CheckResult | None:
@@ -176,7 +179,8 @@ class _Check:
     def unknown(self, limit: str) -> CheckResult:
         """The inconclusive verdict at ``limit``, with what had been explored."""
         p, budget = self.product, self.budget
-        states, depth = (p.graph.count, p.graph.depth) if p is not None else (0, 0)
+        states, depth = self.counted or ((p.graph.count, p.graph.depth) if p is not None
+                                         else (0, 0))
         stats = budget.statistics(states, depth, limit)
         spent = {"timeout": f", in {stats.seconds:.2f} s",
                  "max-memory": f", {format_size(stats.resident)} resident"}.get(limit, "")
@@ -223,6 +227,9 @@ class _Check:
     def safety(self) -> CheckResult:
         """A co-safe negation without fairness: the first state found whose node is a
         sink and from which the system goes on forever ends a shortest bad prefix."""
+        on_workers = self.safety_on_workers()
+        if on_workers is not None:
+            return on_workers
         sinks = self.buchi.sinks
         found: list[int] = []  # the bad prefix's end
         open_from: list[int] = []  # the first end a bounded search could not decide
@@ -252,12 +259,130 @@ class _Check:
                 how = self.decide(open_from[0], found)
         if not found:
             return self.ended(how) or self.holds()
-        path = path_to(p, found[0])
-        trace = to_trace(p, self.subject, path, found[0], None)
+        return self.bad_prefix(found[0])
+
+    def bad_prefix(self, end: int) -> CheckResult:
+        """The failure whose counterexample is the path to product state ``end``."""
+        p = self.product
+        assert p is not None
+        path = path_to(p, end)
+        trace = to_trace(p, self.subject, path, end, None)
         n = len(path)
         return CheckResult("fails", f"{self.shown} is violated after {n} reaction"
                                     f"{'' if n == 1 else 's'}: every continuation of this "
                                     "prefix violates it", counterexample=trace)
+
+    def safety_on_workers(self) -> CheckResult | None:
+        """:meth:`safety` with the product searched on worker processes that share
+        memory (:func:`fsmcheck.engine.shared.explore_shared`), when ``--workers`` asks
+        for them and the product takes it (its numpy expansion, a byte per possible
+        product state); None otherwise. The same verdict and counterexample: the bad
+        prefix ends are tried in the single search's order, and a path is rebuilt in a
+        product of its states alone."""
+        from ..engine.shared import explore_shared, takes_size
+        from ..engine.workers import current_workers
+
+        workers = current_workers()
+        if workers.count < 2 or self.vector is False:
+            return None
+        p = Product(self.subject, self.space, self.buchi, self.fairness, edges=False,
+                    vector=self.vector)
+        size = self.space.size * p.nq
+        if not workers.wanted(size):
+            return None
+        reason = p.vector_reason or (None if takes_size(size) else
+                                     "a product of more than 2^26 possible states")
+        if workers.cluster is not None:
+            reason = "LTL products are not partitioned on Dask"
+        if reason is not None:
+            workers.used.append(f"one worker (ltl safety: {reason})")
+            return None
+        import numpy as np
+
+        from .ltl_product import ProductExpansion
+
+        self.product = p
+        nq, sinks = p.nq, self.buchi.sinks
+        sink_nodes = np.array(sorted(sinks), dtype=np.int64)
+        found: list[int] = []
+        open_from: list[int] = []
+        paths: dict[int, tuple[int, list[int]]] = {}
+        tried = 0
+
+        def accept(key: int) -> bool | None:
+            nonlocal tried
+            tried += 1
+            goes_on = continues(p, key // nq, CONTINUE_BUDGET) \
+                if tried <= EARLY_CHECKS else None
+            if goes_on is None:
+                open_from.append(key)
+                paths[key] = (-1, [])
+            elif goes_on:
+                found.append(key)
+            return goes_on
+
+        initial = list(dict.fromkeys(c * nq + q for c in self.space.initial()
+                                     for q in self.buchi.initial))
+        facts: list[dict[str, object]] = []
+        s = explore_shared(
+            self.space, self.budget, parts=workers.count,
+            state_goal=lambda key: key % nq in sinks,
+            state_goal_array=lambda keys: np.isin(keys % nq, sink_nodes),
+            edge_goal=None, edge_goal_array=None, stop_on_violation=True,
+            report=workers.report, initial=initial, size=size,
+            expansion=lambda budget: ProductExpansion(p, sinks, budget), accept=accept,
+            facts=facts, paths=paths)
+        workers.used.append(s.engine)
+        for f in facts:
+            p.deadlocks.update(f.get("deadlocks", ()))  # type: ignore[arg-type]
+            p.dead_goal |= bool(f.get("dead_goal"))
+        self.counted = (s.count, s.depth)
+        result = self.decided_on_workers(s, open_from, found, paths)
+        stats = dict(result.statistics or {})
+        stats["parallel"] = s.parallel  # what the workers held, as for the invariants
+        return dataclasses.replace(result, statistics=stats)
+
+    def decided_on_workers(self, s: Search, open_from: list[int], found: list[int],
+                           paths: dict[int, tuple[int, list[int]]]) -> CheckResult:
+        """The verdict of :meth:`safety_on_workers`'s search ``s``: as :meth:`safety`
+        decides it, from the goal accepted, the first bad-prefix end left undecided
+        (``open_from``) and its number and path (``paths``)."""
+        p = self.product
+        assert p is not None
+        if s.limit is not None:
+            return self.unknown(s.limit)
+        if s.found is not None and not (open_from and s.found.reason == "violation"):
+            self._path_graph(list(s.states))
+            end = len(s.states) - 1
+            if s.found.reason == "violation":
+                p.violation = (end, p.violating(end))
+                result = self.ended("violation")
+                assert result is not None
+                return result
+            return self.bad_prefix(end)
+        if open_from:
+            number, keys = paths[open_from[0]]
+            if s.found is None and not p.dead_goal:  # complete: every sink state goes on
+                self._path_graph(keys)
+                return self.bad_prefix(len(keys) - 1)
+            self.counted = None
+            found.clear()
+            how = self.decide(number, found)  # (one worker: it needs the graph)
+            if found:
+                return self.bad_prefix(found[0])
+            return self.ended(how) or self.holds()
+        return self.holds()
+
+    def _path_graph(self, keys: list[int]) -> None:
+        """The product's graph replaced by the path ``keys`` alone (state ``i`` the
+        parent of ``i + 1``): what a counterexample reads."""
+        p = self.product
+        assert p is not None
+        g = ProductGraph(p.nq, p.acc_bits, False)
+        for i, key in enumerate(keys):
+            g.keys.append(key)
+            g.parent.append(i - 1)
+        p.graph = g
 
     def decide(self, first: int, found: list[int]) -> str:
         """The same search again, with its graph and past range violations: the first

@@ -415,7 +415,8 @@ class _Arrays:
     """The numpy side of a product search: the automaton as tables, the index of keys,
     and the expansion of a chunk of product states."""
 
-    def __init__(self, product: Product, goals: frozenset[int], budget: Budget):
+    def __init__(self, product: Product, goals: frozenset[int], budget: Budget,
+                 numbered: bool = True):
         import numpy as np
 
         from ..engine.graph import _split
@@ -443,11 +444,12 @@ class _Arrays:
         self.table = self._transitions() if self.nq << self.width <= TABLE else None
         g = product.graph
         size = space.size * self.nq
-        keys = g.view("keys")
-        self.index: _DenseIndex | _SortedIndex = _DenseIndex(size, keys) \
-            if size <= DENSE_INDEX else _SortedIndex(keys)
-        del keys
-        product.index = {}
+        if numbered:
+            keys = g.view("keys")
+            self.index: _DenseIndex | _SortedIndex = _DenseIndex(size, keys) \
+                if size <= DENSE_INDEX else _SortedIndex(keys)
+            del keys
+            product.index = {}
         # distinct codes of a chunk: a scratch table over the codes when it is small
         self.seen = np.zeros(space.size, dtype=np.int32) if space.size <= DENSE_INDEX \
             else None
@@ -512,6 +514,40 @@ class _Arrays:
         rows = np.arange(len(rep), dtype=np.int64) - np.repeat(np.cumsum(cnt) - cnt, cnt) \
             + start[which][rep]
         return rep, tgt[rows], mask[rows], repeats
+
+    def successors(self, frontier: Arr) -> tuple[Arr, Arr]:
+        """Every product reaction of the product states ``frontier`` (keys): its
+        source's position, and its target's key, in the order :meth:`expand` numbers
+        them; a state with a reaction its node allows that leaves a range has one row,
+        target -1, and no other (the single search stops before it expands that state).
+        For a worker of a partitioned search (:class:`ProductExpansion`)."""
+        np, nq = self.np, self.nq
+        codes, qs = np.divmod(frontier, nq)
+        src, tgt, mask, _repeats = self._letters(codes, qs)
+        q = qs[src]
+        if self.table is not None:
+            ok = self.table[0][(q << self.width) | mask]
+        else:
+            pos = self.pos[q]
+            ok = ((mask & pos) == pos) & ((mask & self.neg[q]) == 0)
+        bad = ok & (tgt < 0)
+        if bad.any():  # only the first such row of each state that has one
+            at = np.flatnonzero(bad)
+            head = np.ones(len(at), dtype=bool)
+            head[1:] = src[at][1:] != src[at][:-1]
+            broken = np.zeros(len(codes), dtype=bool)
+            broken[src[at]] = True
+            ok &= ~broken[src]
+            ok[at[head]] = True
+        src, tgt, q = src[ok], tgt[ok], q[ok]
+        bad = tgt < 0
+        cnt = np.where(bad, 1, self.nsucc[q])
+        rep = np.repeat(np.arange(len(src), dtype=np.int64), cnt)
+        j = np.arange(len(rep), dtype=np.int64) - np.repeat(np.cumsum(cnt) - cnt, cnt) \
+            + self.succ_start[q][rep]
+        targets = np.where(bad[rep], -1,
+                           tgt[rep] * nq + self.succ[np.minimum(j, max(len(self.succ) - 1, 0))])
+        return src[rep], targets
 
     def expand(self, i: int, stop: int, max_states: int | None) -> str | None:
         """Expand states ``i .. stop-1``: number their new successors, store their
@@ -627,6 +663,26 @@ class _Arrays:
         hits = np.flatnonzero(np.isin(keys[first:] % self.nq, self.goals)) + first
         del keys
         return any(on_goal(int(n)) for n in hits)
+
+
+class ProductExpansion:
+    """The product's reactions a chunk of product states at a time, for a worker of a
+    partitioned search (:func:`fsmcheck.engine.shared.explore_shared`): what
+    :class:`fsmcheck.engine.vector._Expansion` is to a state space. ``facts()`` tells
+    what the driver's product would have learnt: the system states without a reaction,
+    and whether a state with a goal node has none."""
+
+    def __init__(self, product: Product, goals: frozenset[int], budget: Budget):
+        self.product = product
+        self.arrays = _Arrays(product, goals, budget, numbered=False)
+
+    def __call__(self, frontier: Arr) -> tuple[Arr, Arr, None]:
+        src, targets = self.arrays.successors(frontier)
+        return src, targets, None
+
+    def facts(self) -> dict[str, Any]:
+        return {"deadlocks": sorted(self.product.deadlocks),
+                "dead_goal": self.product.dead_goal}
 
 
 def _first_occurrences(np: Any, table: Arr, keys: Arr) -> tuple[Arr, Arr]:

@@ -54,7 +54,7 @@ def test_check_on_workers_gives_the_single_verdicts(spec: Path, options: list[st
         assert isinstance(stats, dict) and stats["parallel"]["workers"] == 2
         assert len(stats["parallel"]["worker_memory"]) == 2
     assert f"{len(single)} search{'es' if len(single) > 1 else ''} ran partitioned on" in notes
-    assert "ltl, ctl, refinement and the other checks run on one worker" in notes
+    assert "ltl liveness, ctl, refinement and the other checks run on one worker" in notes
 
 
 def test_info_on_workers_and_bad_values(spec: Path) -> None:
