@@ -59,7 +59,6 @@ state in a sorted array), and the level's parcels while it is exchanged.
 
 from __future__ import annotations
 
-import contextlib
 import gc
 import mmap
 import multiprocessing
@@ -76,6 +75,7 @@ from .limits import Budget, LimitReached, Limits, format_size, resident_memory
 from .model import StateSpace
 from .search import Found, Search
 from .vector import CHUNK, EDGES, I64, _Column, _Expansion, _Visited, first_occurrences
+from .workers import answer, start, stop
 
 POS_BITS = 20  # bits of a reaction's position among its source's reactions, in a key
 POS_MASK = (1 << POS_BITS) - 1
@@ -496,20 +496,9 @@ class ProcessExchange:
         # boxes[p][q]: from p to q, two halves used in turn (mapped only where touched)
         boxes = [[mmap.mmap(-1, 2 * size) if p != q else None for q in range(parts)]
                  for p in range(parts)]
-        self.control: list[Connection] = []
-        self.workers: list[Any] = []
-        gc.freeze()  # the driver's objects stay shared with the workers' copies
-        try:
-            for p in range(parts):
-                mine, theirs = ctx.Pipe(duplex=True)
-                w = ctx.Process(target=_serve, args=(task, p, theirs, ends[p], boxes, size),
-                                daemon=True, name=f"fsmcheck-partition-{p}")
-                w.start()
-                theirs.close()
-                self.control.append(mine)
-                self.workers.append(w)
-        finally:
-            gc.unfreeze()
+        self.control, self.workers = start(
+            parts, _serve, lambda p, theirs: (task, p, theirs, ends[p], boxes, size),
+            "fsmcheck-partition")
         for row in ends:
             for conn in row:
                 if conn is not None:
@@ -531,26 +520,11 @@ class ProcessExchange:
 
     @staticmethod
     def _answer(conn: Connection) -> list[Summary]:
-        try:
-            status, value = conn.recv()
-        except EOFError:
-            raise RuntimeError("a worker process of the partitioned search died") from None
-        if status != "ok":
-            raise RuntimeError(f"a worker of the partitioned search failed: {value}")
-        summaries: list[Summary] = value
+        summaries: list[Summary] = answer(conn)
         return summaries
 
     def close(self) -> None:
-        for conn in self.control:
-            with contextlib.suppress(OSError):
-                conn.send(None)
-        for w in self.workers:
-            w.join(timeout=5)
-            if w.is_alive():  # pragma: no cover - a worker that does not stop
-                w.terminate()
-                w.join()
-        for conn in self.control:
-            conn.close()
+        stop(self.control, self.workers)
         self.control, self.workers = [], []
 
 

@@ -54,6 +54,7 @@ from .limits import Budget, LimitReached, Limits, format_size, resident_memory
 from .model import StateSpace
 from .search import Found, Search
 from .vector import BYTEMAP_STATES, CHUNK, EDGES, I64, _Column, _Expansion, first_occurrences
+from .workers import answer, start, stop
 
 Summary = dict[str, Any]
 VISITED, MET = 255, 1  # a worker's marks: visited before the level, met in its slice
@@ -239,7 +240,8 @@ class _Worker:
         kind: str | None = None if self.event is None else self.event[0]
         last = None if self.event is None else self.event[1]
         n = sum(len(new) for new, _s in found)
-        if max_states is not None:  # as the single search: after each state it expands
+        if max_states is not None and self.hi > self.lo:  # as the single search: after
+            # each state it expands (a worker whose slice is empty expands none)
             need = max_states - count
             j: int | None = None
             if need <= 0:
@@ -325,22 +327,11 @@ class _Workers:
         self.parts = task.parts
         ctx = multiprocessing.get_context("fork")
         links = [ctx.Pipe(duplex=False) for _ in range(task.parts - 1)]  # p -> p + 1
-        self.control: list[Connection] = []
-        self.procs: list[Any] = []
-        gc.freeze()  # the driver's objects stay shared with the workers' copies
-        try:
-            for p in range(task.parts):
-                mine, theirs = ctx.Pipe(duplex=True)
-                before = links[p - 1][0] if p else None
-                after = links[p][1] if p < task.parts - 1 else None
-                w = ctx.Process(target=_serve, args=(task, p, memory, theirs, before, after),
-                                daemon=True, name=f"fsmcheck-worker-{p}")
-                w.start()
-                theirs.close()
-                self.control.append(mine)
-                self.procs.append(w)
-        finally:
-            gc.unfreeze()
+        self.control, self.procs = start(
+            task.parts, _serve,
+            lambda p, theirs: (task, p, memory, theirs, links[p - 1][0] if p else None,
+                               links[p][1] if p < task.parts - 1 else None),
+            "fsmcheck-worker")
         for a, b in links:
             a.close()
             b.close()
@@ -348,34 +339,15 @@ class _Workers:
     def all(self, messages: list[Any]) -> list[Summary]:
         for conn, m in zip(self.control, messages, strict=True):
             conn.send(m)
-        return [self._answer(conn) for conn in self.control]
-
-    @staticmethod
-    def _answer(conn: Connection) -> Summary:
-        try:
-            status, value = conn.recv()
-        except EOFError:
-            raise RuntimeError("a worker process of the parallel search died") from None
-        if status != "ok":
-            raise RuntimeError(f"a worker of the parallel search failed: {value}")
-        summary: Summary = value
-        return summary
+        return [answer(conn) for conn in self.control]
 
     def one(self, part: int, message: Any) -> Summary:
         self.control[part].send(message)
-        return self._answer(self.control[part])
+        summary: Summary = answer(self.control[part])
+        return summary
 
     def close(self) -> None:
-        for conn in self.control:
-            with contextlib.suppress(OSError):
-                conn.send(None)
-        for w in self.procs:
-            w.join(timeout=5)
-            if w.is_alive():  # pragma: no cover - a worker that does not stop
-                w.terminate()
-                w.join()
-        for conn in self.control:
-            conn.close()
+        stop(self.control, self.procs)
 
 
 def _serve(task: _Task, part: int, memory: _Memory, control: Connection,

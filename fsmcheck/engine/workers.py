@@ -16,7 +16,8 @@ True
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+import contextlib
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import dataclass, field
@@ -71,3 +72,63 @@ def use_workers(workers: Workers) -> Iterator[None]:
         yield
     finally:
         _WORKERS.reset(token)
+
+
+def start(parts: int, target: Callable[..., None], args: Callable[[int, Any], tuple[Any, ...]],
+          name: str) -> tuple[list[Any], list[Any]]:
+    """Fork ``parts`` worker processes running ``target(*args(p, connection))``, each with
+    a duplex connection to the caller; returns the caller's ends and the processes. The
+    caller's objects are frozen for the fork (:func:`gc.freeze`), so that the workers'
+    copies of them stay shared pages."""
+    import gc
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("fork")
+    control: list[Any] = []
+    processes: list[Any] = []
+    gc.freeze()
+    try:
+        for p in range(parts):
+            mine, theirs = ctx.Pipe(duplex=True)
+            w = ctx.Process(target=target, args=args(p, theirs), daemon=True,
+                            name=f"{name}-{p}")
+            w.start()
+            theirs.close()
+            control.append(mine)
+            processes.append(w)
+    finally:
+        gc.unfreeze()
+    return control, processes
+
+
+def answer(conn: Any) -> Any:
+    """What a worker process of a partitioned search answered through ``conn`` (a
+    :class:`multiprocessing.connection.Connection`): its value, after ``"ok"``.
+
+    Raises
+    ------
+    RuntimeError
+        When the worker died, or failed (its error, as it reported it).
+    """
+    try:
+        status, value = conn.recv()
+    except EOFError:
+        raise RuntimeError("a worker process of the partitioned search died") from None
+    if status != "ok":
+        raise RuntimeError(f"a worker of the partitioned search failed: {value}")
+    return value
+
+
+def stop(control: Sequence[Any], processes: Sequence[Any]) -> None:
+    """Tell each worker process to stop (None through its ``control`` connection), wait
+    for it (terminate one that does not stop), and close the connections."""
+    for conn in control:
+        with contextlib.suppress(OSError):
+            conn.send(None)
+    for w in processes:
+        w.join(timeout=5)
+        if w.is_alive():  # pragma: no cover - a worker that does not stop
+            w.terminate()
+            w.join()
+    for conn in control:
+        conn.close()

@@ -173,6 +173,13 @@ def test_workers_that_meet_the_same_state_store_it_once_where_it_is_first_met() 
         assert s.found is not None and s.depth == 2
         for limit in (2, 9, 12, 17):
             compare(space, parts, "processes", limits=Limits(max_states=limit))
+    # Two initial states and a state limit of 1: the search stops after the first state;
+    # with three workers, the first worker's slice is empty and must not decide it.
+    two = StateSpace(load_text("machine Two {\n    input x\n    initial a, b\n"
+                               "    a -> b when x\n    a -> a else\n    b -> a when x\n"
+                               "    b -> b else\n}\n").machines["Two"])
+    for parts in (2, 3, 4):
+        compare(two, parts, "processes", limits=Limits(max_states=1))
 
 
 @pytest.mark.parametrize(("parts", "shared"), [(1, None), (2, True), (4, True), (2, False),
