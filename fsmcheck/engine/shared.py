@@ -117,8 +117,9 @@ class _Worker:
         self.counts: I64 = np.zeros(0, np.int64)  # of each state (with a state limit)
         self.bad: I64 = np.zeros(0, np.int64)  # sources of the reactions that leave a range
         self.mine = (0, 0)  # where this worker's states of the level lie in the shared one
-        # what ends the search in this slice: its kind, the state (the goal, or the
-        # source of the reaction) and the reaction's place among that state's reactions
+        # what ends the search in this slice: ("goal", the goal's number, its code), or
+        # ("edge" or "violation", the source's number, the reaction's place among the
+        # source's reactions)
         self.event: tuple[str, int, int] | None = None
         # the states this worker stored: packed codes, parents' numbers, and the number
         # of the first state of each run of them (with its place in the columns)

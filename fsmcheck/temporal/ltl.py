@@ -283,7 +283,7 @@ class _Check:
         from ..engine.workers import current_workers
 
         workers = current_workers()
-        if workers.count < 2 or self.vector is False:
+        if not workers.distributed or self.vector is False:
             return None
         p = Product(self.subject, self.space, self.buchi, self.fairness, edges=False,
                     vector=self.vector)
@@ -294,6 +294,8 @@ class _Check:
                                      "a product of more than 2^26 possible states")
         if workers.cluster is not None:
             reason = "LTL products are not partitioned on Dask"
+        elif workers.count < 2:
+            reason = "one worker process"
         if reason is not None:
             workers.used.append(f"one worker (ltl safety: {reason})")
             return None
