@@ -162,8 +162,12 @@ def simulate(n: int, k: int, parts: int, states: float, machines: int) -> None:
           f"(balance {min(seconds) / max(seconds):.2f})")
     print(f"  exchanged {p['bytes_exchanged'] / 1e6:,.1f} MB: {crossing:.1f} bytes per state "
           f"({parts - 1}/{parts} of what is sent crosses)")
-    print(f"  memory per partition {memory / 1e6:.1f} MB (bitmap visited sets here: "
-          f"{space.size / 8 / 1e6:.1f} MB each)")
+    from fsmcheck.engine import vector
+
+    each = space.size if space.size <= vector.BYTEMAP_STATES else space.size / 8
+    kind = "a byte" if space.size <= vector.BYTEMAP_STATES else "a bit"
+    print(f"  memory per partition {memory / 1e6:.1f} MB (visited sets of {kind} per "
+          f"possible state here: {each / 1e6:.1f} MB each)")
     cores = machines * CORES
     sent = p["bytes_exchanged"] / s.count * parts / (parts - 1)  # per state, to anyone
     wire = sent * (machines - 1) / machines  # what leaves a machine (16 partitions each)
