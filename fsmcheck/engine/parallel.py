@@ -59,6 +59,7 @@ state in a sorted array), and the level's parcels while it is exchanged.
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import mmap
 import multiprocessing
@@ -111,6 +112,14 @@ class Task:
     state_goal_array: Callable[[Any], Any] | None = None
     edge_goal_array: Callable[[Any, Any], Any] | None = None
     stop_on_violation: bool = True
+    size: int = 0  # possible states (0: the space's packed states)
+    # what expands a chunk of states in a partition, made there with its budget (by
+    # default the engine's numpy expansion of ``space``; a product's for LTL)
+    expansion: Callable[[Budget], Any] | None = None
+
+    @property
+    def possible(self) -> int:
+        return self.size or self.space.size
 
 
 HASH_SIGNED = np.int64(HASH - (1 << 64))  # the same multiplier, as an int64
@@ -155,10 +164,12 @@ class Partition:
         self.task, self.part, self.parts = task, part, task.parts
         self.budget = Budget(Limits())
         space = task.space
-        self.expansion = _Expansion(space, self.budget,
-                                    signals=task.edge_goal_array is not None)
+        self.expansion = task.expansion(self.budget) if task.expansion is not None else \
+            _Expansion(space, self.budget, signals=task.edge_goal_array is not None)
         empty = np.zeros(0, dtype=np.int64)
-        self.visited = _Visited(space.size, empty, self.budget)
+        self.visited = _Visited(task.possible, empty, self.budget)
+        self.rejected: I64 = empty  # goals the driver turned down
+        self.goals = True  # whether goals are still looked for
         self.codes = _Column([], np.int64)  # every state owned, in the order stored
         self.parents = _Column([], np.int64)  # its parent's packed code (-1: initial)
         self.frontier, self.ranks = empty, empty  # this level's, by rank
@@ -261,15 +272,37 @@ class Partition:
         self.inbox = []
         self.pending = self._new_states(runs)
         goal: int | None = None
+        goal_code: int | None = None
         test = self.task.state_goal_array
-        if test is not None and len(self.pending[0]):
-            hits = np.flatnonzero(np.asarray(test(self.pending[0])))
+        if test is not None and self.goals and len(self.pending[0]):
+            hit = np.asarray(test(self.pending[0]))
+            if len(self.rejected):
+                hit = hit & ~np.isin(self.pending[0], self.rejected)
+            hits = np.flatnonzero(hit)
             if hits.size:
                 goal = int(self.pending[1][hits[0]])
+                goal_code = int(self.pending[0][hits[0]])
         keys = self.pending[1]
         bounds = [(level * r // self.parts) << POS_BITS for r in range(1, self.parts)]
         parcels: list[Parcel] = [(p,) for p in np.split(keys, np.searchsorted(keys, bounds))]
-        return {"new": len(keys), "goal": goal, "sent": _nbytes(parcels, self.part)}, parcels
+        return {"new": len(keys), "goal": goal, "goal_code": goal_code,
+                "sent": _nbytes(parcels, self.part)}, parcels
+
+    def again(self, rejected: list[int], goals: bool) -> tuple[Summary, None]:
+        """Forget this level's new states (the driver turned down the goal that ended
+        it, and the level is expanded again, past it): ``rejected`` goals are not goals,
+        nor is any state once ``goals`` is False."""
+        self.visited.remove(self.pending[0])
+        empty = np.zeros(0, dtype=np.int64)
+        self.pending, self.inbox = (empty, empty, empty), []
+        self.rejected = np.array(sorted(rejected), dtype=np.int64)
+        self.goals = goals
+        return {}, None
+
+    def facts(self) -> tuple[Summary, None]:
+        """What the expansion learnt of the states it expanded (a product's deadlocks)."""
+        facts = getattr(self.expansion, "facts", None)
+        return ({} if facts is None else dict(facts())), None
 
     def _new_states(self, runs: list[Parcel]) -> tuple[I64, I64, I64]:
         """The targets of ``runs`` (target, key, source; each run sorted by key) not
@@ -289,7 +322,7 @@ class Partition:
                                      dtype=np.int64)[1:]].tolist()
         cuts = [np.searchsorted(r[1], bounds).tolist() for r in runs]
         out: tuple[list[I64], list[I64], list[I64]] = ([], [], [])
-        size, visited = self.task.space.size, self.visited
+        size, visited = self.task.possible, self.visited
         for c in range(len(bounds) + 1):
             parts = []
             for r, cut in zip(runs, cuts, strict=True):
@@ -410,7 +443,7 @@ class Partition:
 
     def _memory(self) -> Summary:
         held = self.visited.nbytes + self.codes.nbytes + self.parents.nbytes \
-            + sum(t.nbytes for t in self.expansion.tables)
+            + sum(t.nbytes for t in getattr(self.expansion, "tables", ()))
         return {"memory": held, "resident": resident_memory()}
 
 
@@ -647,6 +680,10 @@ class _Run:
     memory: list[int] = field(default_factory=list)  # bytes each partition holds
     resident: list[int] = field(default_factory=list)  # each worker's resident memory
     peak: int = 0  # the largest resident memory of driver and workers together
+    custom: bool = False  # another graph than the space's: found states carry no reaction
+    accept: Callable[[int], bool | None] | None = None  # decides each goal found
+    rejected: list[int] = field(default_factory=list)  # goals turned down
+    goals: bool = True  # whether goals are still looked for
 
     def account(self, summaries: list[Summary]) -> None:
         self.memory = [x["memory"] for x in summaries]
@@ -683,7 +720,12 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
                         edge_goal_array: Callable[[Any, Any], Any] | None = None,
                         stop_on_violation: bool = True,
                         report: Callable[[str], None] | None = None,
-                        shared: bool | None = None) -> Search:
+                        shared: bool | None = None,
+                        initial: list[int] | None = None, size: int | None = None,
+                        expansion: Callable[[Budget], Any] | None = None,
+                        accept: Callable[[int], bool | None] | None = None,
+                        facts: list[Summary] | None = None,
+                        paths: dict[int, tuple[int, list[int]]] | None = None) -> Search:
     """:func:`.search.explore` on ``parts`` partitions (module docstring): the same
     count, transitions, depth, violations, limit and found goal; ``states`` and
     ``parent`` hold only the path to what was found (what a counterexample needs), and
@@ -693,39 +735,69 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
     (``edge_goal_array``); ``space`` must be one the numpy expansion takes
     (:func:`.search.expansion_of`). ``where``: see :func:`open_exchange`; on worker
     processes, a space whose visited set is a byte per possible state is searched in
-    shared memory (:mod:`.shared`) unless ``shared`` is False."""
+    shared memory (:mod:`.shared`) unless ``shared`` is False.
+
+    Another graph than ``space``'s may be searched (``initial``, ``size``,
+    ``expansion``), goals may be turned down (``accept``), and the workers' ``facts``
+    and ``paths`` to given codes gathered at the end: as
+    :func:`.shared.explore_shared` describes them (a number in ``paths`` is -1 here:
+    owners number no state globally)."""
     if (state_goal is not None and state_goal_array is None) \
             or (edge_goal is not None and edge_goal_array is None):
         raise ValueError("a partitioned search needs the goals' numpy forms")
     from .search import _vector_reason
 
-    reason = _vector_reason(space)
+    reason = None if expansion is not None else _vector_reason(space)
     if reason is not None:
         raise ValueError(f"a partitioned search needs the numpy expansion, not {reason}")
     from .limits import as_budget
-    from .shared import explore_shared, takes
+    from .shared import explore_shared, takes_size
 
     budget = as_budget(limits or Limits())
-    start = time.monotonic()
-    initial = list(dict.fromkeys(space.initial()))
-    for k, code in enumerate(initial):
-        if state_goal is not None and state_goal(code):  # found before any worker starts
-            s = _path_search(space, budget, [code], k + 1)
-            s.found = Found(0)
-            s.seconds, s.resident = time.monotonic() - start, resident_memory()
-            return s
-    if where == "processes" and parts > 1 and shared is not False and takes(space):
+    possible = space.size if size is None else size
+    if where == "processes" and parts > 1 and shared is not False and takes_size(possible):
         return explore_shared(space, budget, parts=parts, state_goal=state_goal,
                               state_goal_array=state_goal_array, edge_goal=edge_goal,
                               edge_goal_array=edge_goal_array,
-                              stop_on_violation=stop_on_violation, report=report)
-    task = Task(space, parts, state_goal_array, edge_goal_array, stop_on_violation)
+                              stop_on_violation=stop_on_violation, report=report,
+                              initial=initial, size=size, expansion=expansion,
+                              accept=accept, facts=facts, paths=paths)
+    start = time.monotonic()
+    initial = list(dict.fromkeys(space.initial() if initial is None else initial))
+    rejected: list[int] = []
+    goals = True
+    for k, code in enumerate(initial):
+        if goals and state_goal is not None and state_goal(code):
+            verdict = True if accept is None else accept(code)
+            if verdict:  # found before any worker starts
+                s = _path_search(space, budget, [code], k + 1)
+                s.found = Found(0)
+                s.seconds, s.resident = time.monotonic() - start, resident_memory()
+                return s
+            if verdict is None:
+                goals = False
+            else:
+                rejected.append(code)
+    task = Task(space, parts, state_goal_array, edge_goal_array, stop_on_violation,
+                possible, expansion)
     exchange = open_exchange(task, where)
     try:
-        run = _Run(space, budget, exchange, start, report)
+        run = _Run(space, budget, exchange, start, report, custom=expansion is not None,
+                   accept=accept, rejected=rejected, goals=goals)
+        if rejected or not goals:
+            exchange.run([("again", (rejected, goals))])
         return _search(run, initial, state_goal, edge_goal, stop_on_violation,
                        edge_goal_array is not None)
     finally:
+        with contextlib.suppress(RuntimeError):
+            if facts is not None:
+                facts.extend(exchange.run([("facts", ())])[0])
+            for code in paths or {}:
+                assert paths is not None
+                try:
+                    paths[code] = (-1, [code] if code in initial else _path(exchange, code))
+                except AssertionError:  # not stored: not reached
+                    paths[code] = (-1, [])
         exchange.close()
 
 
@@ -758,6 +830,19 @@ def _search(run: _Run, initial: list[int], state_goal: Callable[[int], bool] | N
         # the search (an edge goal, a range violation) comes before it.
         kind: str | None = None
         key = below = looked = None
+        if goal is not None and (first is None or goal < first[0]) \
+                and run.accept is not None:
+            code = next(x["goal_code"] for x in merged if x["goal"] == goal)
+            verdict = run.accept(code)
+            if not verdict:  # not the goal: this level again, past it
+                if verdict is None:
+                    run.goals = False
+                else:
+                    run.rejected.append(code)
+                _again, expanded, merged = ex.run([
+                    ("again", (run.rejected, run.goals)),
+                    ("expand", (budget.remaining(),)), ("merge", (level,))])
+                continue
         if goal is not None and (first is None or goal < first[0]):
             kind, key = "goal", goal
             below, looked = goal + 1, goal if per_edge else goal | POS_MASK
@@ -807,6 +892,9 @@ def _search(run: _Run, initial: list[int], state_goal: Callable[[int], bool] | N
                 if state_goal is not None and not state_goal(where):
                     raise AssertionError("internal error: state goals disagree")
                 return _finish(run, path, None, Found(len(path) - 1))
+            if run.custom:  # the caller knows the reactions of its graph
+                assert kind is not None
+                return _finish(run, path, None, Found(len(path) - 1, None, kind))
             if kind == "edge":
                 e = list(space.edges(where))[key & POS_MASK]
                 if edge_goal is not None and not edge_goal(where, e):

@@ -461,8 +461,9 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
         for k, code in enumerate(initial):
             if goals and state_goal is not None and state_goal(code):
                 verdict = True if accept is None else accept(code)
-                if verdict:
-                    return finish(None, Found(k), [code])
+                if verdict:  # found before any worker starts, after k + 1 states
+                    count = k + 1
+                    return finish(None, Found(0), [code])
                 if verdict is None:
                     goals = False
                 else:

@@ -271,6 +271,16 @@ class _Visited:
             new = np.sort(codes)
             self.sorted = np.insert(self.sorted, np.searchsorted(self.sorted, new), new)
 
+    def remove(self, codes: I64) -> None:
+        """Unmark ``codes`` (distinct, each visited)."""
+        if self.kind == "bytemap":
+            self.bits[codes] = 0
+        elif self.kind == "bitmap":
+            np.bitwise_and.at(self.bits, codes >> 3,
+                              ~np.left_shift(1, codes & 7).astype(np.uint8))
+        else:
+            self.sorted = self.sorted[~np.isin(self.sorted, codes)]
+
     @property
     def nbytes(self) -> int:
         return int(self.bits.nbytes if self.bitmap else self.sorted.nbytes)

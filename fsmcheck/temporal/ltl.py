@@ -273,13 +273,14 @@ class _Check:
                                     "prefix violates it", counterexample=trace)
 
     def safety_on_workers(self) -> CheckResult | None:
-        """:meth:`safety` with the product searched on worker processes that share
-        memory (:func:`fsmcheck.engine.shared.explore_shared`), when ``--workers`` asks
-        for them and the product takes it (its numpy expansion, a byte per possible
-        product state); None otherwise. The same verdict and counterexample: the bad
-        prefix ends are tried in the single search's order, and a path is rebuilt in a
-        product of its states alone."""
-        from ..engine.shared import explore_shared, takes_size
+        """:meth:`safety` with the product searched on the workers that ``--workers`` or
+        ``--scheduler`` give (:func:`fsmcheck.engine.parallel.explore_partitioned`: in
+        shared memory on worker processes when the product has at most 2^26 possible
+        states, else by owners), when the product has its numpy expansion; None
+        otherwise. The same verdict and counterexample: the bad-prefix ends are tried in
+        the single search's order, and a path is rebuilt in a product of its states
+        alone."""
+        from ..engine.parallel import explore_partitioned
         from ..engine.workers import current_workers
 
         workers = current_workers()
@@ -290,15 +291,11 @@ class _Check:
         size = self.space.size * p.nq
         if not workers.wanted(size):
             return None
-        reason = p.vector_reason or (None if takes_size(size) else
-                                     "a product of more than 2^26 possible states")
-        if workers.cluster is not None:
-            reason = "LTL products are not partitioned on Dask"
-        elif workers.count < 2:
-            reason = "one worker process"
-        if reason is not None:
-            workers.used.append(f"one worker (ltl safety: {reason})")
+        if p.vector_reason is not None:
+            workers.used.append(f"one worker (ltl safety: {p.vector_reason})")
             return None
+        where: object = "processes" if workers.cluster is None else workers.cluster
+        parts = workers.count if workers.cluster is None else workers.cluster.parts
         import numpy as np
 
         from .ltl_product import ProductExpansion
@@ -326,8 +323,8 @@ class _Check:
         initial = list(dict.fromkeys(c * nq + q for c in self.space.initial()
                                      for q in self.buchi.initial))
         facts: list[dict[str, object]] = []
-        s = explore_shared(
-            self.space, self.budget, parts=workers.count,
+        s = explore_partitioned(
+            self.space, self.budget, parts=parts, where=where,
             state_goal=lambda key: key % nq in sinks,
             state_goal_array=lambda keys: np.isin(keys % nq, sink_nodes),
             edge_goal=None, edge_goal_array=None, stop_on_violation=True,
@@ -363,13 +360,13 @@ class _Check:
                 return result
             return self.bad_prefix(end)
         if open_from:
-            number, keys = paths[open_from[0]]
+            _number, keys = paths[open_from[0]]
             if s.found is None and not p.dead_goal:  # complete: every sink state goes on
                 self._path_graph(keys)
                 return self.bad_prefix(len(keys) - 1)
             self.counted = None
             found.clear()
-            how = self.decide(number, found)  # (one worker: it needs the graph)
+            how = self.decide(0, found, open_from[0])  # (one worker: it needs the graph)
             if found:
                 return self.bad_prefix(found[0])
             return self.ended(how) or self.holds()
@@ -386,7 +383,7 @@ class _Check:
             g.parent.append(i - 1)
         p.graph = g
 
-    def decide(self, first: int, found: list[int]) -> str:
+    def decide(self, first: int, found: list[int], key: int | None = None) -> str:
         """The same search again, with its graph and past range violations: the first
         bad-prefix end from ``first`` on that goes on forever (appended to ``found``)
         unless a range violation comes before it. Returns how the search ended."""
@@ -396,6 +393,8 @@ class _Check:
         if how in LIMITS:
             return how
         g = p.graph
+        if key is not None:  # the first end given by its key: its number here
+            first = int(np.flatnonzero(g.view("keys") == key)[0])
         ends = np.flatnonzero(go_on_forever(p) & np.isin(
             g.view("keys") % p.nq, np.array(sorted(self.buchi.sinks), dtype=np.int64)))
         ends = ends[ends >= first]
