@@ -8,6 +8,8 @@ processes, the exchange volume per level, and a projection to a cluster.
    kept, with the load average (``os.getloadavg``) read before each. The machine is
    shared: measure when the load is below 1 (the
    script says when it is not).
+   Then ``check ltl`` of a safety property that holds on lights ``--safety`` (default
+   4 16: 12.4 M product states) on one worker and on 2 worker processes.
 2. **Exchange volume**: what the 2-worker run of owners sent between workers, per level (the
    successors sent to their owners, 24 bytes per reaction that crosses: target, key and
    source; the keys and ranks of the ranking, 16 bytes per new state that crosses).
@@ -93,6 +95,44 @@ def speedup(n: int, k: int, rounds: int) -> Search:
         print("  (the load was 1 or more: others were using the cores; these figures are "
               "low)")
     return results[3]
+
+
+SAFETY = "G (sigY1 -> X (sigY1 || sigR1))"  # holds: the whole product is searched
+
+
+def safety(n: int, k: int, rounds: int) -> None:
+    """``check ltl`` of a safety property on one worker and on 2 worker processes (in
+    turn, round by round, the fastest of each): the product of the system with the
+    automaton of the negation, searched to the end (the property holds)."""
+    from fsmcheck.engine.workers import Workers, use_workers
+    from fsmcheck.lang import formula as T
+    from fsmcheck.temporal.ltl import check_ltl
+
+    system = load_text(lights_text(n, k), f"<lights {n} {k}>").systems["Lights"]
+    f = T.parse(SAFETY)
+    times: list[list[float]] = [[], []]
+    results = []
+    for _ in range(rounds):
+        results = []
+        for j, count in enumerate((1, 2)):
+            workers = Workers(count)
+            with use_workers(workers):
+                start = time.perf_counter()
+                results.append(check_ltl(system, f))
+                times[j].append(time.perf_counter() - start)
+            if count == 2:
+                assert workers.used and workers.used[0].startswith("partitioned"), workers.used
+    assert (results[0].status, results[0].message) == (results[1].status, results[1].message)
+    import re
+
+    sized = re.search(r"\(([\d,]+ product states, depth \d+)", results[0].message)
+    print(f"\nsafety LTL, lights {n} {k}, check ltl {SAFETY}: {results[0].status} "
+          f"({sized.group(1) if sized else results[0].message})")
+    for label, t in zip(("one worker", "2 worker processes, shared memory"), times,
+                        strict=True):
+        ratio = f"  speed-up {min(times[0]) / min(t):.2f}x" if t is times[1] else ""
+        print(f"  {label + ':':40} {min(t):6.2f} s  (median {sorted(t)[len(t) // 2]:.2f} s)"
+              f"{ratio}")
 
 
 def exchange(parted: Search) -> None:
@@ -205,12 +245,14 @@ def main() -> None:
     p.add_argument("--simulate", nargs=2, type=int, default=[4, 12], metavar=("N", "K"))
     p.add_argument("--states", type=float, default=1e10)
     p.add_argument("--machines", type=int, default=16)
+    p.add_argument("--safety", nargs=2, type=int, default=[4, 16], metavar=("N", "K"))
     p.add_argument("--no-speedup", action="store_true", help="only the simulation")
     args = p.parse_args()
     importlib.import_module("numpy")  # its one-time import is start-up, not search
     print(f"load average at start: {load():.2f} ({os.cpu_count()} cores)")
     if not args.no_speedup:
         exchange(speedup(*args.lights, args.repeat))
+        safety(*args.safety, args.repeat)
     simulate(*args.simulate, args.parts, args.states, args.machines)
 
 
