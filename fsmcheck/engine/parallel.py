@@ -23,7 +23,7 @@ parent is the source of that key), and the ranks of the next level are the posit
 the new states' keys in the sorted union of every owner's keys. That union is never
 gathered in one place: the key space is cut into one range of source ranks per
 partition, each range's keys are merged by one partition, and the ranges' sizes (one
-number per partition, through the driver) give every key its global rank.
+number per partition, sent with the ranks) give every key its global rank.
 
 A level takes these steps, each one a call on every partition (:class:`Partition`),
 with one all-to-all exchange of numpy arrays after each of the first three:
@@ -32,18 +32,25 @@ with one all-to-all exchange of numpy arrays after each of the first three:
    source) to each owner; the first reaction that ends the search (an edge goal, a
    range violation) is reported, and nothing after it is sent.
 2. ``merge``: an owner filters what it was sent by its visited set, keeps the smallest
-   key per target, reports its first new state satisfying the state goal, and sends
-   each new state's key to the partition that ranks its share of the keys.
+   key per target (a range of keys at a time, marking them visited), reports its first
+   new state satisfying the state goal, and sends each new state's key to the
+   partition that ranks its share of the keys.
 3. ``rank_count``: a share's keys ranked among themselves, the ranks sent back.
 4. ``settle`` (``rank_set`` then ``commit`` under a state limit, which needs the driver
    to look at the ranks first): the level ranks (a share's rank plus the sizes of the
    shares before it), then the new states up to where the search stops are stored;
    they are the next frontier.
 
+The driver sends a partition the steps of a level together (``settle`` with the next
+level's ``expand`` and ``merge`` when nothing in the level stops the search), so that a
+level is one round trip. A goal the driver turns down (``accept`` of
+:func:`explore_partitioned`, for LTL's bad prefixes) is forgotten with the level's new
+states (``again``), and the level is expanded again past it.
+
 What an exchange is differs by where the partitions live: :class:`LocalExchange` (every
 partition in this process, the bytes that would cross counted: the simulation the
 benchmark's projection uses), :class:`ProcessExchange` (one forked worker process per
-partition, parcels through pipes between the workers) and the Dask cluster of
+partition, parcels in shared mailboxes between the workers) and the Dask cluster of
 :mod:`.dask_cluster` (one partition per Dask worker, parcels as task results moved
 between workers). The driver (:func:`explore_partitioned`) sees only small summaries.
 
@@ -53,8 +60,8 @@ between levels, on the resident memory of the driver and of every worker togethe
 level a limit interrupts is dropped: the statistics are those of the levels done.
 
 Memory: an owner holds 16 bytes per state (its packed code and its parent's, for the
-counterexample's path) and a visited set (a bitmap of the packed space, or 8 bytes per
-state in a sorted array), and the level's parcels while it is exchanged.
+counterexample's path) and a visited set (a byte or a bit per possible state, or 8
+bytes per state in a sorted array), and the level's parcels while it is exchanged.
 """
 
 from __future__ import annotations
