@@ -2,37 +2,44 @@
 
 Across machines (:mod:`.parallel` on Dask) every state has an owner, and each level's
 successors travel to their owners, are ranked there and come back as keys. On one
-machine none of that travel is needed: the visited set and the table of states and
-parent links live in shared memory, mapped before the workers are forked, and the
+machine none of that travel is needed. Two things live in shared memory, mapped before
+the workers are forked: the level's states in number order (:class:`_Memory`), and each
+worker's *marks*, its view of the visited set, a byte per possible state (visited
+before the level, met in its own slice, or neither), written by that worker only. The
 single search's numbering (:func:`.search.explore`) is kept as it is, by construction:
 
 1. ``expand``: the level's states (numbers ``lo..hi``) are cut into one contiguous
-   slice per worker, in order. Worker ``p`` expands its slice chunk by chunk, with the
-   engine's numpy expansion, exactly as :func:`.vector.continue_search` does: the
-   successors not visited before the level (the shared visited set) and not met before
-   in its own slice (its private marks), each at its first occurrence; it stops at the
-   slice's first state goal, edge goal or range violation. These are its *candidates*,
-   in the order the single search would meet them.
-2. ``store``: a chain from worker 0 to the last. Worker ``p`` receives from ``p - 1``
-   the number of states stored so far, drops the candidates that an earlier worker
-   stored (they are visited now: an earlier slice met them first), marks its own as
-   visited, passes the new count to ``p + 1``, and writes its states and their parents
-   into the shared table at that position. The level's new states are therefore numbered
-   slice after slice, each slice's in the order it met them: the single search's order.
+   slice per worker, in order (in proportion to each worker's measured speed). Worker
+   ``p`` marks the other workers' states of the level visited, then expands its slice
+   chunk by chunk, with the engine's numpy expansion, exactly as
+   :func:`.vector.continue_search` does: the successors neither visited nor met before
+   in its slice, each at its first occurrence; it stops at the slice's first state
+   goal, edge goal or range violation. These are its *candidates*, in the order the
+   single search would meet them.
+2. ``store``: every worker drops the candidates that an earlier worker met too (by
+   that worker's marks: they are numbered there), all at once; then a chain from worker
+   0 to the last: worker ``p`` receives from ``p - 1`` the number of states stored so
+   far, passes on that number plus its own, and stores its states (their codes and
+   parents' numbers, in its own memory: 12 bytes per state, as the single search) and
+   writes them into the shared level for the next one. The level's new states are
+   therefore numbered slice after slice, each slice's in the order it met them: the
+   single search's order.
 
 The first worker whose slice ends the search (a goal, a violation, the state limit,
 applied along the chain as the single search applies it per state) ends it there: the
 workers after it store nothing. Counterexamples are the single search's, state for
-state.
+state: the driver reads the path back from the workers, parent by parent. A goal the
+driver turns down (``accept``) is forgotten with the level's candidates (``again``),
+and the level is expanded again past it.
 
-It needs a visited set of one byte per possible state (:data:`.vector.BYTEMAP_STATES`):
-concurrent workers then never write the same byte with different values, and the table
-of states is bounded by the packed space (mapped, not touched, until states arrive).
+It needs marks of one byte per possible state (:data:`.vector.BYTEMAP_STATES`):
+concurrent workers then never write the same byte. The shared level is bounded by the
+packed space, and its pages serve every level (a page of shared memory costs a fault in
+each process the first time it touches it: shared memory has no huge pages here).
 Larger spaces take the owner-based partitioned search on worker processes.
 
-Memory: the shared table holds 12 bytes per state (the packed code, the parent's number),
-as the single search does, the visited set a byte per possible state, and each worker a
-private byte per possible state (its marks) and its members' tables.
+Memory: each worker holds 12 bytes per state it stored, its marks (a byte per possible
+state) and its members' tables; the shared level 8 bytes per possible state.
 """
 
 from __future__ import annotations
