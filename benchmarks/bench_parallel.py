@@ -8,8 +8,9 @@ processes, the exchange volume per level, and a projection to a cluster.
    kept, with the load average (``os.getloadavg``) read before each. The machine is
    shared: measure when the load is below 1 (the
    script says when it is not).
-   Then ``check ltl`` of a safety property that holds on lights ``--safety`` (default
-   4 16: 12.4 M product states) on one worker and on 2 worker processes.
+   Then ``check never`` of a property of reactions on lights N K, and ``check ltl`` of a
+   safety property on lights ``--safety`` (default 4 16: 12.4 M product states), both
+   holding, on one worker and on 2 worker processes.
 2. **Exchange volume**: what the 2-worker run of owners sent between workers, per level (the
    successors sent to their owners, 24 bytes per reaction that crosses: target, key and
    source; the keys and ranks of the ranking, 16 bytes per new state that crosses).
@@ -28,6 +29,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import re
 import time
 from typing import Any
 
@@ -98,41 +100,52 @@ def speedup(n: int, k: int, rounds: int) -> Search:
 
 
 SAFETY = "G (sigY1 -> X (sigY1 || sigR1))"  # holds: the whole product is searched
+NEVER = "sigG1 && sigG2 && sigG3 && sigG4 && sigY1"  # holds: every reaction is looked at
 
 
-def safety(n: int, k: int, rounds: int) -> None:
-    """``check ltl`` of a safety property on one worker and on 2 worker processes (in
-    turn, round by round, the fastest of each): the product of the system with the
-    automaton of the negation, searched to the end (the property holds)."""
+def checks(n: int, k: int, safety_n: int, safety_k: int, rounds: int) -> None:
+    """``check never`` (a property of reactions) on lights N K and ``check ltl`` of a
+    safety property on lights ``safety_n`` ``safety_k``, each on one worker and on 2
+    worker processes (in turn, round by round, the fastest of each); both hold, so each
+    search goes to the end."""
+    from fsmcheck.analyses.invariants import check_never
     from fsmcheck.engine.workers import Workers, use_workers
     from fsmcheck.lang import formula as T
+    from fsmcheck.model import expr as E
     from fsmcheck.temporal.ltl import check_ltl
 
-    system = load_text(lights_text(n, k), f"<lights {n} {k}>").systems["Lights"]
+    lights = load_text(lights_text(n, k), f"<lights {n} {k}>").systems["Lights"]
+    other = load_text(lights_text(safety_n, safety_k),
+                      f"<lights {safety_n} {safety_k}>").systems["Lights"]
+    guard = E.And(tuple(E.Signal(x.strip()) for x in NEVER.split("&&")))
     f = T.parse(SAFETY)
-    times: list[list[float]] = [[], []]
-    results = []
-    for _ in range(rounds):
-        results = []
-        for j, count in enumerate((1, 2)):
-            workers = Workers(count)
-            with use_workers(workers):
-                start = time.perf_counter()
-                results.append(check_ltl(system, f))
-                times[j].append(time.perf_counter() - start)
-            if count == 2:
-                assert workers.used and workers.used[0].startswith("partitioned"), workers.used
-    assert (results[0].status, results[0].message) == (results[1].status, results[1].message)
-    import re
-
-    sized = re.search(r"\(([\d,]+ product states, depth \d+)", results[0].message)
-    print(f"\nsafety LTL, lights {n} {k}, check ltl {SAFETY}: {results[0].status} "
-          f"({sized.group(1) if sized else results[0].message})")
-    for label, t in zip(("one worker", "2 worker processes, shared memory"), times,
-                        strict=True):
-        ratio = f"  speed-up {min(times[0]) / min(t):.2f}x" if t is times[1] else ""
-        print(f"  {label + ':':40} {min(t):6.2f} s  (median {sorted(t)[len(t) // 2]:.2f} s)"
-              f"{ratio}")
+    runs: list[tuple[str, Any]] = [
+        (f"check never {NEVER}, lights {n} {k}", lambda: check_never(lights, guard)),
+        (f"check ltl {SAFETY}, lights {safety_n} {safety_k}", lambda: check_ltl(other, f))]
+    for title, check in runs:
+        times: list[list[float]] = [[], []]
+        results: list[Any] = []
+        for _ in range(rounds):
+            results = []
+            for j, count in enumerate((1, 2)):
+                workers = Workers(count)
+                with use_workers(workers):
+                    start = time.perf_counter()
+                    results.append(check())
+                    times[j].append(time.perf_counter() - start)
+                if count == 2:
+                    assert workers.used and workers.used[0].startswith("partitioned"), \
+                        workers.used
+        assert (results[0].status, results[0].message) == \
+            (results[1].status, results[1].message)
+        sized = re.search(r"\(([\d,]+ (?:product )?states[^)]*)\)", results[0].message)
+        print(f"\n{title}: {results[0].status}"
+              f"{f' ({sized.group(1)})' if sized else ''}")
+        for label, t in zip(("one worker", "2 worker processes, shared memory"), times,
+                            strict=True):
+            ratio = f"  speed-up {min(times[0]) / min(t):.2f}x" if t is times[1] else ""
+            print(f"  {label + ':':40} {min(t):6.2f} s  (median "
+                  f"{sorted(t)[len(t) // 2]:.2f} s){ratio}")
 
 
 def exchange(parted: Search) -> None:
@@ -252,7 +265,7 @@ def main() -> None:
     print(f"load average at start: {load():.2f} ({os.cpu_count()} cores)")
     if not args.no_speedup:
         exchange(speedup(*args.lights, args.repeat))
-        safety(*args.safety, args.repeat)
+        checks(*args.lights, *args.safety, args.repeat)
     simulate(*args.simulate, args.parts, args.states, args.machines)
 
 

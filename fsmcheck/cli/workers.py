@@ -43,7 +43,7 @@ def cores() -> int:
 def workers_of(args: argparse.Namespace, note: bool = True) -> Iterator[Workers]:
     """The workers the options ask for, for the searches inside the block (a Dask
     cluster is opened for the block and closed after it); with ``note``, a note at the
-    end says which searches ran partitioned.
+    end says which searches ran partitioned (when any search asked).
 
     Raises
     ------
@@ -69,7 +69,8 @@ def workers_of(args: argparse.Namespace, note: bool = True) -> Iterator[Workers]
     finally:
         if cluster is not None:
             cluster.close()
-    if note and workers.distributed and verbosity() >= 0:
+    if note and workers.distributed and workers.used and verbosity() >= 0:  # (not after
+        # an error that stopped the command before any search)
         print(f"fsmcheck: note: {_note(workers, scheduler)}", file=sys.stderr)
 
 
