@@ -83,7 +83,7 @@ from .limits import Budget, LimitReached, Limits, format_size, resident_memory
 from .model import StateSpace
 from .search import Found, Search
 from .vector import CHUNK, EDGES, I64, _Column, _Expansion, _Visited, first_occurrences
-from .workers import answer, start, stop
+from .workers import answer, messages, start, stop
 
 POS_BITS = 20  # bits of a reaction's position among its source's reactions, in a key
 POS_MASK = (1 << POS_BITS) - 1
@@ -577,13 +577,7 @@ def _serve(task: Task, part: int, control: Connection, peers: list[Connection | 
     gc.disable()  # numpy arrays make no cycles; the few objects a step makes are freed
     partition = Partition(task, part)
     mail = _Mail(part, peers, boxes, size)
-    while True:
-        try:
-            message = control.recv()
-        except EOFError:
-            return
-        if message is None:
-            return
+    for message in messages(control):
         summaries: list[Summary] = []
         failed: str | None = None
         for method, args in message:

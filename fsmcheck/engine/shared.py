@@ -61,7 +61,7 @@ from .limits import Budget, LimitReached, Limits, format_size, resident_memory
 from .model import StateSpace
 from .search import Found, Search
 from .vector import BYTEMAP_STATES, CHUNK, EDGES, I64, _Column, _Expansion, first_occurrences
-from .workers import answer, start, stop
+from .workers import answer, messages, start, stop
 
 Summary = dict[str, Any]
 VISITED, MET = 255, 1  # a worker's marks: visited before the level, met in its slice
@@ -362,14 +362,7 @@ def _serve(task: _Task, part: int, memory: _Memory, control: Connection,
            before: Connection | None, after: Connection | None) -> None:
     gc.disable()  # numpy arrays make no cycles; the few objects a step makes are freed
     worker = _Worker(task, part, memory)
-    while True:
-        try:
-            message = control.recv()
-        except EOFError:
-            return
-        if message is None:
-            return
-        method, args = message
+    for method, args in messages(control):
         try:
             if method == "store":
                 given, first, max_states, ended = args

@@ -101,6 +101,19 @@ def start(parts: int, target: Callable[..., None], args: Callable[[int, Any], tu
     return control, processes
 
 
+def messages(control: Any) -> Iterator[Any]:
+    """A worker process's messages from the driver through ``control``, until the
+    driver says stop (None) or is gone."""
+    while True:
+        try:
+            message = control.recv()
+        except EOFError:
+            return
+        if message is None:
+            return
+        yield message
+
+
 def answer(conn: Any) -> Any:
     """What a worker process of a partitioned search answered through ``conn`` (a
     :class:`multiprocessing.connection.Connection`): its value, after ``"ok"``.

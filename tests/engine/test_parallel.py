@@ -11,8 +11,6 @@ the single search, replayed through the simulator.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-
 import pytest
 from hypothesis import Phase, assume, given, settings
 from hypothesis import strategies as st
@@ -273,14 +271,6 @@ def test_auto_workers_keep_small_spaces_on_one_worker() -> None:
     with use_workers(workers):
         r = check_never(system, E.Signal("sigG1"))
     assert r.statistics is None and workers.used == []
-
-
-@pytest.fixture(scope="module")
-def dask_cluster() -> Iterator[DaskCluster]:
-    pytest.importorskip("distributed", reason="the dask extra is not installed")
-    cluster = DaskCluster("local:2")
-    yield cluster
-    cluster.close()
 
 
 def test_dask_workers_give_the_single_search(dask_cluster: DaskCluster) -> None:

@@ -8,7 +8,6 @@ the search decides), and with few ends tried that way.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from unittest import mock
 
 import pytest
@@ -81,14 +80,6 @@ def test_safety_on_workers_is_the_single_search(case: tuple[object, T.Formula, F
     if safety(f):  # the product search ran on the workers (or says why not)
         assert workers.used, T.to_string(f)
         assert any(u.startswith("partitioned") or "ltl safety" in u for u in workers.used)
-
-
-@pytest.fixture(scope="module")
-def dask_cluster() -> Iterator[DaskCluster]:
-    pytest.importorskip("distributed", reason="the dask extra is not installed")
-    cluster = DaskCluster("local:2")
-    yield cluster
-    cluster.close()
 
 
 def test_safety_on_dask_workers(dask_cluster: DaskCluster) -> None:
