@@ -83,7 +83,7 @@ from .limits import Budget, LimitReached, Limits, format_size, resident_memory
 from .model import StateSpace
 from .search import Found, Search
 from .vector import CHUNK, EDGES, I64, _Column, _Expansion, _Visited, first_occurrences
-from .workers import answer, messages, start, stop
+from .workers import answer, messages, start, stop, worker_memory
 
 POS_BITS = 20  # bits of a reaction's position among its source's reactions, in a key
 POS_MASK = (1 << POS_BITS) - 1
@@ -123,6 +123,7 @@ class Task:
     # what expands a chunk of states in a partition, made there with its budget (by
     # default the engine's numpy expansion of ``space``; a product's for LTL)
     expansion: Callable[[Budget], Any] | None = None
+    max_memory: int | None = None  # each partition's share of --max-memory
 
     @property
     def possible(self) -> int:
@@ -169,7 +170,8 @@ class Partition:
 
     def __init__(self, task: Task, part: int):
         self.task, self.part, self.parts = task, part, task.parts
-        self.budget = Budget(Limits())
+        # the memory limit holds in the worker too, while a chunk's reactions are built
+        self.budget = Budget(Limits(max_memory=task.max_memory))
         space = task.space
         self.expansion = task.expansion(self.budget) if task.expansion is not None else \
             _Expansion(space, self.budget, signals=task.edge_goal_array is not None)
@@ -225,7 +227,8 @@ class Partition:
                 if i and self.budget.tick() is not None:
                     return {"limit": self.budget.reached}, stopped
                 block = frontier[i:i + chunk]
-                src, targets, bits = self.expansion(block)
+                with task.space.limited(self.budget):  # time and memory inside a chunk
+                    src, targets, bits = self.expansion(block)
                 chunk = max(1, min(CHUNK, EDGES * len(block) // max(len(src), 1)))
                 n = np.bincount(src, minlength=len(block))
                 counts[i:i + len(block)] = n
@@ -780,7 +783,8 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
             else:
                 rejected.append(code)
     task = Task(space, parts, state_goal_array, edge_goal_array, stop_on_violation,
-                possible, expansion)
+                possible, expansion,
+                worker_memory(budget, parts) if where == "processes" else None)
     exchange = open_exchange(task, where)
     try:
         run = _Run(space, budget, exchange, start, report, custom=expansion is not None,

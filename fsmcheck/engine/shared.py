@@ -61,7 +61,7 @@ from .limits import Budget, LimitReached, Limits, format_size, resident_memory
 from .model import StateSpace
 from .search import Found, Search
 from .vector import BYTEMAP_STATES, CHUNK, EDGES, I64, _Column, _Expansion, first_occurrences
-from .workers import answer, messages, start, stop
+from .workers import answer, messages, start, stop, worker_memory
 
 Summary = dict[str, Any]
 VISITED, MET = 255, 1  # a worker's marks: visited before the level, met in its slice
@@ -90,6 +90,7 @@ class _Task:
     # what expands a chunk of states in a worker, made there with its budget (by
     # default the engine's numpy expansion of ``space``; a product's for LTL)
     expansion: Callable[[Budget], Any] | None = None
+    max_memory: int | None = None  # each worker's share of --max-memory
 
 
 class _Memory:
@@ -112,7 +113,8 @@ class _Worker:
 
     def __init__(self, task: _Task, part: int, memory: _Memory):
         self.task, self.part, self.memory = task, part, memory
-        self.budget = Budget(Limits())
+        # the memory limit holds in the worker too, while a chunk's reactions are built
+        self.budget = Budget(Limits(max_memory=task.max_memory))
         self.expansion = task.expansion(self.budget) if task.expansion is not None else \
             _Expansion(task.space, self.budget, signals=task.edge_goal_array is not None)
         self.rejected: I64 = np.zeros(0, np.int64)  # goals the driver turned down
@@ -160,7 +162,8 @@ class _Worker:
                     return {"limit": self.budget.reached}
                 stop = min(hi, i + chunk)
                 frontier = memory.level[i - first:stop - first]
-                all_src, targets, bits = self.expansion(frontier)
+                with task.space.limited(self.budget):  # time and memory inside a chunk
+                    all_src, targets, bits = self.expansion(frontier)
                 chunk = max(1, min(CHUNK, EDGES * len(frontier) // max(len(all_src), 1)))
                 bad = targets < 0
                 erow: int | None = None
@@ -420,7 +423,7 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
     codes = np.array(initial, dtype=np.int64)
     memory.level[:len(codes)] = codes
     task = _Task(space, parts, state_goal_array, edge_goal_array, stop_on_violation,
-                 possible, expansion)
+                 possible, expansion, worker_memory(budget, parts))
     workers = _Workers(task, memory)
     rejected: list[int] = []  # goals turned down by ``accept``
     goals = True

@@ -101,6 +101,19 @@ def start(parts: int, target: Callable[..., None], args: Callable[[int, Any], tu
     return control, processes
 
 
+def worker_memory(budget: Any, parts: int) -> int | None:
+    """Each of ``parts`` worker processes' share of the memory limit of ``budget`` (a
+    :class:`.limits.Budget`): what the driver does not hold now, shared out equally
+    (None: no limit). A worker tests it while it builds a chunk's reactions, where the
+    driver, which tests the whole between levels, cannot look."""
+    limit: int | None = budget.limits.max_memory
+    if limit is None:
+        return None
+    from .limits import resident_memory
+
+    return max(1, (limit - resident_memory()) // parts)
+
+
 def messages(control: Any) -> Iterator[Any]:
     """A worker process's messages from the driver through ``control``, until the
     driver says stop (None) or is gone."""

@@ -65,3 +65,25 @@ def test_info_on_workers_and_bad_values(spec: Path) -> None:
     bad = run("info", spec, "Lights", "--workers", "0")
     assert bad.returncode == 2
     assert "--workers must be a number of workers (1 or more) or auto, got '0'" in bad.stderr
+
+
+@pytest.mark.parametrize(("n", "engine"), [(22, "shared memory"), (27, "owners")])
+def test_the_memory_limit_holds_inside_the_workers(tmp_path: Path, n: int,
+                                                   engine: str) -> None:
+    """n toggles: every state has 2^n reactions, so a worker builds one chunk's
+    reactions (hundreds of MB) before the driver can look between levels; the workers
+    test their share of ``--max-memory`` while they build it (without it, one was killed
+    and the command ended in an internal error). 2^27 possible states are too many for
+    shared memory: the owners' partitions take them."""
+    members = ", ".join(f"t{k} = T(x -> x{k}, y -> y{k})" for k in range(n))
+    spec = tmp_path / "toggles.fsm"
+    spec.write_text("machine T {\n  input x\n  output y\n  initial a\n  a -> b when x / y\n"
+                    "  a -> a else\n  b -> a when x\n  b -> b else\n}\n"
+                    f"system Toggles {{\n  compose {members}\n  check never t0.a && t0.b\n}}\n")
+    proc = run("check", spec, "--workers", "2", "--max-memory", "1G", "--format", "json")
+    assert proc.returncode == 3, proc.stderr
+    result = json.loads(proc.stdout)["results"][0]
+    assert result["status"] == "unknown" and "--max-memory" in result["message"]
+    assert result["statistics"]["parallel"]["exchange"] == \
+        ("shared memory" if engine == "shared memory" else "processes")
+    assert "internal error" not in proc.stderr
