@@ -82,8 +82,18 @@ import numpy as np
 from .limits import Budget, LimitReached, Limits, format_size, resident_memory
 from .model import StateSpace
 from .search import Found, Search
-from .vector import CHUNK, EDGES, I64, _Column, _Expansion, _Visited, first_occurrences
-from .workers import answer, messages, start, stop, worker_memory
+from .vector import (
+    CHUNK,
+    EDGES,
+    I64,
+    _Column,
+    _Expansion,
+    _Visited,
+    first_goal,
+    first_occurrences,
+    first_stop,
+)
+from .workers import Goals, answer, messages, start, stop, worker_memory
 
 POS_BITS = 20  # bits of a reaction's position among its source's reactions, in a key
 POS_MASK = (1 << POS_BITS) - 1
@@ -177,8 +187,8 @@ class Partition:
             _Expansion(space, self.budget, signals=task.edge_goal_array is not None)
         empty = np.zeros(0, dtype=np.int64)
         self.visited = _Visited(task.possible, empty, self.budget)
-        self.rejected: I64 = empty  # goals the driver turned down
-        self.goals = True  # whether goals are still looked for
+        self.turned_down: I64 = empty  # goals the driver turned down
+        self.looking = True  # whether goals are still looked for
         self.codes = _Column([], np.int64)  # every state owned, in the order stored
         self.parents = _Column([], np.int64)  # its parent's packed code (-1: initial)
         self.frontier, self.ranks = empty, empty  # this level's, by rank
@@ -239,15 +249,11 @@ class Partition:
                 base = (ranks[i:i + len(block)] << POS_BITS) - (np.cumsum(n) - n)
                 keys = base[src] + np.arange(len(src), dtype=np.int64)
                 bad = targets < 0
-                cut = len(src)
-                if task.edge_goal_array is not None:
-                    hits = np.asarray(task.edge_goal_array(block[src], bits)) & ~bad
-                    if hits.any():
-                        cut = int(np.argmax(hits))
-                        event = (int(keys[cut]), "edge")
-                if task.stop_on_violation and bad[:cut].any():
-                    cut = int(np.argmax(bad))
-                    event = (int(keys[cut]), "violation")
+                hits = np.asarray(task.edge_goal_array(block[src], bits)) & ~bad \
+                    if task.edge_goal_array is not None else None
+                cut, stop_kind = first_stop(bad, hits, task.stop_on_violation)
+                if stop_kind is not None:
+                    event = (int(keys[cut]), stop_kind)
                 if bad.any():
                     bad_keys.append(keys[bad])
                     good = np.flatnonzero(~bad[:cut])
@@ -283,15 +289,10 @@ class Partition:
         self.pending = self._new_states(runs)
         goal: int | None = None
         goal_code: int | None = None
-        test = self.task.state_goal_array
-        if test is not None and self.goals and len(self.pending[0]):
-            hit = np.asarray(test(self.pending[0]))
-            if len(self.rejected):
-                hit = hit & ~np.isin(self.pending[0], self.rejected)
-            hits = np.flatnonzero(hit)
-            if hits.size:
-                goal = int(self.pending[1][hits[0]])
-                goal_code = int(self.pending[0][hits[0]])
+        k = first_goal(self.task.state_goal_array, self.pending[0], self.turned_down,
+                       self.looking)
+        if k is not None:
+            goal, goal_code = int(self.pending[1][k]), int(self.pending[0][k])
         keys = self.pending[1]
         bounds = [(level * r // self.parts) << POS_BITS for r in range(1, self.parts)]
         parcels: list[Parcel] = [(p,) for p in np.split(keys, np.searchsorted(keys, bounds))]
@@ -305,8 +306,8 @@ class Partition:
         self.visited.remove(self.pending[0])
         empty = np.zeros(0, dtype=np.int64)
         self.pending, self.inbox = (empty, empty, empty), []
-        self.rejected = np.array(sorted(rejected), dtype=np.int64)
-        self.goals = goals
+        self.turned_down = np.array(sorted(rejected), dtype=np.int64)
+        self.looking = goals
         return {}, None
 
     def facts(self) -> tuple[Summary, None]:
@@ -685,9 +686,7 @@ class _Run:
     resident: list[int] = field(default_factory=list)  # each worker's resident memory
     peak: int = 0  # the largest resident memory of driver and workers together
     custom: bool = False  # another graph than the space's: found states carry no reaction
-    accept: Callable[[int], bool | None] | None = None  # decides each goal found
-    rejected: list[int] = field(default_factory=list)  # goals turned down
-    goals: bool = True  # whether goals are still looked for
+    goals: Goals = field(default_factory=Goals)  # what the driver made of the goals
 
     def account(self, summaries: list[Summary]) -> None:
         self.memory = [x["memory"] for x in summaries]
@@ -729,7 +728,7 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
                         expansion: Callable[[Budget], Any] | None = None,
                         accept: Callable[[int], bool | None] | None = None,
                         facts: list[Summary] | None = None,
-                        paths: dict[int, tuple[int, list[int]]] | None = None) -> Search:
+                        paths: dict[int, list[int]] | None = None) -> Search:
     """:func:`.search.explore` on ``parts`` partitions (module docstring): the same
     count, transitions, depth, violations, limit and found goal; ``states`` and
     ``parent`` hold only the path to what was found (what a counterexample needs), and
@@ -744,8 +743,7 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
     Another graph than ``space``'s may be searched (``initial``, ``size``,
     ``expansion``), goals may be turned down (``accept``), and the workers' ``facts``
     and ``paths`` to given codes gathered at the end: as
-    :func:`.shared.explore_shared` describes them (a number in ``paths`` is -1 here:
-    owners number no state globally)."""
+    :func:`.shared.explore_shared` describes them."""
     if (state_goal is not None and state_goal_array is None) \
             or (edge_goal is not None and edge_goal_array is None):
         raise ValueError("a partitioned search needs the goals' numpy forms")
@@ -768,29 +766,22 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
                               accept=accept, facts=facts, paths=paths)
     start = time.monotonic()
     initial = list(dict.fromkeys(space.initial() if initial is None else initial))
-    rejected: list[int] = []
-    goals = True
-    for k, code in enumerate(initial):
-        if goals and state_goal is not None and state_goal(code):
-            verdict = True if accept is None else accept(code)
-            if verdict:  # found before any worker starts
-                s = _path_search(space, budget, [code], k + 1)
-                s.found = Found(0)
-                s.seconds, s.resident = time.monotonic() - start, resident_memory()
-                return s
-            if verdict is None:
-                goals = False
-            else:
-                rejected.append(code)
+    goals = Goals(accept)
+    k = goals.first_of(initial, state_goal)
+    if k is not None:  # found before any worker starts
+        s = _path_search(space, budget, [initial[k]], k + 1)
+        s.found = Found(0)
+        s.seconds, s.resident = time.monotonic() - start, resident_memory()
+        return s
     task = Task(space, parts, state_goal_array, edge_goal_array, stop_on_violation,
                 possible, expansion,
                 worker_memory(budget, parts) if where == "processes" else None)
     exchange = open_exchange(task, where)
     try:
         run = _Run(space, budget, exchange, start, report, custom=expansion is not None,
-                   accept=accept, rejected=rejected, goals=goals)
-        if rejected or not goals:
-            exchange.run([("again", (rejected, goals))])
+                   goals=goals)
+        if goals.changed:
+            exchange.run([("again", goals.turned_down)])
         return _search(run, initial, state_goal, edge_goal, stop_on_violation,
                        edge_goal_array is not None)
     finally:
@@ -800,9 +791,9 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
             for code in paths or {}:
                 assert paths is not None
                 try:
-                    paths[code] = (-1, [code] if code in initial else _path(exchange, code))
+                    paths[code] = [code] if code in initial else _path(exchange, code)
                 except AssertionError:  # not stored: not reached
-                    paths[code] = (-1, [])
+                    paths[code] = []
         exchange.close()
 
 
@@ -835,19 +826,12 @@ def _search(run: _Run, initial: list[int], state_goal: Callable[[int], bool] | N
         # the search (an edge goal, a range violation) comes before it.
         kind: str | None = None
         key = below = looked = None
-        if goal is not None and (first is None or goal < first[0]) \
-                and run.accept is not None:
-            code = next(x["goal_code"] for x in merged if x["goal"] == goal)
-            verdict = run.accept(code)
-            if not verdict:  # not the goal: this level again, past it
-                if verdict is None:
-                    run.goals = False
-                else:
-                    run.rejected.append(code)
-                _again, expanded, merged = ex.run([
-                    ("again", (run.rejected, run.goals)),
-                    ("expand", (budget.remaining(),)), ("merge", (level,))])
-                continue
+        if goal is not None and (first is None or goal < first[0]) and not \
+                run.goals.accepts(next(x["goal_code"] for x in merged if x["goal"] == goal)):
+            _again, expanded, merged = ex.run([  # this level again, past the goal
+                ("again", run.goals.turned_down), ("expand", (budget.remaining(),)),
+                ("merge", (level,))])
+            continue
         if goal is not None and (first is None or goal < first[0]):
             kind, key = "goal", goal
             below, looked = goal + 1, goal if per_edge else goal | POS_MASK

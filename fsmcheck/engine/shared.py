@@ -60,8 +60,18 @@ import numpy as np
 from .limits import Budget, LimitReached, Limits, format_size, resident_memory
 from .model import StateSpace
 from .search import Found, Search
-from .vector import BYTEMAP_STATES, CHUNK, EDGES, I64, _Column, _Expansion, first_occurrences
-from .workers import answer, messages, start, stop, worker_memory
+from .vector import (
+    BYTEMAP_STATES,
+    CHUNK,
+    EDGES,
+    I64,
+    _Column,
+    _Expansion,
+    first_goal,
+    first_occurrences,
+    first_stop,
+)
+from .workers import Goals, answer, messages, start, stop, worker_memory
 
 Summary = dict[str, Any]
 VISITED, MET = 255, 1  # a worker's marks: visited before the level, met in its slice
@@ -117,8 +127,8 @@ class _Worker:
         self.budget = Budget(Limits(max_memory=task.max_memory))
         self.expansion = task.expansion(self.budget) if task.expansion is not None else \
             _Expansion(task.space, self.budget, signals=task.edge_goal_array is not None)
-        self.rejected: I64 = np.zeros(0, np.int64)  # goals the driver turned down
-        self.goals = True  # whether goals are still looked for
+        self.turned_down: I64 = np.zeros(0, np.int64)  # goals the driver turned down
+        self.looking = True  # whether goals are still looked for
         self.marks = memory.marks[part]
         self.lo = self.hi = 0
         self.found: list[tuple[I64, I64]] = []  # candidates and sources, chunk by chunk
@@ -166,17 +176,10 @@ class _Worker:
                     all_src, targets, bits = self.expansion(frontier)
                 chunk = max(1, min(CHUNK, EDGES * len(frontier) // max(len(all_src), 1)))
                 bad = targets < 0
-                erow: int | None = None
-                if per_edge:
-                    assert task.edge_goal_array is not None
-                    hits = np.asarray(task.edge_goal_array(frontier[all_src], bits)) & ~bad
-                    if hits.any():
-                        erow = int(np.argmax(hits))
-                vrow: int | None = None
-                if task.stop_on_violation and bad.any():
-                    vrow = int(np.argmax(bad))
-                cut = min((r for r in (erow, vrow) if r is not None), default=len(all_src))
-                if cut < len(all_src) or bad.any():
+                hits = np.asarray(task.edge_goal_array(frontier[all_src], bits)) & ~bad \
+                    if task.edge_goal_array is not None else None
+                cut, stop_kind = first_stop(bad, hits, task.stop_on_violation)
+                if stop_kind is not None or bad.any():
                     keep = np.flatnonzero(~bad[:cut])
                     src, tg = all_src[keep], targets[keep]
                 else:
@@ -185,24 +188,18 @@ class _Worker:
                 firsts = fresh[first_occurrences(tg[fresh], task.size)]
                 found, found_src = tg[firsts], src[firsts]
                 last, looked = len(frontier) - 1, len(all_src)
-                if task.state_goal_array is not None and self.goals and len(found):
-                    hit = np.asarray(task.state_goal_array(found))
-                    if len(self.rejected):
-                        hit = hit & ~np.isin(found, self.rejected)
-                    hits_ = np.flatnonzero(hit)
-                    if hits_.size:
-                        k = int(hits_[0])
-                        found, found_src = found[:k + 1], found_src[:k + 1]
-                        row = int(firsts[k]) if keep is None else int(keep[firsts[k]])
-                        last = int(found_src[k])
-                        looked = row + 1 if per_edge else int(np.searchsorted(all_src, last + 1))
-                        self.event = ("goal", i + last, int(found[k]))
-                if self.event is None and cut < len(all_src):
+                k = first_goal(task.state_goal_array, found, self.turned_down, self.looking)
+                if k is not None:
+                    found, found_src = found[:k + 1], found_src[:k + 1]
+                    row = int(firsts[k]) if keep is None else int(keep[firsts[k]])
+                    last = int(found_src[k])
+                    looked = row + 1 if per_edge else int(np.searchsorted(all_src, last + 1))
+                    self.event = ("goal", i + last, int(found[k]))
+                if self.event is None and stop_kind is not None:
                     last = int(all_src[cut])
                     place = cut - int(np.searchsorted(all_src, last))  # among its reactions
-                    looked = cut + 1 if per_edge or cut == erow \
-                        else int(np.searchsorted(all_src, last + 1))
-                    self.event = ("edge" if cut == erow else "violation", i + last, place)
+                    looked = cut + 1 if per_edge else int(np.searchsorted(all_src, last + 1))
+                    self.event = (stop_kind, i + last, place)
                 looked_in_all += looked
                 if per_state:
                     counts.append(np.bincount(all_src[:looked], minlength=last + 1))
@@ -305,8 +302,8 @@ class _Worker:
         for found, _src in self.found:
             self.marks[found] = 0
         self.found = []
-        self.rejected = np.array(sorted(rejected), dtype=np.int64)
-        self.goals = goals
+        self.turned_down = np.array(sorted(rejected), dtype=np.int64)
+        self.looking = goals
         return {}
 
     def facts(self) -> Summary:
@@ -402,7 +399,7 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
                    expansion: Callable[[Budget], Any] | None = None,
                    accept: Callable[[int], bool | None] | None = None,
                    facts: list[Summary] | None = None,
-                   paths: dict[int, tuple[int, list[int]]] | None = None) -> Search:
+                   paths: dict[int, list[int]] | None = None) -> Search:
     """:func:`.parallel.explore_partitioned` on ``parts`` worker processes sharing memory
     (module docstring); the space must be one :func:`takes` takes.
 
@@ -413,7 +410,9 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
     knows its graph's). ``accept`` decides each state the goal test finds, in the order
     of the single search: True, it is the goal; False, it is not (the level is expanded
     again past it); None, neither is any later one. ``facts`` receives what each
-    worker's expansion learnt (its ``facts()``), at the end."""
+    worker's expansion learnt (its ``facts()``), at the end; for each code in ``paths``,
+    the path to it is filled in at the end (the codes from an initial state; empty: not
+    reached)."""
     from .parallel import _path_search
 
     start = time.monotonic()
@@ -425,8 +424,7 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
     task = _Task(space, parts, state_goal_array, edge_goal_array, stop_on_violation,
                  possible, expansion, worker_memory(budget, parts))
     workers = _Workers(task, memory)
-    rejected: list[int] = []  # goals turned down by ``accept``
-    goals = True
+    goals = Goals(accept)
     count, depth, transitions, violations, peak = len(initial), 0, 0, 0, 0
     runs: list[tuple[int, int]] = []  # (first state number, worker) of each stored run
     levels: list[dict[str, int]] = []
@@ -461,18 +459,12 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
         return s
 
     try:
-        for k, code in enumerate(initial):
-            if goals and state_goal is not None and state_goal(code):
-                verdict = True if accept is None else accept(code)
-                if verdict:  # found before any worker starts, after k + 1 states
-                    count = k + 1
-                    return finish(None, Found(0), [code])
-                if verdict is None:
-                    goals = False
-                else:
-                    rejected.append(code)
-        if rejected or not goals:
-            workers.all([("again", (rejected, goals))] * parts)
+        k = goals.first_of(initial, state_goal)
+        if k is not None:  # found before any worker starts, after k + 1 states
+            count = k + 1
+            return finish(None, Found(0), [initial[k]])
+        if goals.changed:
+            workers.all([("again", goals.turned_down)] * parts)
         lo, hi = 0, count
         # Each worker's share of a level, in proportion to the states per second it
         # expanded in the levels before (equal at first): workers are not equally fast
@@ -494,17 +486,10 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
                 return finish(limit)
             ender = next((p for p, x in enumerate(summaries) if x["event"] is not None),
                          None)
-            if ender is not None and accept is not None \
-                    and summaries[ender]["event"][0] == "goal":
-                key = summaries[ender]["event"][2]
-                verdict = accept(key)
-                if not verdict:  # not the goal: this level again, past it
-                    if verdict is None:
-                        goals = False
-                    else:
-                        rejected.append(key)
-                    workers.all([("again", (rejected, goals))] * parts)
-                    continue
+            if ender is not None and summaries[ender]["event"][0] == "goal" \
+                    and not goals.accepts(summaries[ender]["event"][2]):
+                workers.all([("again", goals.turned_down)] * parts)  # this level again,
+                continue  # past the goal turned down
 
             stored = workers.all([("store", (count, hi, budget.limits.max_states,
                                              ender is not None and p > ender))
@@ -580,13 +565,12 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
 
 
 def _path_of(code: int, initial: list[int], workers: _Workers,
-             path_to: Callable[[int], list[int]]) -> tuple[int, list[int]]:
-    """The number of the state ``code`` and the path to it; -1 and [] when no worker
-    stored it."""
+             path_to: Callable[[int], list[int]]) -> list[int]:
+    """The path to the state ``code``; [] when no worker stored it."""
     if code in initial:
-        return initial.index(code), [code]
+        return [code]
     for part in range(workers.parts):
         number = workers.one(part, ("number_of", (code,)))["number"]
         if number is not None:
-            return number, path_to(number)
-    return -1, []
+            return path_to(number)
+    return []

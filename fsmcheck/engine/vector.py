@@ -286,6 +286,34 @@ class _Visited:
         return int(self.bits.nbytes if self.bitmap else self.sorted.nbytes)
 
 
+def first_stop(bad: I64, hits: I64 | None, stop_on_violation: bool) -> tuple[int, str | None]:
+    """The first reaction of a chunk that ends the search, and why: the first satisfying
+    the edge goal (``hits``, never one that leaves a range) or, with
+    ``stop_on_violation``, the first that leaves a range (``bad``), whichever comes
+    first; ``(len(bad), None)`` when none does."""
+    erow = int(np.argmax(hits)) if hits is not None and hits.any() else None
+    vrow = int(np.argmax(bad)) if stop_on_violation and bad.any() else None
+    if vrow is not None and (erow is None or vrow < erow):
+        return vrow, "violation"
+    if erow is not None:
+        return erow, "edge"
+    return len(bad), None
+
+
+def first_goal(test: Callable[[Any], Any] | None, codes: I64, turned_down: I64,
+               looking: bool = True) -> int | None:
+    """The position of the first of ``codes`` that satisfies the goal ``test`` (its
+    numpy form) and is not among the goals ``turned_down`` (a partitioned search's
+    driver turned them down); None when none does, or when goals are not ``looking``."""
+    if test is None or not looking or not len(codes):
+        return None
+    hit = np.asarray(test(codes))
+    if len(turned_down):
+        hit = hit & ~np.isin(codes, turned_down)
+    at = np.flatnonzero(hit)
+    return int(at[0]) if at.size else None
+
+
 def first_occurrences(codes: I64, bound: int) -> I64:
     """The positions of the first occurrence of each distinct value of ``codes`` (all
     in ``0..bound-1``), in increasing order: ``np.unique(codes, return_index=True)[1]``,
@@ -464,16 +492,10 @@ def continue_search(s: Search, budget: Budget, start: float, *, level_start: int
         chunk = max(1, min(CHUNK, EDGES * len(frontier) // max(len(all_src), 1)))
         rows = np.arange(len(all_src), dtype=np.int64)
         bad = targets < 0
-        erow: int | None = None  # the first reaction satisfying the edge goal
-        if edge_goal_array is not None:
-            hits = np.asarray(edge_goal_array(frontier[all_src], bits)) & ~bad
-            if hits.any():
-                erow = int(np.argmax(hits))
+        hits = np.asarray(edge_goal_array(frontier[all_src], bits)) & ~bad \
+            if edge_goal_array is not None else None
         all_src += i
-        vrow: int | None = None  # the first reaction that leaves a variable's range
-        if stop_on_violation and bad.any():
-            vrow = int(np.argmax(bad))
-        cut = min((r for r in (erow, vrow) if r is not None), default=len(rows))
+        cut, stop_kind = first_stop(bad, hits, stop_on_violation)
         keep = ~bad[:cut]
         src, tg, rsel = all_src[:cut][keep], targets[:cut][keep], rows[:cut][keep]
         fresh = visited.fresh(tg)
@@ -497,8 +519,8 @@ def continue_search(s: Search, budget: Budget, start: float, *, level_start: int
                     new, new_src = new[:k + 1], new_src[:k + 1]
                     event, last, at_row = "goal", int(new_src[k]), int(new_rows[k])
                     break
-        if event is None and cut < len(rows):
-            event = "edge" if cut == erow else "violation"
+        if event is None and stop_kind is not None:
+            event = stop_kind
             last, at_row = int(all_src[cut]), cut
         if max_states is not None:
             # The per-state loop checks the limit after each state it expands; a goal

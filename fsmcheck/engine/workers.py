@@ -101,6 +101,48 @@ def start(parts: int, target: Callable[..., None], args: Callable[[int, Any], tu
     return control, processes
 
 
+@dataclass(slots=True)
+class Goals:
+    """What a partitioned search's driver made of the goals its workers found: each one
+    is decided by ``accept`` (True: the goal; False: not, and the search goes on past it;
+    None: not, nor any later one) in the order the single search meets them; without
+    ``accept`` every goal is the goal. ``turned_down`` is what the workers are told
+    (their ``again`` step) when one was not."""
+
+    accept: Callable[[int], bool | None] | None = None
+    rejected: list[int] = field(default_factory=list)
+    looking: bool = True  # whether goals are still looked for
+
+    def accepts(self, code: int) -> bool:
+        """Whether the goal found at ``code`` is the goal; when not, it is turned down."""
+        verdict = True if self.accept is None else self.accept(code)
+        if verdict:
+            return True
+        if verdict is None:
+            self.looking = False
+        else:
+            self.rejected.append(code)
+        return False
+
+    def first_of(self, initial: Sequence[int], state_goal: Callable[[int], bool] | None
+                 ) -> int | None:
+        """The position of the first initial state that is the goal (None: none is)."""
+        for k, code in enumerate(initial):
+            if self.looking and state_goal is not None and state_goal(code) \
+                    and self.accepts(code):
+                return k
+        return None
+
+    @property
+    def turned_down(self) -> tuple[list[int], bool]:
+        return self.rejected, self.looking
+
+    @property
+    def changed(self) -> bool:
+        """Whether some goal was turned down."""
+        return bool(self.rejected) or not self.looking
+
+
 def worker_memory(budget: Any, parts: int) -> int | None:
     """Each of ``parts`` worker processes' share of the memory limit of ``budget`` (a
     :class:`.limits.Budget`): what the driver does not hold now, shared out equally

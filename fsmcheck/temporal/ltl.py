@@ -303,9 +303,8 @@ class _Check:
         self.product = p
         nq, sinks = p.nq, self.buchi.sinks
         sink_nodes = np.array(sorted(sinks), dtype=np.int64)
-        found: list[int] = []
-        open_from: list[int] = []
-        paths: dict[int, tuple[int, list[int]]] = {}
+        open_from: list[int] = []  # the first end a bounded search could not decide
+        paths: dict[int, list[int]] = {}  # the path to it, filled in at the end
         tried = 0
 
         def accept(key: int) -> bool | None:
@@ -315,9 +314,7 @@ class _Check:
                 if tried <= EARLY_CHECKS else None
             if goes_on is None:
                 open_from.append(key)
-                paths[key] = (-1, [])
-            elif goes_on:
-                found.append(key)
+                paths[key] = []
             return goes_on
 
         initial = list(dict.fromkeys(c * nq + q for c in self.space.initial()
@@ -336,16 +333,16 @@ class _Check:
             p.deadlocks.update(f.get("deadlocks", ()))  # type: ignore[arg-type]
             p.dead_goal |= bool(f.get("dead_goal"))
         self.counted = (s.count, s.depth)
-        result = self.decided_on_workers(s, open_from, found, paths)
+        result = self.decided_on_workers(s, open_from, paths)
         stats = dict(result.statistics or {})
         stats["parallel"] = s.parallel  # what the workers held, as for the invariants
         return dataclasses.replace(result, statistics=stats)
 
-    def decided_on_workers(self, s: Search, open_from: list[int], found: list[int],
-                           paths: dict[int, tuple[int, list[int]]]) -> CheckResult:
+    def decided_on_workers(self, s: Search, open_from: list[int],
+                           paths: dict[int, list[int]]) -> CheckResult:
         """The verdict of :meth:`safety_on_workers`'s search ``s``: as :meth:`safety`
         decides it, from the goal accepted, the first bad-prefix end left undecided
-        (``open_from``) and its number and path (``paths``)."""
+        (``open_from``) and the path to it (``paths``)."""
         p = self.product
         assert p is not None
         if s.limit is not None:
@@ -360,12 +357,12 @@ class _Check:
                 return result
             return self.bad_prefix(end)
         if open_from:
-            _number, keys = paths[open_from[0]]
+            keys = paths[open_from[0]]
             if s.found is None and not p.dead_goal:  # complete: every sink state goes on
                 self._path_graph(keys)
                 return self.bad_prefix(len(keys) - 1)
             self.counted = None
-            found.clear()
+            found: list[int] = []
             how = self.decide(0, found, open_from[0])  # (one worker: it needs the graph)
             if found:
                 return self.bad_prefix(found[0])
