@@ -189,6 +189,7 @@ class Partition:
         self.visited = _Visited(task.possible, empty, self.budget)
         self.turned_down: I64 = empty  # goals the driver turned down
         self.looking = True  # whether goals are still looked for
+        self.chunk = CHUNK  # states expanded at once (about EDGES reactions)
         self.codes = _Column([], np.int64)  # every state owned, in the order stored
         self.parents = _Column([], np.int64)  # its parent's packed code (-1: initial)
         self.frontier, self.ranks = empty, empty  # this level's, by rank
@@ -231,7 +232,7 @@ class Partition:
         bad_keys: list[I64] = []
         event: tuple[int, str] | None = None
         stopped = [()] * self.parts  # what a partition that stops sends
-        i, chunk = 0, CHUNK
+        i, chunk = 0, self.chunk  # carried over from level to level (see shared.py)
         try:
             while i < len(frontier) and event is None:
                 if i and self.budget.tick() is not None:
@@ -239,7 +240,7 @@ class Partition:
                 block = frontier[i:i + chunk]
                 with task.space.limited(self.budget):  # time and memory inside a chunk
                     src, targets, bits = self.expansion(block)
-                chunk = max(1, min(CHUNK, EDGES * len(block) // max(len(src), 1)))
+                chunk = self.chunk = max(1, min(CHUNK, EDGES * len(block) // max(len(src), 1)))
                 n = np.bincount(src, minlength=len(block))
                 counts[i:i + len(block)] = n
                 if len(n) and int(n.max()) > POS_MASK + 1:

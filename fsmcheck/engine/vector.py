@@ -80,10 +80,16 @@ class _Table:
         return cnt
 
     def _build(self, missing: I64) -> None:
+        """Build the rows of the local codes in ``missing`` (each code once, however
+        often it occurs there: a chunk's sources repeat their members' codes)."""
         flat: list[tuple[int, int, int, int]] = []
-        # sorted(set(...)), not np.unique: numpy's unique loads numpy.ma (12 ms of a
-        # small spec's start-up) to ask whether the array is masked
-        for n, code in enumerate(sorted(set(missing.tolist()))):
+        # distinct codes by a sort, not np.unique (numpy's unique loads numpy.ma, 12 ms
+        # of a small spec's start-up, to ask whether the array is masked), nor a Python
+        # set of every occurrence (a chunk holds tens of thousands)
+        codes = np.sort(missing)
+        heads = np.ones(len(codes), dtype=bool)
+        np.not_equal(codes[1:], codes[:-1], out=heads[1:])
+        for n, code in enumerate(codes[heads].tolist()):
             if n & 255 == 255:
                 self.budget.require()  # a member's table is Python work, per local code
             self.offset[code] = self.used + len(flat)
