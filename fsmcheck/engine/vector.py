@@ -21,7 +21,8 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from typing import TYPE_CHECKING, Any, overload
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol, overload
 
 import numpy as np
 
@@ -32,6 +33,7 @@ if TYPE_CHECKING:
     from .limits import Budget
     from .model import Edge, StateSpace
     from .search import Search
+    from .workers import Goals
 
 I64 = Any  # numpy int64 arrays (numpy's own generic aliases add nothing to read here)
 
@@ -239,8 +241,13 @@ class _Visited:
     times a bit, but it is set by a plain assignment, where a bit needs numpy's
     ``bitwise_or.at``, seven times slower.)"""
 
-    def __init__(self, space_size: int, codes: I64, budget: Budget):
+    def __init__(self, space_size: int, codes: I64, budget: Budget,
+                 shared: I64 | None = None):
         self.kind = "sorted array"
+        if shared is not None:  # a byte per possible state, in memory workers share
+            self.kind, self.bits = "bytemap", shared
+            self.add(codes)
+            return
         for kind, limit, nbytes in (("bytemap", BYTEMAP_STATES, space_size),
                                     ("bitmap", BITMAP_BITS, (space_size + 7) // 8)):
             if space_size <= limit and budget.room(2 * nbytes):
@@ -434,13 +441,92 @@ def _symbol_counts(space: StateSpace, care: I64, value: I64) -> I64:
     return out
 
 
+@dataclass(slots=True)
+class Chunk:
+    """A chunk of frontier states expanded (:func:`expand_chunk`): what the search needs
+    to store its new states and to count what it looked at, whoever expanded it.
+
+    Reactions are numbered (their *rows*) in the per-state search's order; frontier
+    states by their position in the chunk."""
+
+    starts: I64  # the first row of each frontier state's reactions, then their number
+    bad_rows: I64  # the rows of the reactions that leave a range, in order
+    cut: int  # the row of the reaction that ends the search, else the number of reactions
+    stop: str | None  # why that reaction does ("edge", "violation"); None: none does
+    new: I64  # targets of the rows before ``cut``, not visited when expanded, each once
+    new_src: I64  # (at its first occurrence) the position of its source,
+    new_rows: I64  # and its row (only with edge goals, which count rows; else empty)
+    goals: I64 | None  # the positions in ``new`` of states the state goal holds of
+    weights: I64 | None = None  # the input symbols each reaction covers (count_symbols)
+
+    @property
+    def reactions(self) -> int:
+        return int(self.starts[-1])
+
+    def source(self, row: int) -> int:
+        """The position of the source of reaction ``row``."""
+        return int(np.searchsorted(self.starts, row, side="right")) - 1
+
+
+def expand_chunk(expand: Callable[[I64], tuple[I64, I64, I64 | None]],
+                 fresh: Callable[[I64], I64], frontier: I64, bound: int, *,
+                 state_goal_array: Callable[[Any], Any] | None,
+                 edge_goal_array: Callable[[Any, Any], Any] | None,
+                 stop_on_violation: bool, symbols: bool = False) -> Chunk:
+    """Expand ``frontier`` (packed codes among ``0..bound-1``) with ``expand`` (an
+    :class:`_Expansion`, or a product's) and keep its successors that ``fresh`` (a mask
+    of the codes not visited) says are new, each at its first occurrence: the per-state
+    search's order; with ``symbols``, also the input symbols each reaction covers (the
+    expansion's ``weights``). Whoever expands a chunk, the search merges it in order
+    (:func:`continue_search`); a chunk expanded ahead, while earlier ones were not merged
+    yet, may keep successors that those turn out to reach first, which the merge drops.
+
+    Raises
+    ------
+    LimitReached
+        When a limit is reached while the chunk's reactions are built.
+    """
+    all_src, targets, bits = expand(frontier)
+    starts = np.zeros(len(frontier) + 1, dtype=np.int64)
+    np.cumsum(np.bincount(all_src, minlength=len(frontier)), out=starts[1:])
+    bad = targets < 0
+    hits = np.asarray(edge_goal_array(frontier[all_src], bits)) & ~bad \
+        if edge_goal_array is not None else None
+    cut, stop = first_stop(bad, hits, stop_on_violation)
+    rows = np.flatnonzero(~bad[:cut]) if stop is not None or bad.any() else None
+    src, tg = (all_src, targets) if rows is None else (all_src[rows], targets[rows])
+    at = np.flatnonzero(fresh(tg))
+    at = at[first_occurrences(tg[at], bound)]  # in the per-state loop's order
+    new, new_src = tg[at], src[at]
+    new_rows = (at if rows is None else rows[at]) if edge_goal_array is not None \
+        else np.zeros(0, dtype=np.int64)
+    goals = np.flatnonzero(np.asarray(state_goal_array(new))) \
+        if state_goal_array is not None and len(new) else None
+    return Chunk(starts, np.flatnonzero(bad), cut, stop, new, new_src, new_rows, goals,
+                 getattr(expand, "weights", None) if symbols else None)
+
+
+class ChunkSource(Protocol):
+    """Chunks expanded elsewhere (:mod:`.shared`'s worker processes) for
+    :func:`continue_search` to merge."""
+
+    def take(self, i: int, level_end: int, states: _Column,
+             expand: Callable[[I64], tuple[I64, I64, I64 | None]]) -> tuple[int, Chunk]:
+        """The chunk of frontier states that starts at state number ``i`` (of the
+        level that ends at ``level_end``; ``states`` holds every state stored so far),
+        and where it stops; valid until the next call. ``expand`` expands a chunk here."""
+
+
 def continue_search(s: Search, budget: Budget, start: float, *, level_start: int,
                     level_end: int, depth: int, transitions: int,
                     state_goal: Callable[[int], bool] | None,
                     state_goal_array: Callable[[Any], Any] | None = None,
                     edge_goal: Callable[[int, Edge], bool] | None = None,
                     edge_goal_array: Callable[[Any, Any], Any] | None = None,
-                    stop_on_violation: bool) -> Search:
+                    stop_on_violation: bool, size: int | None = None,
+                    expansion: Callable[[I64], tuple[I64, I64, I64 | None]] | None = None,
+                    source: ChunkSource | None = None, goals: Goals | None = None,
+                    visited_bytes: I64 | None = None) -> Search:
     """Go on with search ``s`` (made per state so far) frontier by frontier, from the
     level that starts at state number ``level_start`` (every state before it expanded).
     The result is the search the per-state loop would have made.
@@ -453,17 +539,26 @@ def continue_search(s: Search, budget: Budget, start: float, *, level_start: int
     The limits are tested after every chunk, and while a member's table is built; a
     chunk holds about :data:`EDGES` reactions (fewer frontier states when each has many
     reactions), so that one chunk's time and temporaries stay small, and its new states
-    are stored only when the memory limit leaves room for them and the next chunk."""
+    are stored only when the memory limit leaves room for them and the next chunk.
+
+    Another graph than ``s.space``'s may be searched: ``expansion`` expands a chunk of
+    its states (as :class:`_Expansion` does), whose codes lie in ``0..size-1``; what is
+    found then carries no reaction (the caller knows its graph's). ``source`` gives the
+    chunks, expanded ahead by worker processes (:mod:`.shared`), in the bytes
+    ``visited_bytes`` they read the visited set from. ``goals`` decides each state goal
+    met (:class:`.workers.Goals`: a goal it turns down is an ordinary state)."""
     from .limits import LimitReached, resident_memory
     from .search import Found
 
     space = s.space
+    bound = space.size if size is None else size
     states = _Column(s.states, np.int64)
     parent = _Column(s.parent, np.int64 if len(s.states) >= 1 << 31 else np.int32)
-    visited = _Visited(space.size, states.view(), budget)
+    visited = _Visited(bound, states.view(), budget, visited_bytes)
     count_symbols = s.symbol_transitions is not None
-    expand = _Expansion(space, budget, signals=edge_goal_array is not None,
-                        symbols=count_symbols)
+    expand = expansion if expansion is not None else _Expansion(
+        space, budget, signals=edge_goal_array is not None, symbols=count_symbols)
+    tables = getattr(expand, "tables", ())
     per_edge = edge_goal_array is not None
     s.states, s.parent, s.index = states, parent, _Index(states)
     s.engine = f"vector (numpy, {visited.kind} visited set)"
@@ -473,7 +568,7 @@ def continue_search(s: Search, budget: Budget, start: float, *, level_start: int
 
     def memory() -> int:
         return (visited.nbytes + states.nbytes + parent.nbytes
-                + sum(t.nbytes for t in expand.tables))
+                + sum(t.nbytes for t in tables))
 
     def finish(limit: str | None = None, complete: bool = False) -> Search:
         s.transitions, s.depth, s.limit, s.complete = transitions, depth, limit, complete
@@ -484,66 +579,85 @@ def continue_search(s: Search, budget: Budget, start: float, *, level_start: int
         s.resident = resident_memory()
         return s
 
+    def found(kind: str, last: int, row: int) -> Found:
+        """What ends the search at reaction ``row`` of state ``last`` (its source)."""
+        if expansion is not None:  # the caller knows its graph's reactions
+            return Found(last, None, kind)
+        code = states[last]
+        if kind == "violation":
+            return Found(last, next(e for e in space.edges(code) if e.target is None),
+                         kind)
+        e = list(space.edges(code))[row]  # edges come in the order of the rows
+        if edge_goal is not None and not edge_goal(code, e):
+            raise AssertionError("internal error: edge goals disagree")
+        return Found(last, e)
+
     while i < len(states):
         if i == level_end:
             depth += 1
             level_end = len(states)
-        stop = min(level_end, i + chunk)
-        frontier = states.span(i, stop)
         try:
-            all_src, targets, bits = expand(frontier)
+            if source is not None:
+                stop, c = source.take(i, level_end, states, expand)
+            else:
+                stop = min(level_end, i + chunk)
+                c = expand_chunk(expand, visited.fresh, states.span(i, stop), bound,
+                                 state_goal_array=state_goal_array,
+                                 edge_goal_array=edge_goal_array,
+                                 stop_on_violation=stop_on_violation,
+                                 symbols=count_symbols)
+                # the next chunk: about EDGES reactions, at this chunk's per state
+                chunk = max(1, min(CHUNK, EDGES * (stop - i) // max(c.reactions, 1)))
         except LimitReached as stopped:
             return finish(stopped.limit)
-        # The next chunk: about EDGES reactions, at this chunk's reactions per state.
-        chunk = max(1, min(CHUNK, EDGES * len(frontier) // max(len(all_src), 1)))
-        rows = np.arange(len(all_src), dtype=np.int64)
-        bad = targets < 0
-        hits = np.asarray(edge_goal_array(frontier[all_src], bits)) & ~bad \
-            if edge_goal_array is not None else None
-        all_src += i
-        cut, stop_kind = first_stop(bad, hits, stop_on_violation)
-        keep = ~bad[:cut]
-        src, tg, rsel = all_src[:cut][keep], targets[:cut][keep], rows[:cut][keep]
-        fresh = visited.fresh(tg)
-        cand, cand_src, cand_rows = tg[fresh], src[fresh], rsel[fresh]
-        firsts = first_occurrences(cand, space.size)  # in the per-state loop's order
-        new, new_src, new_rows = cand[firsts], cand_src[firsts], cand_rows[firsts]
+        new, new_src, new_rows, hit = c.new, c.new_src, c.new_rows, c.goals
+        if source is not None:  # expanded ahead: drop what earlier chunks stored since
+            keep = visited.fresh(new)
+            if not keep.all():
+                new, new_src = new[keep], new_src[keep]
+                new_rows = new_rows[keep] if per_edge else new_rows
+                if hit is not None:
+                    hit = (np.cumsum(keep) - 1)[hit[keep[hit]]]
         event: str | None = None
-        last = stop - 1  # the last state number the per-state loop would expand
-        at_row = len(rows) - 1  # the last reaction it would look at (per_edge)
-        if state_goal_array is not None and state_goal is not None and len(new):
-            found = np.flatnonzero(state_goal_array(new))
-            if found.size:
-                k = int(found[0])
-                if not state_goal(int(new[k])):  # the two compilations must agree
+        last = stop - 1 - i  # the last position the per-state loop would expand
+        at_row = c.reactions - 1  # the last reaction it would look at (per_edge)
+        if hit is not None and (state_goal is not None or goals is not None) \
+                and (goals is None or goals.looking):
+            for k in hit.tolist():
+                code = int(new[k])
+                if state_goal is not None and not state_goal(code):  # they must agree
                     raise AssertionError("internal error: state goals disagree")
-                new, new_src = new[:k + 1], new_src[:k + 1]
-                event, last, at_row = "goal", int(new_src[k]), int(new_rows[k])
-        elif state_goal is not None:
-            for k, code in enumerate(new.tolist()):
-                if state_goal(code):
+                if goals is None or goals.accepts(code):
                     new, new_src = new[:k + 1], new_src[:k + 1]
-                    event, last, at_row = "goal", int(new_src[k]), int(new_rows[k])
+                    event, last = "goal", int(new_src[k])
+                    at_row = int(new_rows[k]) if per_edge else at_row
                     break
-        if event is None and stop_kind is not None:
-            event = stop_kind
-            last, at_row = int(all_src[cut]), cut
+                if not goals.looking:
+                    break
+        elif state_goal_array is None and state_goal is not None:
+            for k, code in enumerate(new.tolist()):
+                if state_goal(code) and (goals is None or goals.accepts(code)):
+                    new, new_src = new[:k + 1], new_src[:k + 1]
+                    event, last = "goal", int(new_src[k])
+                    at_row = int(new_rows[k]) if per_edge else at_row
+                    break
+        if event is None and c.stop is not None:
+            event, last, at_row = c.stop, c.source(c.cut), c.cut
         if max_states is not None:
             # The per-state loop checks the limit after each state it expands; a goal
             # or a violation met while expanding that state comes first.
             need = max_states - len(states)
             j: int | None = None
             if need <= 0:  # already there: it stops after this state if more remain
-                if i + 1 < len(states) + int(np.count_nonzero(new_src <= i)):
-                    j = i
+                if i + 1 < len(states) + int(np.count_nonzero(new_src <= 0)):
+                    j = 0
             elif need <= len(new):
                 j = int(new_src[need - 1])
             if j is not None and (event is None or j < last):
                 keep = new_src <= j
                 new, new_src = new[keep], new_src[keep]
                 event, last = "max-states", j
-        stop = last + 1
-        looked = int(np.searchsorted(all_src, stop))  # reactions of the states expanded
+        looked = int(c.starts[last + 1])  # reactions of the states expanded
         if per_edge and event in ("goal", "edge", "violation"):
             looked = at_row + 1
         if event is None and budget.limits.max_memory is not None:
@@ -559,32 +673,21 @@ def continue_search(s: Search, budget: Budget, start: float, *, level_start: int
             if not budget.room(grow + TEMPORARIES * EDGES):
                 return finish("max-memory")
         transitions += looked
-        if count_symbols and expand.weights is not None:
-            s.symbol_transitions = (s.symbol_transitions or 0) \
-                + int(expand.weights[:looked].sum())
+        if count_symbols and c.weights is not None:
+            s.symbol_transitions = (s.symbol_transitions or 0) + int(c.weights[:looked].sum())
         if event == "violation":
             s.violations += 1
         elif not stop_on_violation:
-            s.violations += int(np.count_nonzero(bad[:looked]))
+            s.violations += int(np.searchsorted(c.bad_rows, looked))
         visited.add(new)
         states.extend(new)
-        parent.extend(new_src)
+        parent.extend(new_src + i)
         if event == "goal":
             s.found = Found(len(states) - 1)
             depth += 1
             return finish()
-        if event == "violation":
-            code = states[last]
-            e = next(e for e in space.edges(code) if e.target is None)
-            s.found = Found(last, e, "violation")
-            return finish()
-        if event == "edge":
-            code = states[last]
-            k = at_row - int(np.searchsorted(all_src, last))
-            e = list(space.edges(code))[k]  # edges come in the order of the rows
-            if edge_goal is not None and not edge_goal(code, e):
-                raise AssertionError("internal error: edge goals disagree")
-            s.found = Found(last, e)
+        if event in ("violation", "edge"):
+            s.found = found(event, last + i, at_row - int(c.starts[last]))
             return finish()
         if event == "max-states":
             return finish("max-states")
