@@ -1,58 +1,48 @@
-"""The partitioned search on one machine: worker processes that share the search's memory.
+"""The partitioned search on one machine: worker processes expand chunks ahead, the
+driver merges them in order.
 
-Across machines (:mod:`.parallel` on Dask) every state has an owner, and each level's
-successors travel to their owners, are ranked there and come back as keys. On one
-machine none of that travel is needed. Two things live in shared memory, mapped before
-the workers are forked: the level's states in number order (:class:`_Memory`), and each
-worker's *marks*, its view of the visited set, a byte per possible state (visited
-before the level, met in its own slice, or neither), written by that worker only. The
-single search's numbering (:func:`.search.explore`) is kept as it is, by construction:
+The single search (:func:`.vector.continue_search`) expands the frontier a chunk at a
+time, then *merges* the chunk: drops the successors visited before, numbers the new ones
+and stores them. Expanding (the reactions, and each chunk's first occurrences) is most of
+its time; the merge is a small part. Here ``parts - 1`` forked worker processes expand
+chunks ahead while the driver, this process, runs the single search itself, taking its
+chunks from a :class:`_Pipeline` (a :class:`.vector.ChunkSource`). The numbering, the
+counterexamples, the limits and the counts are therefore the single search's, by
+construction: the same code decides them.
 
-1. ``expand``: the level's states (numbers ``lo..hi``) are cut into one contiguous
-   slice per worker, in order (in proportion to each worker's measured speed). Worker
-   ``p`` marks the other workers' states of the level visited, then expands its slice
-   chunk by chunk, with the engine's numpy expansion, exactly as
-   :func:`.vector.continue_search` does: the successors neither visited nor met before
-   in its slice, each at its first occurrence; it stops at the slice's first state
-   goal, edge goal or range violation. These are its *candidates*, in the order the
-   single search would meet them.
-2. ``store``: every worker drops the candidates that an earlier worker met too (by
-   that worker's marks: they are numbered there), all at once; then a chain from worker
-   0 to the last: worker ``p`` receives from ``p - 1`` the number of states stored so
-   far, passes on that number plus its own, and stores its states (their codes and
-   parents' numbers, in its own memory: 12 bytes per state, as the single search) and
-   writes them into the shared level for the next one. The level's new states are
-   therefore numbered slice after slice, each slice's in the order it met them: the
-   single search's order.
+- **Visited set.** A byte per possible state, in memory mapped before the workers are
+  forked: the driver's merge writes it, the workers read it. A worker reads it as it is
+  when it expands a chunk. A successor that an earlier chunk, not merged yet, reaches
+  first is then kept, and the merge drops it (:func:`.vector.expand_chunk`).
+- **Slots.** Each worker has :data:`SLOTS` slots of shared memory. The driver writes a
+  chunk's frontier into one and sends the slot's number. The worker writes the expanded
+  chunk back into the same slot: its new states, their sources, rows and goals.
+- **Chunks ahead.** The driver keeps every worker's slots full with chunks cut ahead of
+  the merge: within the level being merged, or from the next level's states stored so
+  far. While the chunk it must merge next is not back, it expands a later chunk itself
+  (at most :data:`AHEAD` of them), else it waits for a worker.
 
-The first worker whose slice ends the search (a goal, a violation, the state limit,
-applied along the chain as the single search applies it per state) ends it there: the
-workers after it store nothing. Counterexamples are the single search's, state for
-state: the driver reads the path back from the workers, parent by parent. A goal the
-driver turns down (``accept``) is forgotten with the level's candidates (``again``),
-and the level is expanded again past it.
+No worker waits for a level to end: the next level's chunks are expanded while the last
+ones of this level are merged. A limit a worker reaches in a chunk ends the search only
+when the merge comes to that chunk; a chunk too large for its slot is expanded again by
+the driver.
 
-It needs marks of one byte per possible state (:data:`.vector.BYTEMAP_STATES`):
-concurrent workers then never write the same byte. The shared level is bounded by the
-packed space, and its pages serve every level (a page of shared memory costs a fault in
-each process the first time it touches it: shared memory has no huge pages here).
-Larger spaces take the owner-based partitioned search on worker processes.
-
-Memory: each worker holds 12 bytes per state it stored, its marks (a byte per possible
-state) and its members' tables; the shared level 8 bytes per possible state.
+It needs a byte per possible state (:data:`.vector.BYTEMAP_STATES`); larger spaces take
+the owner-based partitioned search (:mod:`.parallel`). Memory: the driver holds the
+single search's 12 bytes per state and the visited bytes; each worker its members'
+tables and its slots (:data:`SLOT_BYTES` each).
 """
 
 from __future__ import annotations
 
-import bisect
 import contextlib
 import gc
 import mmap
-import multiprocessing
 import time
+from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass
-from multiprocessing.connection import Connection
+from dataclasses import dataclass, field
+from multiprocessing.connection import Connection, wait
 from typing import Any
 
 import numpy as np
@@ -65,17 +55,23 @@ from .vector import (
     CHUNK,
     EDGES,
     I64,
+    Chunk,
     _Column,
     _Expansion,
-    first_goal,
-    first_occurrences,
-    first_stop,
+    continue_search,
+    expand_chunk,
 )
 from .workers import Goals, answer, messages, start, stop, worker_memory
 
 Summary = dict[str, Any]
-VISITED, MET = 255, 1  # a worker's marks: visited before the level, met in its slice
-BALANCE = 4096  # states per worker of a level from which its speed is measured
+SLOTS = 2  # chunks a worker holds at once: expanding one, the others waiting either way
+SMALL = 16
+PIECE = 4096
+AHEAD = 3  # chunks the driver expands itself ahead of the merge, at most
+CAPACITY = 2 * EDGES  # new states, goals or range violations a slot holds
+# a slot: the frontier (CHUNK codes), where each state's reactions start (CHUNK + 1),
+# and CAPACITY each of new states, their sources, rows, goals and violating rows
+SLOT_BYTES = 8 * (2 * CHUNK + 1 + 5 * CAPACITY)
 
 
 def takes(space: StateSpace) -> bool:
@@ -92,7 +88,6 @@ def takes_size(size: int) -> bool:
 @dataclass(frozen=True, slots=True)
 class _Task:
     space: StateSpace
-    parts: int
     state_goal_array: Callable[[Any], Any] | None
     edge_goal_array: Callable[[Any, Any], Any] | None
     stop_on_violation: bool
@@ -102,290 +97,276 @@ class _Task:
     expansion: Callable[[Budget], Any] | None = None
     max_memory: int | None = None  # each worker's share of --max-memory
 
+    def expander(self, budget: Budget) -> Any:
+        return self.expansion(budget) if self.expansion is not None else \
+            _Expansion(self.space, budget, signals=self.edge_goal_array is not None)
 
-class _Memory:
-    """The shared arrays: the visited set, and the level's states in number order (the
-    level being expanded; then, as the workers store them, the next level's). The
-    same pages serve every level, so each worker maps them once: a page of shared
-    memory costs a fault per process the first time it is touched (shared memory has
-    no huge pages), which a table of every state would pay for every page."""
-
-    def __init__(self, size: int, parts: int):
-        self.maps = [mmap.mmap(-1, max(n, 1)) for n in [8 * size] + [size] * parts]
-        self.level = np.frombuffer(self.maps[0], dtype=np.int64, count=size)
-        # each worker's view of the visited set, a byte per possible state (written by
-        # that worker only): VISITED, MET (by this worker, in this level) or 0
-        self.marks = [np.frombuffer(m, dtype=np.uint8, count=size) for m in self.maps[1:]]
+    def expand(self, expand: Any, fresh: Callable[[I64], I64], frontier: I64) -> Chunk:
+        return expand_chunk(expand, fresh, frontier, self.size,
+                            state_goal_array=self.state_goal_array,
+                            edge_goal_array=self.edge_goal_array,
+                            stop_on_violation=self.stop_on_violation)
 
 
-class _Worker:
-    """One worker: its slice of each level, its candidates, its place in the chain."""
+class _Slot:
+    """The shared memory of one chunk: its frontier, written by the driver; then the
+    chunk expanded, written by the worker (:class:`.vector.Chunk`, as arrays)."""
 
-    def __init__(self, task: _Task, part: int, memory: _Memory):
-        self.task, self.part, self.memory = task, part, memory
-        # the memory limit holds in the worker too, while a chunk's reactions are built
-        self.budget = Budget(Limits(max_memory=task.max_memory))
-        self.expansion = task.expansion(self.budget) if task.expansion is not None else \
-            _Expansion(task.space, self.budget, signals=task.edge_goal_array is not None)
-        self.turned_down: I64 = np.zeros(0, np.int64)  # goals the driver turned down
-        self.looking = True  # whether goals are still looked for
-        self.marks = memory.marks[part]
-        self.lo = self.hi = 0
-        self.found: list[tuple[I64, I64]] = []  # candidates and sources, chunk by chunk
-        self.looked = 0  # reactions looked at
-        self.counts: I64 = np.zeros(0, np.int64)  # of each state (with a state limit)
-        self.bad: I64 = np.zeros(0, np.int64)  # sources of the reactions that leave a range
-        self.mine = (0, 0)  # where this worker's states of the level lie in the shared one
-        # what ends the search in this slice: ("goal", the goal's number, its code), or
-        # ("edge" or "violation", the source's number, the reaction's place among the
-        # source's reactions)
-        self.event: tuple[str, int, int] | None = None
-        # the states this worker stored: packed codes, parents' numbers, and the number
-        # of the first state of each run of them (with its place in the columns)
-        self.codes = _Column([], np.int64)
-        self.parents = _Column([], np.int32)  # (fewer states than 2^26: see takes)
-        self.runs: list[tuple[int, int]] = []
+    def __init__(self) -> None:
+        self.map = mmap.mmap(-1, SLOT_BYTES)
+        words = np.frombuffer(self.map, dtype=np.int64)
+        at = [0]
 
-    def expand(self, lo: int, hi: int, first: int, end: int, seconds: float | None,
-               per_state: bool) -> Summary:
-        """Candidates of states ``lo..hi-1`` of the level of states ``first..end-1``
-        (module docstring, step 1); ``per_state``: count each state's reactions (for a
-        state limit, which may cut the level after any state)."""
-        began = time.perf_counter()
-        self.budget.restart(seconds)
-        task, memory, marks = self.task, self.memory, self.marks
-        # The level's states are visited now: the others' (this worker's own are MET)
-        mine_lo, mine_hi = self.mine
-        marks[memory.level[:max(0, min(mine_lo, end - first))]] = VISITED
-        marks[memory.level[max(0, mine_hi):end - first]] = VISITED
-        self.mine = (0, 0)
-        self.lo, self.hi, self.event = lo, hi, None
-        self.found = []
-        counts: list[I64] = []
-        bad_src: list[I64] = []
-        looked_in_all = 0
-        per_edge = task.edge_goal_array is not None
-        i, chunk = lo, CHUNK
-        try:
-            while i < hi and self.event is None:
-                if i > lo and self.budget.tick() is not None:
-                    return {"limit": self.budget.reached}
-                stop = min(hi, i + chunk)
-                frontier = memory.level[i - first:stop - first]
-                with task.space.limited(self.budget):  # time and memory inside a chunk
-                    all_src, targets, bits = self.expansion(frontier)
-                chunk = max(1, min(CHUNK, EDGES * len(frontier) // max(len(all_src), 1)))
-                bad = targets < 0
-                hits = np.asarray(task.edge_goal_array(frontier[all_src], bits)) & ~bad \
-                    if task.edge_goal_array is not None else None
-                cut, stop_kind = first_stop(bad, hits, task.stop_on_violation)
-                if stop_kind is not None or bad.any():
-                    keep = np.flatnonzero(~bad[:cut])
-                    src, tg = all_src[keep], targets[keep]
-                else:
-                    keep, src, tg = None, all_src, targets
-                fresh = np.flatnonzero(marks[tg] == 0)
-                firsts = fresh[first_occurrences(tg[fresh], task.size)]
-                found, found_src = tg[firsts], src[firsts]
-                last, looked = len(frontier) - 1, len(all_src)
-                k = first_goal(task.state_goal_array, found, self.turned_down, self.looking)
-                if k is not None:
-                    found, found_src = found[:k + 1], found_src[:k + 1]
-                    row = int(firsts[k]) if keep is None else int(keep[firsts[k]])
-                    last = int(found_src[k])
-                    looked = row + 1 if per_edge else int(np.searchsorted(all_src, last + 1))
-                    self.event = ("goal", i + last, int(found[k]))
-                if self.event is None and stop_kind is not None:
-                    last = int(all_src[cut])
-                    place = cut - int(np.searchsorted(all_src, last))  # among its reactions
-                    looked = cut + 1 if per_edge else int(np.searchsorted(all_src, last + 1))
-                    self.event = (stop_kind, i + last, place)
-                looked_in_all += looked
-                if per_state:
-                    counts.append(np.bincount(all_src[:looked], minlength=last + 1))
-                if not task.stop_on_violation and bad[:looked].any():
-                    bad_src.append(all_src[:looked][bad[:looked]] + i)
-                marks[found] = MET
-                self.found.append((found, found_src + i))
-                i = stop
-        except LimitReached as stopped:
-            return {"limit": stopped.limit}
-        empty = np.zeros(0, np.int64)
-        self.looked = looked_in_all
-        self.counts = np.concatenate(counts) if counts else empty
-        self.bad = np.concatenate(bad_src) if bad_src else empty
-        return {"limit": None, "event": self.event,
-                "candidates": sum(len(f) for f, _s in self.found),
-                "seconds": time.perf_counter() - began}
+        def take(n: int) -> I64:
+            view = words[at[0]:at[0] + n]
+            at[0] += n
+            return view
 
-    def store(self, receive: Callable[[], int | None], send: Callable[[int | None], None],
-              first: int, max_states: int | None, ended: bool) -> Summary:
-        """Step 2 of the module docstring. ``receive()`` gives the number of states stored
-        before this worker's (None: an earlier worker ended the level), ``send`` passes
-        it on (None when this worker ends the level); ``ended``: an earlier worker's
-        slice ended the search. The new level starts at state number ``first``.
+        self.frontier, self.starts = take(CHUNK), take(CHUNK + 1)
+        self.new, self.new_src, self.new_rows, self.goals, self.bad_rows = (
+            take(CAPACITY) for _ in range(5))
 
-        The candidates that an earlier worker met too are dropped first, by that
-        worker's marks (shared), while the earlier workers do the same: only the count
-        goes from worker to worker."""
-        began = time.perf_counter()
-        memory = self.memory
-        out: Summary = {"stored": 0, "transitions": 0, "violations": 0, "kind": None,
-                        "resident": resident_memory(), "memory": self.nbytes, "seconds": 0.0}
-        found, self.found = self.found, []
-        if not ended and self.part:  # met by an earlier slice: stored there
-            kept = []
-            for new, src in found:
-                fresh = memory.marks[0][new] != MET
-                for q in range(1, self.part):
-                    fresh &= memory.marks[q][new] != MET
-                kept.append((new, src) if fresh.all() else (new[fresh], src[fresh]))
-            found = kept
-        count = receive()
-        if count is None or ended:
-            send(None)
-            return out
-        kind: str | None = None if self.event is None else self.event[0]
-        last = None if self.event is None else self.event[1]
-        n = sum(len(new) for new, _s in found)
-        if max_states is not None and self.hi > self.lo:  # as the single search: after
-            # each state it expands (a worker whose slice is empty expands none)
-            need = max_states - count
-            j: int | None = None
-            if need <= 0:
-                at_lo = sum(int(np.count_nonzero(src <= self.lo)) for _n, src in found)
-                if self.lo + 1 < count + at_lo:
-                    j = self.lo
-            elif need <= n:
-                for _new, src in found:
-                    if need <= len(src):
-                        j = int(src[need - 1])
-                        break
-                    need -= len(src)
-            if j is not None and (last is None or j < last):
-                found = [(new[:k], src[:k]) for new, src in found
-                         for k in [int(np.searchsorted(src, j, side="right"))]]
-                kind, last = "max-states", j
-                n = sum(len(new) for new, _s in found)
-        send(None if kind is not None else count + n)
-        at = count - first
-        self.mine = (at, at + n)
-        if n:
-            self.runs.append((count, len(self.codes)))
-        for new, src in found:
-            memory.level[at:at + len(new)] = new
-            at += len(new)
-            self.codes.extend(new)
-            self.parents.extend(src)
-        if kind == "max-states":
-            assert last is not None
-            transitions = int(self.counts[:last - self.lo + 1].sum())
-            violations = int(np.count_nonzero(self.bad <= last))
-        else:
-            transitions, violations = self.looked, len(self.bad)
-        out.update(stored=n, kind=kind, transitions=transitions, violations=violations,
-                   seconds=time.perf_counter() - began)
-        return out
+    def write(self, c: Chunk) -> Summary:
+        """Write ``c`` here; what :meth:`read` needs, or ``{"overflow": True}`` when
+        it does not fit."""
+        parts = (c.new, c.new_rows, c.bad_rows, () if c.goals is None else c.goals)
+        if max(len(x) for x in parts) > CAPACITY:
+            return {"overflow": True}
+        n, k = len(c.starts), len(c.new)
+        self.starts[:n] = c.starts
+        self.new[:k], self.new_src[:k] = c.new, c.new_src
+        self.new_rows[:len(c.new_rows)] = c.new_rows
+        self.bad_rows[:len(c.bad_rows)] = c.bad_rows
+        if c.goals is not None:
+            self.goals[:len(c.goals)] = c.goals
+        return {"states": n - 1, "new": k, "rows": len(c.new_rows), "bad": len(c.bad_rows),
+                "goals": None if c.goals is None else len(c.goals), "cut": c.cut,
+                "stop": c.stop}
 
-    @property
-    def nbytes(self) -> int:
-        """What this worker holds: its states, their parents, its members' tables and
-        its marks (shared, but written by this worker only)."""
-        tables = getattr(self.expansion, "tables", ())
-        return int(self.codes.nbytes + self.parents.nbytes + self.marks.nbytes
-                   + sum(t.nbytes for t in tables))
+    def read(self, m: Summary) -> Chunk:
+        """The chunk written here (views of this slot, valid until it is reused)."""
+        k = m["new"]
+        return Chunk(self.starts[:m["states"] + 1], self.bad_rows[:m["bad"]], m["cut"],
+                     m["stop"], self.new[:k], self.new_src[:k], self.new_rows[:m["rows"]],
+                     None if m["goals"] is None else self.goals[:m["goals"]])
 
-    def again(self, rejected: list[int], goals: bool) -> Summary:
-        """Forget this level's candidates (the driver turned down the goal that ended it,
-        and the level is expanded again, past it): ``rejected`` goals are not goals,
-        nor is any state once ``goals`` is False."""
-        for found, _src in self.found:
-            self.marks[found] = 0
-        self.found = []
-        self.turned_down = np.array(sorted(rejected), dtype=np.int64)
-        self.looking = goals
-        return {}
-
-    def facts(self) -> Summary:
-        """What the expansion learnt of the states it expanded (a product's deadlocks)."""
-        facts = getattr(self.expansion, "facts", None)
-        return {} if facts is None else dict(facts())
-
-    def number_of(self, code: int) -> Summary:
-        """The number of the state ``code`` when this worker stored it, else None."""
-        at = np.flatnonzero(self.codes.view() == code)
-        if not len(at):
-            return {"number": None}
-        k = int(at[0])
-        start, first = next(r for r in reversed(self.runs) if r[1] <= k)
-        return {"number": start + k - first}
-
-    def state(self, number: int) -> Summary:
-        """The packed code and the parent's number of a state this worker stored."""
-        k = bisect.bisect_right(self.runs, (number, 1 << 62)) - 1
-        start, at = self.runs[k]
-        i = at + number - start
-        return {"code": self.codes[i], "parent": self.parents[i]}
+    @staticmethod
+    def traffic(m: Summary) -> int:
+        """The bytes a chunk moved through its slot: frontier in, the chunk out."""
+        return int(8 * (2 * m["states"] + 1 + 2 * m["new"] + m["rows"] + m["bad"]
+                        + (m["goals"] or 0)))
 
 
-class _Workers:
-    """The forked workers, their control pipes and the pipes of the chain."""
+def _serve(task: _Task, visited: I64, slots: list[_Slot], control: Connection) -> None:
+    """A worker process: expand the chunks the driver puts in its slots."""
+    gc.disable()  # numpy arrays make no cycles; the few objects a chunk makes are freed
+    budget = Budget(Limits(max_memory=task.max_memory))
+    expand = task.expander(budget)
 
-    def __init__(self, task: _Task, memory: _Memory):
-        self.parts = task.parts
-        ctx = multiprocessing.get_context("fork")
-        links = [ctx.Pipe(duplex=False) for _ in range(task.parts - 1)]  # p -> p + 1
-        self.control, self.procs = start(
-            task.parts, _serve,
-            lambda p, theirs: (task, p, memory, theirs, links[p - 1][0] if p else None,
-                               links[p][1] if p < task.parts - 1 else None),
-            "fsmcheck-worker")
-        for a, b in links:
-            a.close()
-            b.close()
+    def fresh(codes: I64) -> I64:
+        mask: I64 = visited[codes] == 0
+        return mask
 
-    def all(self, messages: list[Any]) -> list[Summary]:
-        for conn, m in zip(self.control, messages, strict=True):
-            conn.send(m)
-        return [answer(conn) for conn in self.control]
-
-    def one(self, part: int, message: Any) -> Summary:
-        self.control[part].send(message)
-        summary: Summary = answer(self.control[part])
-        return summary
-
-    def close(self) -> None:
-        stop(self.control, self.procs)
-
-
-def _serve(task: _Task, part: int, memory: _Memory, control: Connection,
-           before: Connection | None, after: Connection | None) -> None:
-    gc.disable()  # numpy arrays make no cycles; the few objects a step makes are freed
-    worker = _Worker(task, part, memory)
     for method, args in messages(control):
         try:
-            if method == "store":
-                given, first, max_states, ended = args
-                passed = False
-
-                def receive(given: int | None = given) -> int | None:
-                    return given if before is None else before.recv()
-
-                def send(count: int | None) -> None:
-                    nonlocal passed
-                    passed = True
-                    if after is not None:
-                        after.send(count)
-
-                summary = worker.store(receive, send, first, max_states, ended)
-            else:
-                summary = getattr(worker, method)(*args)
+            if method == "chunk":
+                k, n, seconds = args
+                budget.restart(seconds)
+                slot = slots[k]
+                try:
+                    with task.space.limited(budget):  # time and memory inside a chunk
+                        summary = slot.write(task.expand(expand, fresh, slot.frontier[:n]))
+                except LimitReached as stopped:
+                    summary = {"limit": stopped.limit}
+            else:  # "facts": what the expansion learnt, and what this worker holds
+                tables = getattr(expand, "tables", ())
+                summary = {"facts": dict(expand.facts()) if hasattr(expand, "facts") else {},
+                           "memory": int(sum(t.nbytes for t in tables)) + SLOT_BYTES * SLOTS,
+                           "resident": resident_memory()}
             control.send(("ok", summary))
         except Exception as err:
-            if method == "store" and after is not None and not passed:
-                with contextlib.suppress(OSError):
-                    after.send(None)  # the chain goes on: no later worker waits forever
             control.send(("error", f"{type(err).__name__}: {err}"))
+
+
+@dataclass(slots=True)
+class _Ahead:
+    """A chunk cut ahead of the merge: states ``lo..hi-1``, expanded by worker
+    ``worker`` in slot ``slot`` (-1: by the driver), and once back, the chunk (None: not
+    back yet), or the limit its expansion reached, or ``redo`` (it did not fit)."""
+
+    lo: int
+    hi: int
+    worker: int = -1
+    slot: int = -1
+    chunk: Chunk | None = None
+    limit: str | None = None
+    redo: bool = False
+    bytes: int = 0
+
+    @property
+    def back(self) -> bool:
+        return self.chunk is not None or self.limit is not None or self.redo
+
+
+@dataclass
+class _Pipeline:
+    """The driver's side (module docstring): a :class:`.vector.ChunkSource`."""
+
+    task: _Task
+    control: list[Connection]
+    slots: list[list[_Slot]]
+    visited: I64
+    budget: Budget
+    report: Callable[[str], None] | None
+    parts: int
+    started: float
+    ahead: deque[_Ahead] = field(default_factory=deque)
+    sent: list[deque[_Ahead]] = field(default_factory=list)  # per worker, in order
+    free: list[list[int]] = field(default_factory=list)  # per worker, its free slots
+    cut_at: int = -1  # where the next chunk starts (-1: not started)
+    chunk: int = CHUNK  # states per chunk (about EDGES reactions)
+    held: _Ahead | None = None  # the chunk given last, whose slot the merge reads
+    ends: list[int] = field(default_factory=list)  # where each level ends
+    traffic: list[int] = field(default_factory=list)  # bytes through slots, per level
+
+    def __post_init__(self) -> None:
+        self.sent = [deque() for _ in self.control]
+        self.free = [list(range(SLOTS - 1, -1, -1)) for _ in self.control]
+
+    def fresh(self, codes: I64) -> I64:
+        mask: I64 = self.visited[codes] == 0
+        return mask
+
+    def take(self, i: int, level_end: int, states: _Column,
+             expand: Callable[[I64], Any]) -> tuple[int, Chunk]:
+        if self.held is not None and self.held.worker >= 0:
+            self.free[self.held.worker].append(self.held.slot)  # merged: free again
+        self.held = None
+        if not self.ends or level_end != self.ends[-1]:
+            self.ends.append(level_end)
+            self.traffic.append(0)
+        if self.cut_at < 0:
+            self.cut_at = i
+        self._progress(len(states))
+        while True:
+            self._feed(level_end, states)
+            self._collect(block=False)
+            head = self.ahead[0] if self.ahead else None
+            if head is not None and head.back:
+                self.ahead.popleft()
+                if head.limit is not None:
+                    raise self.budget.stop(head.limit)
+                if head.redo:
+                    head.chunk = self._here(expand, states, head.lo, head.hi)
+                assert head.chunk is not None and head.lo == i
+                self.held = head
+                self.traffic[-1] += head.bytes
+                return head.hi, head.chunk
+            mine = sum(1 for a in self.ahead if a.worker < 0)
+            if head is None or mine < AHEAD:
+                cut = self._cut(level_end, len(states), whole=head is not None)
+                if cut is not None:
+                    a = _Ahead(*cut)
+                    try:
+                        a.chunk = self._here(expand, states, a.lo, a.hi)
+                    except LimitReached as stopped:
+                        if head is None:
+                            raise
+                        a.limit = stopped.limit
+                    self.ahead.append(a)
+                    continue
+            self._collect(block=True)
+
+    def _here(self, expand: Callable[[I64], Any], states: _Column, lo: int,
+              hi: int) -> Chunk:
+        """States ``lo..hi-1`` expanded by the driver."""
+        c = self.task.expand(expand, self.fresh, states.span(lo, hi))
+        self._adapt(hi - lo, c.reactions)
+        return c
+
+    def _adapt(self, n: int, reactions: int) -> None:
+        """The next chunk: about EDGES reactions, at this chunk's reactions per state."""
+        self.chunk = max(1, min(CHUNK, EDGES * n // max(reactions, 1)))
+
+    def _cut(self, level_end: int, count: int, whole: bool) -> tuple[int, int] | None:
+        """The next chunk's states, within one level; with ``whole``, only a chunk of
+        full size or the rest of the level being merged (else None). States past
+        ``level_end`` all belong to the next level while this one is merged."""
+        a = self.cut_at
+        if a >= count:
+            return None
+        n = self.chunk
+        if a < level_end:  # a small level: in pieces enough for every worker
+            lo = self.ends[-2] if len(self.ends) > 1 else 0
+            n = min(n, max(PIECE, (level_end - lo) // (2 * self.parts)))
+        b = min(a + n, count)
+        if a < level_end:
+            b = min(b, level_end)
+        if whole and b - a < n // SMALL and not (a < level_end and b == level_end):
+            return None
+        self.cut_at = b
+        return a, b
+
+    def _feed(self, level_end: int, states: _Column) -> None:
+        """Fill the workers' free slots with chunks cut ahead."""
+        for w, free in enumerate(self.free):
+            while free:
+                cut = self._cut(level_end, len(states), whole=True)
+                if cut is None:
+                    return
+                k = free.pop()
+                lo, hi = cut
+                self.slots[w][k].frontier[:hi - lo] = states.span(lo, hi)
+                self.control[w].send(("chunk", (k, hi - lo, self.budget.remaining())))
+                a = _Ahead(lo, hi, w, k)
+                self.ahead.append(a)
+                self.sent[w].append(a)
+
+    def _collect(self, block: bool) -> None:
+        """The chunks the workers have expanded (waiting for one with ``block``)."""
+        busy = [self.control[w] for w, sent in enumerate(self.sent) if sent]
+        if not busy:
+            return
+        for conn in wait(busy, timeout=None if block else 0):
+            w = self.control.index(conn)  # type: ignore[arg-type]
+            m = answer(conn)
+            a = self.sent[w].popleft()
+            if "limit" in m:
+                a.limit = m["limit"]
+            elif "overflow" in m:
+                a.redo = True
+            else:
+                a.chunk = self.slots[w][a.slot].read(m)
+                a.bytes = _Slot.traffic(m)
+                self._adapt(a.hi - a.lo, a.chunk.reactions)
+            if a.redo or a.limit is not None:
+                self.free[w].append(a.slot)
+
+    def _progress(self, count: int) -> None:
+        if self.report is None or time.monotonic() < self.budget.next_report:
+            return
+        rate = count / max(time.monotonic() - self.started, 1e-9)
+        self.report(f"exploring: {count:,} states, depth {len(self.ends) - 1}, "
+                    f"{rate:,.0f} states/s on {self.parts} workers (shared memory); "
+                    f"resident {format_size(resident_memory())}")
+        self.budget.next_report = time.monotonic() + self.budget.limits.progress_every
+
+    def drain(self) -> None:
+        """Wait for every chunk still at a worker (before asking them anything else)."""
+        for w, sent in enumerate(self.sent):
+            while sent:
+                answer(self.control[w])
+                sent.popleft()
+
+    def levels(self, count: int) -> list[dict[str, int]]:
+        """Each level merged: its depth, states, new states and bytes through slots."""
+        ends = [*self.ends, count]
+        out = []
+        for d in range(len(self.ends)):
+            lo = ends[d - 1] if d else 0
+            out.append({"depth": d, "frontier": ends[d] - lo, "new": ends[d + 1] - ends[d],
+                        "bytes": self.traffic[d]})
+        return out
 
 
 def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
@@ -400,177 +381,86 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
                    accept: Callable[[int], bool | None] | None = None,
                    facts: list[Summary] | None = None,
                    paths: dict[int, list[int]] | None = None) -> Search:
-    """:func:`.parallel.explore_partitioned` on ``parts`` worker processes sharing memory
-    (module docstring); the space must be one :func:`takes` takes.
+    """:func:`.parallel.explore_partitioned` on this process and ``parts - 1`` worker
+    processes sharing memory (module docstring); the space must be one :func:`takes`
+    takes. The search returned holds only the path to what it found, as the owner
+    partition's does.
 
-    Another graph than ``space``'s may be searched: ``expansion`` makes, in each worker,
+    Another graph than ``space``'s may be searched: ``expansion`` makes, in each process,
     what expands a chunk of its states (as :class:`.vector._Expansion` does: source
     positions, and targets, -1 for a reaction that leaves a range), from the codes
     ``initial`` among ``0..size-1``; what is found then carries no reaction (the caller
     knows its graph's). ``accept`` decides each state the goal test finds, in the order
-    of the single search: True, it is the goal; False, it is not (the level is expanded
-    again past it); None, neither is any later one. ``facts`` receives what each
-    worker's expansion learnt (its ``facts()``), at the end; for each code in ``paths``,
-    the path to it is filled in at the end (the codes from an initial state; empty: not
+    of the single search: True, it is the goal; False, it is not (the search goes on
+    past it); None, neither is any later one. ``facts`` receives what each process's
+    expansion learnt (its ``facts()``), at the end; for each code in ``paths``, the path
+    to it is filled in at the end (the codes from an initial state; empty: not
     reached)."""
     from .parallel import _path_search
 
-    start = time.monotonic()
+    started = time.monotonic()
     initial = list(dict.fromkeys(space.initial() if initial is None else initial))
     possible = space.size if size is None else size
-    memory = _Memory(possible, parts)
-    codes = np.array(initial, dtype=np.int64)
-    memory.level[:len(codes)] = codes
-    task = _Task(space, parts, state_goal_array, edge_goal_array, stop_on_violation,
-                 possible, expansion, worker_memory(budget, parts))
-    workers = _Workers(task, memory)
     goals = Goals(accept)
-    count, depth, transitions, violations, peak = len(initial), 0, 0, 0, 0
-    runs: list[tuple[int, int]] = []  # (first state number, worker) of each stored run
-    levels: list[dict[str, int]] = []
-    held = [0] * parts  # bytes each worker holds
-    resident = [0] * parts  # each worker's resident memory
-
-    def path_to(number: int) -> list[int]:
-        """The packed codes from an initial state to state ``number``."""
-        out: list[int] = []
-        while number >= len(initial):
-            part = runs[bisect.bisect_right(runs, (number, parts)) - 1][1]
-            got = workers.one(part, ("state", (number,)))
-            out.append(got["code"])
-            number = got["parent"]
-        out.append(initial[number])
-        return out[::-1]
-
-    def finish(limit: str | None, found: Found | None = None,
-               path: list[int] | None = None) -> Search:
-        s = _path_search(space, budget, path or [], count)
-        s.transitions, s.depth, s.violations, s.found = transitions, depth, violations, found
-        s.limit, s.complete = limit, limit is None and found is None
-        if limit is not None:
-            budget.reached = limit
-        s.engine = f"partitioned ({parts} worker processes, shared memory, numpy)"
-        s.memory = sum(held) + possible * 8  # the workers' (marks included), the level
-        s.resident = max(peak, resident_memory())
-        s.seconds = time.monotonic() - start
-        s.parallel = {"workers": parts, "exchange": "shared memory", "bytes_exchanged": 0,
-                      "worker_memory": held, "worker_resident_memory": resident,
-                      "levels": levels}
+    k = goals.first_of(initial, state_goal)
+    if k is not None:  # found before any worker starts, after k + 1 states
+        s = _path_search(space, budget, [initial[k]], k + 1)
+        s.found, s.seconds = Found(0), time.monotonic() - started
+        s.engine = f"partitioned ({parts} workers, shared memory, numpy)"
         return s
-
+    task = _Task(space, state_goal_array, edge_goal_array, stop_on_violation, possible,
+                 expansion, worker_memory(budget, parts))
+    visited_map = mmap.mmap(-1, max(possible, 1))
+    visited = np.frombuffer(visited_map, dtype=np.uint8, count=possible)
+    slots = [[_Slot() for _ in range(SLOTS)] for _ in range(parts - 1)]
+    control, procs = start(parts - 1, _serve, lambda p, theirs: (task, visited, slots[p], theirs),
+                           "fsmcheck-worker")
+    pipeline = _Pipeline(task, control, slots, visited, budget, report, parts, started)
+    # the driver's own expansion of another graph (else the search makes its own)
+    expand = expansion(budget) if expansion is not None else None
+    found_path: list[int] = []
     try:
-        k = goals.first_of(initial, state_goal)
-        if k is not None:  # found before any worker starts, after k + 1 states
-            count = k + 1
-            return finish(None, Found(0), [initial[k]])
-        if goals.changed:
-            workers.all([("again", goals.turned_down)] * parts)
-        lo, hi = 0, count
-        # Each worker's share of a level, in proportion to the states per second it
-        # expanded in the levels before (equal at first): workers are not equally fast
-        # (the one whose core also serves the driver and the pipes is slower).
-        speed = [1.0] * parts
-        done = [0.0] * parts  # states expanded and seconds spent, per worker (levels
-        spent = [0.0] * parts  # large enough to time)
-        while lo < hi:
-            size = hi - lo
-            total = sum(speed)
-            cuts = np.cumsum([0.0, *speed]) / total
-            bounds = [lo + int(size * c) for c in cuts[:-1]] + [hi]
-            seconds = budget.remaining()
-            per_state = budget.limits.max_states is not None
-            summaries = workers.all([("expand", (bounds[p], bounds[p + 1], lo, hi, seconds,
-                                                 per_state)) for p in range(parts)])
-            limit = next((x["limit"] for x in summaries if x["limit"] is not None), None)
-            if limit is not None:
-                return finish(limit)
-            ender = next((p for p, x in enumerate(summaries) if x["event"] is not None),
-                         None)
-            if ender is not None and summaries[ender]["event"][0] == "goal" \
-                    and not goals.accepts(summaries[ender]["event"][2]):
-                workers.all([("again", goals.turned_down)] * parts)  # this level again,
-                continue  # past the goal turned down
-
-            stored = workers.all([("store", (count, hi, budget.limits.max_states,
-                                             ender is not None and p > ender))
-                                  for p in range(parts)])
-            if size >= BALANCE * parts:  # the time to the level's end: expand and store
-                for p, (x, y) in enumerate(zip(summaries, stored, strict=True)):
-                    done[p] += bounds[p + 1] - bounds[p]
-                    spent[p] += x["seconds"] + y["seconds"]
-                    speed[p] = done[p] / max(spent[p], 1e-6)
-            at = count
-            for p, x in enumerate(stored):
-                if x["stored"]:
-                    runs.append((at, p))
-                    at += x["stored"]
-            new = at - count
-            transitions += sum(x["transitions"] for x in stored)
-            if stop_on_violation:
-                violations += sum(1 for x in stored if x["kind"] == "violation")
-            else:
-                violations += sum(x["violations"] for x in stored)
-            peak = max(peak, resident_memory() + sum(x["resident"] for x in stored))
-            held = [x["memory"] for x in stored]
-            resident = [x["resident"] for x in stored]
-            levels.append({"depth": depth, "frontier": size, "new": new, "bytes": 0})
-            count = at
-            kind = next((x["kind"] for x in stored if x["kind"] is not None), None)
-            if kind == "max-states":
-                return finish("max-states")
-            if kind is not None:
-                assert ender is not None
-                _kind, last, place = summaries[ender]["event"]
-                if kind == "goal":
-                    depth += 1
-                    path = path_to(count - 1)
-                    if state_goal is not None and not state_goal(path[-1]):
-                        raise AssertionError("internal error: state goals disagree")
-                    return finish(None, Found(len(path) - 1), path)
-                path = path_to(last)
-                code = path[-1]
-                if expansion is not None:  # the caller knows the reactions of its graph
-                    return finish(None, Found(len(path) - 1, None, kind), path)
-                if kind == "edge":
-                    e = list(space.edges(code))[place]
-                    if edge_goal is not None and not edge_goal(code, e):
-                        raise AssertionError("internal error: edge goals disagree")
-                    return finish(None, Found(len(path) - 1, e), path)
-                e = next(e for e in space.edges(code) if e.target is None)
-                return finish(None, Found(len(path) - 1, e, "violation"), path)
-            if new == 0:
-                return finish(None)
-            depth += 1
-            lo, hi = hi, count
-            if report is not None and time.monotonic() >= budget.next_report:
-                rate = count / max(time.monotonic() - start, 1e-9)
-                report(f"exploring: {count:,} states, depth {depth}, {rate:,.0f} states/s "
-                       f"on {parts} worker processes (shared memory); resident "
-                       f"{format_size(peak)}")
-                budget.next_report = time.monotonic() + budget.limits.progress_every
-            if budget.tick(count, depth) is not None:
-                return finish(budget.reached)
-            if budget.limits.max_memory is not None and peak > budget.limits.max_memory:
-                return finish("max-memory")
-        return finish(None)
+        seed = Search(space, initial, [-1] * len(initial), {}, budget=budget)
+        with space.limited(budget):
+            full = continue_search(seed, budget, started, level_start=0,
+                                   level_end=len(initial), depth=0, transitions=0,
+                                   state_goal=state_goal, state_goal_array=state_goal_array,
+                                   edge_goal=edge_goal, edge_goal_array=edge_goal_array,
+                                   stop_on_violation=stop_on_violation, size=possible,
+                                   expansion=expand, source=pipeline, goals=goals,
+                                   visited_bytes=visited)
+        if full.found is not None:
+            found_path = [full.states[n] for n in full.path(full.found.index)]
+        for code in paths or {}:
+            number = full.index.get(code)
+            assert paths is not None
+            paths[code] = [] if number is None else [full.states[n] for n in full.path(number)]
+        pipeline.drain()
+        for conn in control:
+            conn.send(("facts", ()))
+        theirs = [answer(conn) for conn in control]
     finally:
-        if paths:
-            with contextlib.suppress(RuntimeError):
-                for code in paths:
-                    paths[code] = _path_of(code, initial, workers, path_to)
-        if facts is not None:
-            with contextlib.suppress(RuntimeError):
-                facts.extend(workers.all([("facts", ())] * parts))
-        workers.close()
-
-
-def _path_of(code: int, initial: list[int], workers: _Workers,
-             path_to: Callable[[int], list[int]]) -> list[int]:
-    """The path to the state ``code``; [] when no worker stored it."""
-    if code in initial:
-        return [code]
-    for part in range(workers.parts):
-        number = workers.one(part, ("number_of", (code,)))["number"]
-        if number is not None:
-            return path_to(number)
-    return []
+        with contextlib.suppress(RuntimeError, OSError):
+            pipeline.drain()
+        stop(control, procs)
+    mine = {"facts": {} if expand is None else dict(getattr(expand, "facts", dict)()),
+            "memory": full.memory, "resident": resident_memory()}
+    if facts is not None:
+        facts.extend(x["facts"] for x in [mine, *theirs])
+    s = _path_search(space, budget, found_path, full.count)
+    s.transitions, s.depth, s.violations = full.transitions, full.depth, full.violations
+    s.limit, s.complete = full.limit, full.complete
+    if full.found is not None:
+        s.found = Found(len(found_path) - 1, full.found.edge, full.found.reason)
+    s.engine = f"partitioned ({parts} workers: this process and {parts - 1} worker " \
+               f"process{'' if parts == 2 else 'es'}, shared memory, numpy)"
+    s.memory = full.memory + sum(x["memory"] for x in theirs)
+    s.resident = max(x["resident"] for x in [mine, *theirs])
+    s.seconds = time.monotonic() - started
+    levels = pipeline.levels(full.count)
+    s.parallel = {"workers": parts, "exchange": "shared memory",
+                  "bytes_exchanged": sum(x["bytes"] for x in levels),
+                  "worker_memory": [x["memory"] for x in [mine, *theirs]],
+                  "worker_resident_memory": [x["resident"] for x in [mine, *theirs]],
+                  "levels": levels}
+    return s

@@ -139,8 +139,9 @@ class _Column(Sequence[int]):
         k = 0
         while k < len(more):
             used = self.n % self.block
-            if used == 0:
-                self.blocks.append(np.empty(min(len(more) - k, self.block), dtype=self.dtype))
+            if used == 0:  # the first block grows as it fills; the next ones are whole
+                first = min(len(more) - k, self.block) if not self.blocks else self.block
+                self.blocks.append(np.empty(first, dtype=self.dtype))
             last = self.blocks[-1]
             take = min(self.block - used, len(more) - k)
             if used + take > len(last):  # only the last block grows, doubling up to BLOCK
@@ -567,8 +568,8 @@ def continue_search(s: Search, budget: Budget, start: float, *, level_start: int
     chunk = CHUNK
 
     def memory() -> int:
-        return (visited.nbytes + states.nbytes + parent.nbytes
-                + sum(t.nbytes for t in tables))
+        return int(visited.nbytes + states.nbytes + parent.nbytes
+                   + sum(t.nbytes for t in tables))
 
     def finish(limit: str | None = None, complete: bool = False) -> Search:
         s.transitions, s.depth, s.limit, s.complete = transitions, depth, limit, complete
