@@ -73,20 +73,22 @@ def speedup(n: int, k: int, rounds: int) -> Search:
          lambda: explore_partitioned(space, parts=2, where="processes", shared=False))]
     times: list[list[float]] = [[] for _ in searches]
     loads: list[float] = []
-    results: list[Search] = []
+    sizes: set[tuple[int, int, int]] = set()  # states, reactions, depth: one for all
+    exchanged: Search | None = None
     for _ in range(rounds):
-        results = []
         for k_, (_label, search) in enumerate(searches):
             loads.append(load())
             start = time.perf_counter()
-            results.append(search())
+            found = search()
             times[k_].append(time.perf_counter() - start)
-    single = results[0]
-    for r in results[1:]:
-        assert (r.count, r.transitions, r.depth) == \
-            (single.count, single.transitions, single.depth)
-    print(f"lights {n} {k}: {single.count:,} states, {single.transitions:,} reactions, "
-          f"depth {single.depth}; the fastest of {rounds} rounds (load {min(loads):.2f} to "
+            sizes.add((found.count, found.transitions, found.depth))
+            if k_ == 3:
+                exchanged = found  # (a partitioned search keeps only its counts)
+            del found  # the single search's states: not held while the next one runs
+    assert len(sizes) == 1 and exchanged is not None, sizes
+    count, transitions, depth = sizes.pop()
+    print(f"lights {n} {k}: {count:,} states, {transitions:,} reactions, "
+          f"depth {depth}; the fastest of {rounds} rounds (load {min(loads):.2f} to "
           f"{max(loads):.2f})")
     base = min(times[0])
     for (label, _s), t in zip(searches, times, strict=True):
@@ -96,7 +98,7 @@ def speedup(n: int, k: int, rounds: int) -> Search:
     if max(loads) >= 1.0:
         print("  (the load was 1 or more: others were using the cores; these figures are "
               "low)")
-    return results[3]
+    return exchanged
 
 
 SAFETY = "G (sigY1 -> X (sigY1 || sigR1))"  # holds: the whole product is searched

@@ -21,11 +21,12 @@ from .terminal import progress, verbosity
 
 def add_worker_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", default="1", metavar="N|auto",
-                   help="search with N worker processes (never/always/reachable, "
-                        "safety ltl and info; the same verdicts and counterexamples; in "
-                        "shared memory up to 2^26 possible states, else states owned by "
-                        "a hash). auto: one per core, for spaces of a million packed "
-                        "states or more. Default: 1")
+                   help="search with N workers (never/always/reachable, safety ltl "
+                        "and info; the same verdicts and counterexamples): up to 2^26 "
+                        "possible states this process and N-1 worker processes sharing "
+                        "its memory, else N worker processes owning states by a hash. "
+                        "auto: one per core, for spaces of a million packed states or "
+                        "more. Default: 1")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS|local:N",
                    help="search on the workers of the Dask cluster at ADDRESS "
                         "(tcp://host:8786), or of a LocalCluster of N processes started "

@@ -755,7 +755,9 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
         raise ValueError(f"a partitioned search needs the numpy expansion, not {reason}")
     from .limits import as_budget
     from .shared import explore_shared, takes_size
+    from .vector import tune_malloc
 
+    tune_malloc()  # before the workers are forked: theirs too
     budget = as_budget(limits or Limits())
     possible = space.size if size is None else size
     if where == "processes" and parts > 1 and shared is not False and takes_size(possible):

@@ -14,7 +14,8 @@ construction: the same code decides them.
   forked: the driver's merge writes it, the workers read it. A worker reads it as it is
   when it expands a chunk. A successor that an earlier chunk, not merged yet, reaches
   first is then kept, and the merge drops it (:func:`.vector.expand_chunk`).
-- **Slots.** Each worker has :data:`SLOTS` slots of shared memory. The driver writes a
+- **Slots.** Each worker has :data:`SLOTS` slots of shared memory (the workers are
+  forked when the first chunk for them is there: the first levels are the driver's). The driver writes a
   chunk's frontier into one and sends the slot's number. The worker writes the expanded
   chunk back into the same slot: its new states, their sources, rows and goals.
 - **Chunks ahead.** The driver keeps every worker's slots full with chunks cut ahead of
@@ -64,10 +65,13 @@ from .vector import (
 from .workers import Goals, answer, messages, start, stop, worker_memory
 
 Summary = dict[str, Any]
-SLOTS = 2  # chunks a worker holds at once: expanding one, the others waiting either way
-SMALL = 16
-PIECE = 4096
+SLOTS = 2  # chunks a worker holds at once: expanding one, the other waiting either way
 AHEAD = 3  # chunks the driver expands itself ahead of the merge, at most
+# A level smaller than 2 chunks per worker is cut into pieces of 1/(2 x workers) of it
+# (at least PIECE states), so that every worker has a share; a chunk cut ahead from the
+# next level, whose states are still being stored, waits for 1/SMALL of a chunk of them.
+PIECE = 4096
+SMALL = 16
 CAPACITY = 2 * EDGES  # new states, goals or range violations a slot holds
 # a slot: the frontier (CHUNK codes), where each state's reactions start (CHUNK + 1),
 # and CAPACITY each of new states, their sources, rows, goals and violating rows
@@ -213,7 +217,7 @@ class _Pipeline:
     """The driver's side (module docstring): a :class:`.vector.ChunkSource`."""
 
     task: _Task
-    control: list[Connection]
+    launch: Callable[[], list[Connection]]  # forks the workers, when first needed
     slots: list[list[_Slot]]
     visited: I64
     budget: Budget
@@ -221,6 +225,7 @@ class _Pipeline:
     parts: int
     started: float
     ahead: deque[_Ahead] = field(default_factory=deque)
+    control: list[Connection] = field(default_factory=list)  # to each worker
     sent: list[deque[_Ahead]] = field(default_factory=list)  # per worker, in order
     free: list[list[int]] = field(default_factory=list)  # per worker, its free slots
     cut_at: int = -1  # where the next chunk starts (-1: not started)
@@ -230,8 +235,7 @@ class _Pipeline:
     traffic: list[int] = field(default_factory=list)  # bytes through slots, per level
 
     def __post_init__(self) -> None:
-        self.sent = [deque() for _ in self.control]
-        self.free = [list(range(SLOTS - 1, -1, -1)) for _ in self.control]
+        self.chunk = CHUNK
 
     def fresh(self, codes: I64) -> I64:
         mask: I64 = self.visited[codes] == 0
@@ -239,7 +243,7 @@ class _Pipeline:
 
     def take(self, i: int, level_end: int, states: _Column,
              expand: Callable[[I64], Any]) -> tuple[int, Chunk]:
-        if self.held is not None and self.held.worker >= 0:
+        if self.held is not None and self.held.slot >= 0:
             self.free[self.held.worker].append(self.held.slot)  # merged: free again
         self.held = None
         if not self.ends or level_end != self.ends[-1]:
@@ -308,7 +312,20 @@ class _Pipeline:
         return a, b
 
     def _feed(self, level_end: int, states: _Column) -> None:
-        """Fill the workers' free slots with chunks cut ahead."""
+        """Fill the workers' free slots with chunks cut ahead. The workers are forked
+        when the first chunk for them is there: the first levels, too small to share,
+        are the driver's, and the members' tables built for them are the workers' too.
+        Nothing is sent while nothing is ahead: the driver expands that chunk itself."""
+        if not self.ahead:
+            return
+        if not self.control:
+            first = self._cut(level_end, len(states), whole=True)
+            if first is None:
+                return
+            self.cut_at = first[0]
+            self.control = self.launch()
+            self.sent = [deque() for _ in self.control]
+            self.free = [list(range(SLOTS - 1, -1, -1)) for _ in self.control]
         for w, free in enumerate(self.free):
             while free:
                 cut = self._cut(level_end, len(states), whole=True)
@@ -339,8 +356,9 @@ class _Pipeline:
                 a.chunk = self.slots[w][a.slot].read(m)
                 a.bytes = _Slot.traffic(m)
                 self._adapt(a.hi - a.lo, a.chunk.reactions)
-            if a.redo or a.limit is not None:
+            if a.redo or a.limit is not None:  # its slot holds nothing to merge
                 self.free[w].append(a.slot)
+                a.slot = -1
 
     def _progress(self, count: int) -> None:
         if self.report is None or time.monotonic() < self.budget.next_report:
@@ -413,9 +431,16 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
     visited_map = mmap.mmap(-1, max(possible, 1))
     visited = np.frombuffer(visited_map, dtype=np.uint8, count=possible)
     slots = [[_Slot() for _ in range(SLOTS)] for _ in range(parts - 1)]
-    control, procs = start(parts - 1, _serve, lambda p, theirs: (task, visited, slots[p], theirs),
-                           "fsmcheck-worker")
-    pipeline = _Pipeline(task, control, slots, visited, budget, report, parts, started)
+    procs: list[Any] = []
+
+    def launch() -> list[Connection]:
+        control, forked = start(parts - 1, _serve,
+                                lambda p, theirs: (task, visited, slots[p], theirs),
+                                "fsmcheck-worker")
+        procs.extend(forked)
+        return control
+
+    pipeline = _Pipeline(task, launch, slots, visited, budget, report, parts, started)
     # the driver's own expansion of another graph (else the search makes its own)
     expand = expansion(budget) if expansion is not None else None
     found_path: list[int] = []
@@ -436,13 +461,14 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
             assert paths is not None
             paths[code] = [] if number is None else [full.states[n] for n in full.path(number)]
         pipeline.drain()
-        for conn in control:
+        for conn in pipeline.control:
             conn.send(("facts", ()))
-        theirs = [answer(conn) for conn in control]
+        theirs = [answer(conn) for conn in pipeline.control] or \
+            [{"facts": {}, "memory": 0, "resident": 0}] * (parts - 1)  # never forked
     finally:
         with contextlib.suppress(RuntimeError, OSError):
             pipeline.drain()
-        stop(control, procs)
+        stop(pipeline.control, procs)
     mine = {"facts": {} if expand is None else dict(getattr(expand, "facts", dict)()),
             "memory": full.memory, "resident": resident_memory()}
     if facts is not None:

@@ -442,6 +442,34 @@ def _symbol_counts(space: StateSpace, care: I64, value: I64) -> I64:
     return out
 
 
+_MALLOC_TUNED = False
+
+
+def tune_malloc() -> None:
+    """Keep a chunk's temporaries (0.25 to 2 MiB each) in glibc's heap. By default its
+    malloc maps an array above 128 KiB afresh from the system and unmaps it when freed,
+    and trims the heap when 128 KiB are free at its top: every chunk's arrays then cost a
+    page fault per 4 KiB, 0.1 s of lights 4 20's search on one core, and 0.3 s in a forked
+    worker. An mmap threshold of 4 MiB and a trim threshold of 64 MiB keep them (a
+    process holds at most 64 MiB more after a search). Once per process; nothing where
+    the C library is not glibc."""
+    global _MALLOC_TUNED
+    if _MALLOC_TUNED:
+        return
+    _MALLOC_TUNED = True
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):  # pragma: no cover - not glibc
+        return
+    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+    mallopt(M_MMAP_THRESHOLD, 4 << 20)
+    mallopt(M_TRIM_THRESHOLD, 64 << 20)
+
+
 @dataclass(slots=True)
 class Chunk:
     """A chunk of frontier states expanded (:func:`expand_chunk`): what the search needs
@@ -551,6 +579,7 @@ def continue_search(s: Search, budget: Budget, start: float, *, level_start: int
     from .limits import LimitReached, resident_memory
     from .search import Found
 
+    tune_malloc()
     space = s.space
     bound = space.size if size is None else size
     states = _Column(s.states, np.int64)

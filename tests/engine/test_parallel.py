@@ -290,3 +290,27 @@ def test_dask_workers_give_the_single_search(dask_cluster: DaskCluster) -> None:
     two = StateSpace(load_text(SEVERAL_INITIAL).systems["Two"])
     s = compare(two, 2, dask_cluster)
     assert s.found is not None and s.found.reason == "violation"
+
+
+def test_chunks_too_large_for_a_slot_are_expanded_again_by_the_driver() -> None:
+    """The shared-memory search's workers write each chunk back through a slot of
+    CAPACITY entries; a chunk with more new states (here every one, CAPACITY being 3) is
+    expanded again by the driver, and the search is still the single search. Small
+    chunks (CHUNK 64) give the workers many, a level at a time and ahead of the merge."""
+    from unittest import mock
+
+    from fsmcheck.engine import shared
+
+    space = StateSpace(lights(3, 4).systems["Lights"])
+    green = E.And(tuple(E.InState("green", f"l{i}") for i in (1, 2, 3)))
+    goal = compile_guard(green, space)
+    with mock.patch.object(shared, "CHUNK", 64), mock.patch.object(shared, "CAPACITY", 3):
+        for parts in (2, 3):
+            s = compare(space, parts, "processes")
+            assert s.complete and "shared memory" in s.engine
+            assert sum(x["bytes"] for x in s.parallel["levels"]) > 0  # type: ignore[index]
+            compare(space, parts, "processes", limits=Limits(max_states=700))
+            s = compare(space, parts, "processes",
+                        state_goal=lambda code: goal(space.unpack(code), 0),
+                        state_goal_array=compile_state_guard_array(green, space))
+            assert s.found is not None
