@@ -65,7 +65,7 @@ def speedup(n: int, k: int, rounds: int) -> Search:
     space = space_of(n, k)
     searches: list[tuple[str, Any]] = [
         ("single search", lambda: explore(space)),
-        ("2 worker processes, shared memory",
+        ("2 workers, shared memory",
          lambda: explore_partitioned(space, parts=2, where="processes")),
         ("1 worker process, owner partition",
          lambda: explore_partitioned(space, parts=1, where="processes", shared=False)),
@@ -143,7 +143,7 @@ def checks(n: int, k: int, safety_n: int, safety_k: int, rounds: int) -> None:
         sized = re.search(r"\(([\d,]+ (?:product )?states[^)]*)\)", results[0].message)
         print(f"\n{title}: {results[0].status}"
               f"{f' ({sized.group(1)})' if sized else ''}")
-        for label, t in zip(("one worker", "2 worker processes, shared memory"), times,
+        for label, t in zip(("one worker", "2 workers, shared memory"), times,
                             strict=True):
             ratio = f"  speed-up {min(times[0]) / min(t):.2f}x" if t is times[1] else ""
             print(f"  {label + ':':40} {min(t):6.2f} s  (median "
