@@ -15,9 +15,10 @@ construction: the same code decides them.
   when it expands a chunk. A successor that an earlier chunk, not merged yet, reaches
   first is then kept, and the merge drops it (:func:`.vector.expand_chunk`).
 - **Slots.** Each worker has :data:`SLOTS` slots of shared memory (the workers are
-  forked when the first chunk for them is there: the first levels are the driver's). The driver writes a
-  chunk's frontier into one and sends the slot's number. The worker writes the expanded
-  chunk back into the same slot: its new states, their sources, rows and goals.
+  forked when the first chunk for them is there: the first levels are the driver's).
+  The driver writes a chunk's frontier into one and sends the slot's number. The worker
+  writes the expanded chunk back into the same slot: its new states, their sources,
+  rows and goals.
 - **Chunks ahead.** The driver keeps every worker's slots full with chunks cut ahead of
   the merge: within the level being merged, or from the next level's states stored so
   far. While the chunk it must merge next is not back, it expands a later chunk itself
