@@ -20,13 +20,13 @@ from .terminal import progress, verbosity
 
 
 def add_worker_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--workers", default="1", metavar="N|auto",
+    p.add_argument("--workers", default="auto", metavar="N|auto",
                    help="search with N workers (never/always/reachable, safety ltl "
                         "and info; the same verdicts and counterexamples): up to 2^26 "
                         "possible states this process and N-1 worker processes sharing "
                         "its memory, else N worker processes owning states by a hash. "
-                        "auto: one per core, for spaces of a million packed states or "
-                        "more. Default: 1")
+                        "auto (the default): one per core, for spaces of 10^6 to 2^26 "
+                        "packed states")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS|local:N",
                    help="search on the workers of the Dask cluster at ADDRESS "
                         "(tcp://host:8786), or of a LocalCluster of N processes started "
@@ -52,7 +52,7 @@ def workers_of(args: argparse.Namespace, note: bool = True) -> Iterator[Workers]
     FsmError
         For a number of workers that is not one, or a scheduler that cannot be reached.
     """
-    raw = str(getattr(args, "workers", "1")).strip().lower()
+    raw = str(getattr(args, "workers", "auto")).strip().lower()
     scheduler = getattr(args, "scheduler", None)
     auto = raw == "auto"
     if not auto and (not raw.isdigit() or int(raw) < 1):
@@ -91,5 +91,6 @@ def _note(workers: Workers, scheduler: str | None) -> str:
     if alone:
         text += "; on " + "; ".join(alone)
     if workers.auto:
-        text += f"; auto: spaces under {AUTO_STATES:,} packed states search on one worker"
+        text += (f"; auto: spaces under {AUTO_STATES:,} or over 2^26 packed states search "
+                 "on one worker")
     return text

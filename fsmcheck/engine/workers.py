@@ -49,11 +49,20 @@ class Workers:
 
     def wanted(self, packed_size: int) -> bool:
         """Whether a search of a space of ``packed_size`` possible states runs partitioned:
-        always when asked for explicitly; with ``auto`` only for large spaces, which pay
-        back the start of the worker processes."""
+        always when asked for explicitly; with ``auto`` only for spaces large enough to
+        pay back the start of the worker processes and small enough for the shared-memory
+        search (:func:`.shared.takes_size`), whose limits hold as the single search's,
+        chunk by chunk (the owners' partitions test memory between levels, and on one
+        machine are slower than the shared memory)."""
         if not self.distributed:
             return False
-        return not self.auto or packed_size >= AUTO_STATES
+        if not self.auto:
+            return True
+        if packed_size < AUTO_STATES:
+            return False
+        from .shared import takes_size
+
+        return takes_size(packed_size)
 
 
 _WORKERS: ContextVar[Workers | None] = ContextVar("fsmcheck_workers", default=None)

@@ -271,6 +271,11 @@ def test_auto_workers_keep_small_spaces_on_one_worker() -> None:
     with use_workers(workers):
         r = check_never(system, E.Signal("sigG1"))
     assert r.statistics is None and workers.used == []
+    # auto (the command line's default): spaces of 10^6 to 2^26 packed states, the
+    # shared-memory search's; explicit counts take every space
+    assert [workers.wanted(n) for n in (10**6 - 1, 10**6, 1 << 26, (1 << 26) + 1)] == \
+        [False, True, True, False]
+    assert Workers(2).wanted(1) and Workers(2).wanted(1 << 40) and not Workers(1).wanted(10**7)
 
 
 def test_dask_workers_give_the_single_search(dask_cluster: DaskCluster) -> None:
