@@ -99,7 +99,7 @@ def start(parts: int, target: Callable[..., None], args: Callable[[int, Any], tu
     try:
         for p in range(parts):
             mine, theirs = ctx.Pipe(duplex=True)
-            w = ctx.Process(target=target, args=args(p, theirs), daemon=True,
+            w = ctx.Process(target=_deaf, args=(target, *args(p, theirs)), daemon=True,
                             name=f"{name}-{p}")
             w.start()
             theirs.close()
@@ -108,6 +108,16 @@ def start(parts: int, target: Callable[..., None], args: Callable[[int, Any], tu
     finally:
         gc.unfreeze()
     return control, processes
+
+
+def _deaf(target: Callable[..., None], *args: Any) -> None:
+    """A worker process's life: ``target(*args)``, deaf to Ctrl-C (SIGINT reaches the
+    whole process group; the driver, interrupted, stops its workers itself, and a
+    worker must not die printing a traceback)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    target(*args)
 
 
 @dataclass(slots=True)

@@ -87,3 +87,32 @@ def test_the_memory_limit_holds_inside_the_workers(tmp_path: Path, n: int,
     assert result["statistics"]["parallel"]["exchange"] == \
         ("shared memory" if engine == "shared memory" else "processes")
     assert "internal error" not in proc.stderr
+
+
+def test_ctrl_c_stops_the_workers_without_a_traceback(tmp_path: Path) -> None:
+    """Ctrl-C reaches the whole process group: the driver says it was interrupted
+    (exit 130), the worker processes stop with it, and none prints a traceback (they
+    once died printing KeyboardInterrupt's). lights 4 28 (49.8 M packed states) runs
+    partitioned by default (--workers auto) for seconds; the signal comes once the
+    search has reported progress."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    from .test_limits import ROOT
+
+    spec = tmp_path / "lights.fsm"
+    spec.write_text(lights_text(4, 28))
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    p = subprocess.Popen([sys.executable, "-m", "fsmcheck", "info", str(spec),
+                          "--workers", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True, env=env, start_new_session=True)
+    assert p.stderr is not None
+    first = p.stderr.readline()  # the first progress line: the workers are running
+    assert "exploring" in first, first
+    os.killpg(p.pid, signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == 130, (out, err)
+    assert err.strip() == "fsmcheck: interrupted" and "Traceback" not in err, err
+    assert "reachable" not in out
