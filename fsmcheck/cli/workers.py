@@ -82,7 +82,7 @@ def _report(line: str) -> None:
 
 def _note(workers: Workers, scheduler: str | None) -> str:
     where = f"the Dask cluster {scheduler}" if scheduler is not None \
-        else f"{workers.count} worker processes"
+        else f"{workers.count} workers"
     parted = sum(1 for u in workers.used if u.startswith("partitioned"))
     alone = sorted({u for u in workers.used if not u.startswith("partitioned")})
     text = (f"{parted} search{'' if parted == 1 else 'es'} ran partitioned on {where}; "
