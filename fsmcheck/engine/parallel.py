@@ -764,7 +764,7 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
         return explore_shared(space, budget, parts=parts, state_goal=state_goal,
                               state_goal_array=state_goal_array, edge_goal=edge_goal,
                               edge_goal_array=edge_goal_array,
-                              stop_on_violation=stop_on_violation, report=report,
+                              stop_on_violation=stop_on_violation,
                               initial=initial, size=size, expansion=expansion,
                               accept=accept, facts=facts, paths=paths)
     start = time.monotonic()

@@ -49,7 +49,7 @@ from typing import Any
 
 import numpy as np
 
-from .limits import Budget, LimitReached, Limits, format_size, resident_memory
+from .limits import Budget, LimitReached, Limits, resident_memory
 from .model import StateSpace
 from .search import Found, Search
 from .vector import (
@@ -222,9 +222,7 @@ class _Pipeline:
     slots: list[list[_Slot]]
     visited: I64
     budget: Budget
-    report: Callable[[str], None] | None
-    parts: int
-    started: float
+    parts: int  # workers, this process among them
     ahead: deque[_Ahead] = field(default_factory=deque)
     control: list[Connection] = field(default_factory=list)  # to each worker
     sent: list[deque[_Ahead]] = field(default_factory=list)  # per worker, in order
@@ -232,6 +230,7 @@ class _Pipeline:
     cut_at: int = -1  # where the next chunk starts (-1: not started)
     chunk: int = CHUNK  # states per chunk (about EDGES reactions)
     held: _Ahead | None = None  # the chunk given last, whose slot the merge reads
+    count: int = 0  # states stored when it was given (what progress reports)
     ends: list[int] = field(default_factory=list)  # where each level ends
     traffic: list[int] = field(default_factory=list)  # bytes through slots, per level
 
@@ -252,7 +251,7 @@ class _Pipeline:
             self.traffic.append(0)
         if self.cut_at < 0:
             self.cut_at = i
-        self._progress(len(states))
+        self.count = len(states)
         while True:
             self._feed(level_end, states)
             self._collect(block=False)
@@ -361,15 +360,6 @@ class _Pipeline:
                 self.free[w].append(a.slot)
                 a.slot = -1
 
-    def _progress(self, count: int) -> None:
-        if self.report is None or time.monotonic() < self.budget.next_report:
-            return
-        rate = count / max(time.monotonic() - self.started, 1e-9)
-        self.report(f"exploring: {count:,} states, depth {len(self.ends) - 1}, "
-                    f"{rate:,.0f} states/s on {self.parts} workers (shared memory); "
-                    f"resident {format_size(resident_memory())}")
-        self.budget.next_report = time.monotonic() + self.budget.limits.progress_every
-
     def drain(self) -> None:
         """Wait for every chunk still at a worker (before asking them anything else)."""
         for w, sent in enumerate(self.sent):
@@ -394,7 +384,6 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
                    edge_goal: Callable[[int, Any], bool] | None,
                    edge_goal_array: Callable[[Any, Any], Any] | None,
                    stop_on_violation: bool,
-                   report: Callable[[str], None] | None,
                    initial: list[int] | None = None, size: int | None = None,
                    expansion: Callable[[Budget], Any] | None = None,
                    accept: Callable[[int], bool | None] | None = None,
@@ -403,7 +392,7 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
     """:func:`.parallel.explore_partitioned` on this process and ``parts - 1`` worker
     processes sharing memory (module docstring); the space must be one :func:`takes`
     takes. The search returned holds only the path to what it found, as the owner
-    partition's does.
+    partition's does; its progress is the single search's (the budget's ``progress``).
 
     Another graph than ``space``'s may be searched: ``expansion`` makes, in each process,
     what expands a chunk of its states (as :class:`.vector._Expansion` does: source
@@ -441,13 +430,13 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
         procs.extend(forked)
         return control
 
-    pipeline = _Pipeline(task, launch, slots, visited, budget, report, parts, started)
+    pipeline = _Pipeline(task, launch, slots, visited, budget, parts)
     # the driver's own expansion of another graph (else the search makes its own)
     expand = expansion(budget) if expansion is not None else None
     found_path: list[int] = []
     try:
         seed = Search(space, initial, [-1] * len(initial), {}, budget=budget)
-        with space.limited(budget):
+        with space.limited(budget, lambda: pipeline.count):
             full = continue_search(seed, budget, started, level_start=0,
                                    level_end=len(initial), depth=0, transitions=0,
                                    state_goal=state_goal, state_goal_array=state_goal_array,
