@@ -228,14 +228,12 @@ class _Pipeline:
     sent: list[deque[_Ahead]] = field(default_factory=list)  # per worker, in order
     free: list[list[int]] = field(default_factory=list)  # per worker, its free slots
     cut_at: int = -1  # where the next chunk starts (-1: not started)
-    chunk: int = CHUNK  # states per chunk (about EDGES reactions)
+    # states per chunk (about EDGES reactions; CHUNK when the search starts)
+    chunk: int = field(default_factory=lambda: CHUNK)
     held: _Ahead | None = None  # the chunk given last, whose slot the merge reads
     count: int = 0  # states stored when it was given (what progress reports)
     ends: list[int] = field(default_factory=list)  # where each level ends
     traffic: list[int] = field(default_factory=list)  # bytes through slots, per level
-
-    def __post_init__(self) -> None:
-        self.chunk = CHUNK
 
     def fresh(self, codes: I64) -> I64:
         mask: I64 = self.visited[codes] == 0
@@ -446,10 +444,11 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
                                    visited_bytes=visited)
         if full.found is not None:
             found_path = [full.states[n] for n in full.path(full.found.index)]
-        for code in paths or {}:
+        wanted = {} if paths is None else paths
+        for code in wanted:
             number = full.index.get(code)
-            assert paths is not None
-            paths[code] = [] if number is None else [full.states[n] for n in full.path(number)]
+            wanted[code] = [] if number is None else \
+                [full.states[n] for n in full.path(number)]
         pipeline.drain()
         for conn in pipeline.control:
             conn.send(("facts", ()))
