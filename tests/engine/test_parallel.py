@@ -319,3 +319,34 @@ def test_chunks_too_large_for_a_slot_are_expanded_again_by_the_driver() -> None:
                         state_goal=lambda code: goal(space.unpack(code), 0),
                         state_goal_array=compile_state_guard_array(green, space))
             assert s.found is not None
+
+
+def test_a_limit_met_in_a_chunk_ahead_ends_the_search_when_the_merge_reaches_it() -> None:
+    """A memory limit reached while a chunk is expanded (here: any chunk holding the
+    state ``x``, by a patched expansion, in the workers as in the driver) ends the
+    search when the merge comes to that chunk, not before: every state before ``x`` is
+    expanded by then (x's own number is the count of states stored before it)."""
+    from unittest import mock
+
+    from fsmcheck.engine import shared, vector
+    from fsmcheck.engine.limits import Budget
+
+    space = StateSpace(lights(3, 4).systems["Lights"])
+    full = explore(space, vector=True)
+    x = full.states[1000]
+    before = sum(len(list(space.edges(full.states[i]))) for i in range(1000 - 64))
+    real = vector.expand_chunk
+
+    def tight(expand: object, fresh: object, frontier: object, *a: object,
+              **kw: object) -> object:
+        if x in frontier.tolist():  # type: ignore[attr-defined]
+            raise Budget(Limits()).stop("max-memory")
+        return real(expand, fresh, frontier, *a, **kw)  # type: ignore[arg-type]
+
+    with mock.patch.object(shared, "CHUNK", 64), mock.patch.object(shared, "expand_chunk", tight):
+        for parts in (2, 3):
+            s = explore_partitioned(space, parts=parts, where="processes")
+            assert s.limit == "max-memory" and not s.complete and s.found is None
+            assert 1000 < s.count < full.count  # x's chunk and those after: not expanded
+            # every state of the chunks before x's (at most 64 states long) was expanded
+            assert s.transitions >= before
