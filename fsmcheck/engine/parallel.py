@@ -93,7 +93,7 @@ from .vector import (
     first_occurrences,
     first_stop,
 )
-from .workers import Goals, answer, messages, start, stop, worker_memory
+from .workers import Goals, answer, messages, start, stop, tell, worker_memory
 
 POS_BITS = 20  # bits of a reaction's position among its source's reactions, in a key
 POS_MASK = (1 << POS_BITS) - 1
@@ -555,12 +555,12 @@ class ProcessExchange:
 
     def run(self, steps: Sequence[Step]) -> list[list[Summary]]:
         for conn in self.control:
-            conn.send(list(steps))
+            tell(conn, list(steps))
         answers = [self._answer(conn) for conn in self.control]
         return [[answer[k] for answer in answers] for k in range(len(steps))]
 
     def call_one(self, part: int, method: str, *args: Any) -> Summary:
-        self.control[part].send([(method, args)])
+        tell(self.control[part], [(method, args)])
         return self._answer(self.control[part])[0]
 
     @staticmethod

@@ -63,7 +63,7 @@ from .vector import (
     continue_search,
     expand_chunk,
 )
-from .workers import Goals, answer, messages, start, stop, worker_memory
+from .workers import Goals, answer, messages, start, stop, tell, worker_memory
 
 Summary = dict[str, Any]
 SLOTS = 2  # chunks a worker holds at once: expanding one, the other waiting either way
@@ -332,7 +332,7 @@ class _Pipeline:
                 k = free.pop()
                 lo, hi = cut
                 self.slots[w][k].frontier[:hi - lo] = states.span(lo, hi)
-                self.control[w].send(("chunk", (k, hi - lo, self.budget.remaining())))
+                tell(self.control[w], ("chunk", (k, hi - lo, self.budget.remaining())))
                 a = _Ahead(lo, hi, w, k)
                 self.ahead.append(a)
                 self.sent[w].append(a)
@@ -451,7 +451,7 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
                 [full.states[n] for n in full.path(number)]
         pipeline.drain()
         for conn in pipeline.control:
-            conn.send(("facts", ()))
+            tell(conn, ("facts", ()))
         theirs = [answer(conn) for conn in pipeline.control] or \
             [{"facts": {}, "memory": 0, "resident": 0}] * (parts - 1)  # never forked
     finally:

@@ -23,6 +23,8 @@ from contextvars import ContextVar
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..errors import Diagnostic, FsmError
+
 AUTO_STATES = 1_000_000  # --workers auto: a space this large (packed) is searched in parallel
 
 
@@ -188,19 +190,47 @@ def messages(control: Any) -> Iterator[Any]:
         yield message
 
 
+class WorkerDied(FsmError, RuntimeError):
+    """A worker process of a partitioned search is gone: killed by a signal, or by the
+    system for want of memory. Not an internal error: the command says so, exit 2."""
+
+    def __init__(self) -> None:
+        super().__init__(Diagnostic(
+            "a worker process of the partitioned search died (killed by a signal, or by "
+            "the system for want of memory)",
+            hint="--workers 1 searches in this process alone; --max-memory bounds what "
+                 "the workers hold"))
+
+
+def tell(conn: Any, message: Any) -> None:
+    """Send ``message`` to a worker process through ``conn``.
+
+    Raises
+    ------
+    WorkerDied
+        When the worker is gone.
+    """
+    try:
+        conn.send(message)
+    except (BrokenPipeError, ConnectionResetError, EOFError):
+        raise WorkerDied() from None
+
+
 def answer(conn: Any) -> Any:
     """What a worker process of a partitioned search answered through ``conn`` (a
     :class:`multiprocessing.connection.Connection`): its value, after ``"ok"``.
 
     Raises
     ------
+    WorkerDied
+        When the worker is gone.
     RuntimeError
-        When the worker died, or failed (its error, as it reported it).
+        When it failed (its error, as it reported it).
     """
     try:
         status, value = conn.recv()
-    except EOFError:
-        raise RuntimeError("a worker process of the partitioned search died") from None
+    except (EOFError, ConnectionResetError):
+        raise WorkerDied() from None
     if status != "ok":
         raise RuntimeError(f"a worker of the partitioned search failed: {value}")
     return value

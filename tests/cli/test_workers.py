@@ -5,12 +5,16 @@ what ran partitioned, and a clear error for a bad value."""
 from __future__ import annotations
 
 import json
+import os
+import signal
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 from ..compose.helpers import lights_text
-from .test_limits import run
+from .test_limits import ROOT, run
 
 CHECKS = """    check never l1.green && l2.yellow
     check always !(sigG1 && sigG2)
@@ -89,30 +93,44 @@ def test_the_memory_limit_holds_inside_the_workers(tmp_path: Path, n: int,
     assert "internal error" not in proc.stderr
 
 
-def test_ctrl_c_stops_the_workers_without_a_traceback(tmp_path: Path) -> None:
-    """Ctrl-C reaches the whole process group: the driver says it was interrupted
-    (exit 130), the worker processes stop with it, and none prints a traceback (they
-    once died printing KeyboardInterrupt's). lights 4 28 (49.8 M packed states) runs
-    partitioned by default (--workers auto) for seconds; the signal comes once the
-    search has reported progress."""
-    import os
-    import signal
-    import subprocess
-    import sys
-
-    from .test_limits import ROOT
-
+def _searching(tmp_path: Path) -> subprocess.Popen[str]:
+    """``fsmcheck info`` of lights 4 28 (49.8 M packed states, partitioned by default,
+    seconds long) in a session of its own, once its search has reported progress: its
+    worker process is running."""
     spec = tmp_path / "lights.fsm"
     spec.write_text(lights_text(4, 28))
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    p = subprocess.Popen([sys.executable, "-m", "fsmcheck", "info", str(spec),
-                          "--workers", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True, env=env, start_new_session=True)
+    p = subprocess.Popen([sys.executable, "-m", "fsmcheck", "info", str(spec)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                         start_new_session=True)
     assert p.stderr is not None
-    first = p.stderr.readline()  # the first progress line: the workers are running
+    first = p.stderr.readline()
     assert "exploring" in first, first
+    return p
+
+
+def test_ctrl_c_stops_the_workers_without_a_traceback(tmp_path: Path) -> None:
+    """Ctrl-C reaches the whole process group: the driver says it was interrupted
+    (exit 130), the worker processes stop with it, and none prints a traceback (they
+    once died printing KeyboardInterrupt's)."""
+    p = _searching(tmp_path)
     os.killpg(p.pid, signal.SIGINT)
     out, err = p.communicate(timeout=60)
     assert p.returncode == 130, (out, err)
     assert err.strip() == "fsmcheck: interrupted" and "Traceback" not in err, err
+    assert "reachable" not in out
+
+
+def test_a_worker_killed_is_an_error_that_says_so(tmp_path: Path) -> None:
+    """A worker process killed (by the system for want of memory, say) ends the command
+    with an error that says what happened and what to do, exit 2: not an internal error
+    (it once was: ConnectionResetError)."""
+    p = _searching(tmp_path)
+    worker = subprocess.run(["pgrep", "-P", str(p.pid)], capture_output=True, text=True,
+                            check=True).stdout.split()[0]
+    os.kill(int(worker), signal.SIGKILL)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == 2, (out, err)
+    assert err.startswith("error: a worker process of the partitioned search died"), err
+    assert "hint: --workers 1" in err and "internal error" not in err, err
     assert "reachable" not in out
