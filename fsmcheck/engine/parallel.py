@@ -89,7 +89,6 @@ from .vector import (
     _Column,
     _Expansion,
     _Visited,
-    first_goal,
     first_occurrences,
     first_stop,
 )
@@ -760,13 +759,6 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
     tune_malloc()  # before the workers are forked: theirs too
     budget = as_budget(limits or Limits())
     possible = space.size if size is None else size
-    if where == "processes" and parts > 1 and shared is not False and takes_size(possible):
-        return explore_shared(space, budget, parts=parts, state_goal=state_goal,
-                              state_goal_array=state_goal_array, edge_goal=edge_goal,
-                              edge_goal_array=edge_goal_array,
-                              stop_on_violation=stop_on_violation,
-                              initial=initial, size=size, expansion=expansion,
-                              accept=accept, facts=facts, paths=paths)
     start = time.monotonic()
     initial = list(dict.fromkeys(space.initial() if initial is None else initial))
     goals = Goals(accept)
@@ -776,6 +768,13 @@ def explore_partitioned(space: StateSpace, limits: Limits | Budget | None = None
         s.found = Found(0)
         s.seconds, s.resident = time.monotonic() - start, resident_memory()
         return s
+    if where == "processes" and parts > 1 and shared is not False and takes_size(possible):
+        return explore_shared(space, budget, parts=parts, state_goal=state_goal,
+                              state_goal_array=state_goal_array, edge_goal=edge_goal,
+                              edge_goal_array=edge_goal_array,
+                              stop_on_violation=stop_on_violation, initial=initial,
+                              goals=goals, size=size, expansion=expansion, facts=facts,
+                              paths=paths)
     task = Task(space, parts, state_goal_array, edge_goal_array, stop_on_violation,
                 possible, expansion,
                 worker_memory(budget, parts) if where == "processes" else None)
@@ -915,6 +914,20 @@ def describe_workers(parts: int, kind: str) -> str:
     noun = {"simulated": "simulated partition", "processes": "worker process",
             "dask": "Dask worker"}[kind]
     return f"{parts} {noun}{'' if parts == 1 else ('es' if noun.endswith('s') else 's')}"
+
+
+def first_goal(test: Callable[[Any], Any] | None, codes: I64, turned_down: I64,
+               looking: bool = True) -> int | None:
+    """The position of the first of ``codes`` that satisfies the goal ``test`` (its
+    numpy form) and is not among the goals ``turned_down`` (a partitioned search's
+    driver turned them down); None when none does, or when goals are not ``looking``."""
+    if test is None or not looking or not len(codes):
+        return None
+    hit = np.asarray(test(codes))
+    if len(turned_down):
+        hit = hit & ~np.isin(codes, turned_down)
+    at = np.flatnonzero(hit)
+    return int(at[0]) if at.size else None
 
 
 def _find(kind: str | None, key: int | None) -> tuple[int | None, int | None] | None:

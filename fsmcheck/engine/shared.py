@@ -381,39 +381,31 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
                    state_goal_array: Callable[[Any], Any] | None,
                    edge_goal: Callable[[int, Any], bool] | None,
                    edge_goal_array: Callable[[Any, Any], Any] | None,
-                   stop_on_violation: bool,
-                   initial: list[int] | None = None, size: int | None = None,
+                   stop_on_violation: bool, initial: list[int], goals: Goals,
+                   size: int | None = None,
                    expansion: Callable[[Budget], Any] | None = None,
-                   accept: Callable[[int], bool | None] | None = None,
                    facts: list[Summary] | None = None,
                    paths: dict[int, list[int]] | None = None) -> Search:
     """:func:`.parallel.explore_partitioned` on this process and ``parts - 1`` worker
     processes sharing memory (module docstring); the space must be one :func:`takes`
-    takes. The search returned holds only the path to what it found, as the owner
-    partition's does; its progress is the single search's (the budget's ``progress``).
+    takes, and no initial state the goal (``explore_partitioned`` looks at those, and
+    gives ``initial`` without repeats). The search returned holds only the path to what
+    it found, as the owner partition's does; its progress is the single search's (the
+    budget's ``progress``).
 
     Another graph than ``space``'s may be searched: ``expansion`` makes, in each process,
     what expands a chunk of its states (as :class:`.vector._Expansion` does: source
     positions, and targets, -1 for a reaction that leaves a range), from the codes
     ``initial`` among ``0..size-1``; what is found then carries no reaction (the caller
-    knows its graph's). ``accept`` decides each state the goal test finds, in the order
-    of the single search: True, it is the goal; False, it is not (the search goes on
-    past it); None, neither is any later one. ``facts`` receives what each process's
+    knows its graph's). ``goals`` decides each state the goal test finds, in the order
+    of the single search (:class:`.workers.Goals`). ``facts`` receives what each process's
     expansion learnt (its ``facts()``), at the end; for each code in ``paths``, the path
     to it is filled in at the end (the codes from an initial state; empty: not
     reached)."""
     from .parallel import _path_search
 
     started = time.monotonic()
-    initial = list(dict.fromkeys(space.initial() if initial is None else initial))
     possible = space.size if size is None else size
-    goals = Goals(accept)
-    k = goals.first_of(initial, state_goal)
-    if k is not None:  # found before any worker starts, after k + 1 states
-        s = _path_search(space, budget, [initial[k]], k + 1)
-        s.found, s.seconds = Found(0), time.monotonic() - started
-        s.engine = f"partitioned ({parts} workers, shared memory, numpy)"
-        return s
     task = _Task(space, state_goal_array, edge_goal_array, stop_on_violation, possible,
                  expansion, worker_memory(budget, parts))
     visited_map = mmap.mmap(-1, max(possible, 1))

@@ -20,7 +20,7 @@ large (see :data:`SWITCH_AT`), so small models never pay for the import.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol, overload
 
@@ -312,20 +312,6 @@ def first_stop(bad: I64, hits: I64 | None, stop_on_violation: bool) -> tuple[int
     if erow is not None:
         return erow, "edge"
     return len(bad), None
-
-
-def first_goal(test: Callable[[Any], Any] | None, codes: I64, turned_down: I64,
-               looking: bool = True) -> int | None:
-    """The position of the first of ``codes`` that satisfies the goal ``test`` (its
-    numpy form) and is not among the goals ``turned_down`` (a partitioned search's
-    driver turned them down); None when none does, or when goals are not ``looking``."""
-    if test is None or not looking or not len(codes):
-        return None
-    hit = np.asarray(test(codes))
-    if len(turned_down):
-        hit = hit & ~np.isin(codes, turned_down)
-    at = np.flatnonzero(hit)
-    return int(at[0]) if at.size else None
 
 
 def first_occurrences(codes: I64, bound: int) -> I64:
@@ -651,26 +637,23 @@ def continue_search(s: Search, budget: Budget, start: float, *, level_start: int
         event: str | None = None
         last = stop - 1 - i  # the last position the per-state loop would expand
         at_row = c.reactions - 1  # the last reaction it would look at (per_edge)
-        if hit is not None and (state_goal is not None or goals is not None) \
-                and (goals is None or goals.looking):
-            for k in hit.tolist():
-                code = int(new[k])
-                if state_goal is not None and not state_goal(code):  # they must agree
-                    raise AssertionError("internal error: state goals disagree")
-                if goals is None or goals.accepts(code):
-                    new, new_src = new[:k + 1], new_src[:k + 1]
-                    event, last = "goal", int(new_src[k])
-                    at_row = int(new_rows[k]) if per_edge else at_row
-                    break
-                if not goals.looking:
-                    break
+        # the positions of the goals met, by the numpy form or else state by state
+        met: Iterable[int] = ()
+        if hit is not None and (state_goal is not None or goals is not None):
+            met = hit.tolist()
         elif state_goal_array is None and state_goal is not None:
-            for k, code in enumerate(new.tolist()):
-                if state_goal(code) and (goals is None or goals.accepts(code)):
-                    new, new_src = new[:k + 1], new_src[:k + 1]
-                    event, last = "goal", int(new_src[k])
-                    at_row = int(new_rows[k]) if per_edge else at_row
-                    break
+            met = (k for k, code in enumerate(new.tolist()) if state_goal(code))
+        for k in met if goals is None or goals.looking else ():
+            code = int(new[k])
+            if hit is not None and state_goal is not None and not state_goal(code):
+                raise AssertionError("internal error: state goals disagree")
+            if goals is None or goals.accepts(code):
+                new, new_src = new[:k + 1], new_src[:k + 1]
+                event, last = "goal", int(new_src[k])
+                at_row = int(new_rows[k]) if per_edge else at_row
+                break
+            if not goals.looking:
+                break
         if event is None and c.stop is not None:
             event, last, at_row = c.stop, c.source(c.cut), c.cut
         if max_states is not None:

@@ -124,10 +124,11 @@ def _deaf(target: Callable[..., None], *args: Any) -> None:
 
 @dataclass(slots=True)
 class Goals:
-    """What a partitioned search's driver made of the goals its workers found: each one
-    is decided by ``accept`` (True: the goal; False: not, and the search goes on past it;
-    None: not, nor any later one) in the order the single search meets them; without
-    ``accept`` every goal is the goal. ``turned_down`` is what the workers are told
+    """What a partitioned search's driver made of the goals found: each one is decided
+    by ``accept`` (True: the goal; False: not, and the search goes on past it; None:
+    not, nor any later one) in the order the single search meets them; without
+    ``accept`` every goal is the goal. The shared-memory search's merge asks it
+    (:func:`.vector.continue_search`); the owners' partitions are told ``turned_down``
     (their ``again`` step) when one was not."""
 
     accept: Callable[[int], bool | None] | None = None
