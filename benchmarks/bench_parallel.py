@@ -5,9 +5,11 @@ processes, the exchange volume per level, and a projection to a cluster.
    single search and by the partitioned search on forked worker processes: 2 sharing
    memory (fsmcheck/engine/shared.py), and 1 and 2 owning states by a hash: each search
    once per round, in turn, for ``--repeat`` rounds (default 5), the fastest of each
-   kept, with the load average (``os.getloadavg``) read before each. The machine is
-   shared: measure when the load is below 1 (the
-   script says when it is not).
+   kept, with the load average (``os.getloadavg``) read before each. Each time counts
+   the search and the release of the states it stored (the partitioned searches release
+   theirs before they return). The speed-up is the fastest against the fastest, and the
+   median of each round's own ratio. The machine is shared: measure when the load is
+   below 1 (the script says when it is not).
    Then ``check never`` of a property of reactions on lights N K, and ``check ltl`` of a
    safety property on lights ``--safety`` (default 4 16: 12.4 M product states), both
    holding, on one worker and on 2 worker processes.
@@ -80,11 +82,13 @@ def speedup(n: int, k: int, rounds: int) -> Search:
             loads.append(load())
             start = time.perf_counter()
             found = search()
-            times[k_].append(time.perf_counter() - start)
             sizes.add((found.count, found.transitions, found.depth))
             if k_ == 3:
                 exchanged = found  # (a partitioned search keeps only its counts)
-            del found  # the single search's states: not held while the next one runs
+            # the single search's states are not held while the next one runs; freeing
+            # them is timed, as the partitioned searches free their states in the call
+            del found
+            times[k_].append(time.perf_counter() - start)
     assert len(sizes) == 1 and exchanged is not None, sizes
     count, transitions, depth = sizes.pop()
     print(f"lights {n} {k}: {count:,} states, {transitions:,} reactions, "
@@ -92,7 +96,11 @@ def speedup(n: int, k: int, rounds: int) -> Search:
           f"{max(loads):.2f})")
     base = min(times[0])
     for (label, _s), t in zip(searches, times, strict=True):
-        ratio = "" if t is times[0] else f"  speed-up {base / min(t):.2f}x"
+        # the fastest against the fastest; and the median of each round's own ratio
+        rounds_ = sorted(a / b for a, b in zip(times[0], t, strict=True))
+        ratio = "" if t is times[0] else \
+            f"  speed-up {base / min(t):.2f}x (round by round: median " \
+            f"{rounds_[len(rounds_) // 2]:.2f}x)"
         print(f"  {label + ':':40} {min(t):6.2f} s  (median {sorted(t)[len(t) // 2]:.2f} s)"
               f"{ratio}")
     if max(loads) >= 1.0:

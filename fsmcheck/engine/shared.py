@@ -70,7 +70,8 @@ SLOTS = 2  # chunks a worker holds at once: expanding one, the other waiting eit
 AHEAD = 3  # chunks the driver expands itself ahead of the merge, at most
 # A level smaller than 2 chunks per worker is cut into pieces of 1/(2 x workers) of it
 # (at least PIECE states), so that every worker has a share; a chunk cut ahead from the
-# next level, whose states are still being stored, waits for 1/SMALL of a chunk of them.
+# next level, whose states are still being stored, takes at most 1/workers of those
+# stored (at least PIECE), and waits for 1/SMALL of a chunk of them.
 PIECE = 4096
 SMALL = 16
 CAPACITY = 2 * EDGES  # new states, goals or range violations a slot holds
@@ -293,7 +294,10 @@ class _Pipeline:
     def _cut(self, level_end: int, count: int, whole: bool) -> tuple[int, int] | None:
         """The next chunk's states, within one level; with ``whole``, only a chunk of
         full size or the rest of the level being merged (else None). States past
-        ``level_end`` all belong to the next level while this one is merged."""
+        ``level_end`` all belong to the next level while this one is merged; of those
+        stored so far a chunk takes at most a share for each worker (1/``parts``), so
+        that the merge, at the start of a level, does not wait for one worker that
+        took them all while the others had none."""
         a = self.cut_at
         if a >= count:
             return None
@@ -301,6 +305,8 @@ class _Pipeline:
         if a < level_end:  # a small level: in pieces enough for every worker
             lo = self.ends[-2] if len(self.ends) > 1 else 0
             n = min(n, max(PIECE, (level_end - lo) // (2 * self.parts)))
+        else:  # the next level's states stored so far: a share for every worker
+            n = min(n, max(PIECE, (count - a) // self.parts))
         b = min(a + n, count)
         if a < level_end:
             b = min(b, level_end)
