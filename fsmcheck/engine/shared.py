@@ -301,16 +301,16 @@ class _Pipeline:
         a = self.cut_at
         if a >= count:
             return None
-        n = self.chunk
+        n = least = self.chunk
         if a < level_end:  # a small level: in pieces enough for every worker
             lo = self.ends[-2] if len(self.ends) > 1 else 0
-            n = min(n, max(PIECE, (level_end - lo) // (2 * self.parts)))
+            n = least = min(n, max(PIECE, (level_end - lo) // (2 * self.parts)))
         else:  # the next level's states stored so far: a share for every worker
             n = min(n, max(PIECE, (count - a) // self.parts))
         b = min(a + n, count)
         if a < level_end:
             b = min(b, level_end)
-        if whole and b - a < n // SMALL and not (a < level_end and b == level_end):
+        if whole and b - a < least // SMALL and not (a < level_end and b == level_end):
             return None
         self.cut_at = b
         return a, b
