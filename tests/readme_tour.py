@@ -115,7 +115,7 @@ def _normal(lines: list[str]) -> list[str]:
     return [_DURATION.sub("T", line) for line in lines]
 
 
-_PROGRESS = "fsmcheck: exploring: "
+_PROGRESS = ("fsmcheck: exploring: ", "fsmcheck: working: ")
 
 
 def compare(expected: list[str], actual: list[str]) -> bool:

@@ -79,11 +79,17 @@ def limits_of(args: argparse.Namespace) -> Limits:
                   memory_guard=guard and memory is not None)
 
 
-def print_progress(states: int, depth: int, seconds: float) -> None:
+def print_progress(states: int | None, depth: int | None, seconds: float) -> None:
     """A progress report on stderr: one line rewritten in place on a terminal, a line
-    each time in a log (``-q``: none)."""
+    each time in a log (``-q``: none). What the work does not say (a state count, a
+    depth) is left out, never shown as 0."""
+    if states is None:
+        at = "" if depth is None else f"depth {depth}, "
+        progress(f"fsmcheck: working: {at}{seconds:,.0f} s")
+        return
     rate = states / seconds if seconds > 0 else 0.0
-    progress(f"fsmcheck: exploring: {states:,} states, depth {depth}, {rate:,.0f} states/s")
+    at = "" if depth is None else f" depth {depth},"
+    progress(f"fsmcheck: exploring: {states:,} states,{at} {rate:,.0f} states/s")
 
 
 def stopped_text(stop: LimitReached) -> str:

@@ -36,7 +36,8 @@ from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import dataclass
 
-Progress = Callable[[int, int, float], None]  # states, depth, seconds elapsed
+# states, depth (None: not known to the work that reports), seconds elapsed
+Progress = Callable[[int | None, int | None, float], None]
 
 MEMORY_EVERY = 0.005  # seconds between two readings of the resident memory
 GUARD_SHARE = 0.8  # the default guard: this share of the memory available at start
@@ -100,8 +101,8 @@ class Budget:
     that the limits bound the whole of it.
     """
 
-    __slots__ = ("_due", "deadline", "limits", "next_report", "next_sample", "peak",
-                 "reached", "start")
+    __slots__ = ("_due", "deadline", "depth", "limits", "next_report", "next_sample",
+                 "peak", "reached", "start")
 
     def __init__(self, limits: Limits | None = None, start: float | None = None):
         self.limits = limits or Limits()
@@ -112,41 +113,46 @@ class Budget:
             if self.limits.progress is not None else inf
         self.next_sample = self.start if self.limits.max_memory is not None else inf
         self.peak = 0
+        self.depth: int | None = None  # the depth the work gave last (for progress)
         self.reached: str | None = None
         self._due = min(self.next_report, self.next_sample,
                         inf if self.deadline is None else self.deadline)
 
-    def check(self, states: int = 0, depth: int = 0) -> str | None:
+    def check(self, states: int | None = None, depth: int | None = None) -> str | None:
         """The limit reached (``max-states``, ``timeout``, ``max-memory``) or None.
 
         ``states`` is how many states (pairs, nodes) the work holds, checked against
-        ``max_states``; progress is reported when it is due. Once a limit is reached,
-        every later call returns it.
+        ``max_states``; progress is reported when it is due, with ``depth`` (when the
+        work does not give it, the depth it gave last). Once a limit is reached, every
+        later call returns it.
         """
         if self.reached is not None:
             return self.reached
         ms = self.limits.max_states
-        if ms is not None and states >= ms:
+        if ms is not None and states is not None and states >= ms:
             self.reached = "max-states"
             return self.reached
-        now = time.monotonic()
-        if now < self._due:
-            return None
-        return self._due_now(now, states, depth)
+        return self.tick(states, depth)
 
-    def tick(self, states: int = 0, depth: int = 0) -> str | None:
+    def tick(self, states: int | None = None, depth: int | None = None) -> str | None:
         """:meth:`check` without the state count (for a search that tests
         ``max_states`` exactly itself): time, memory and progress."""
         if self.reached is not None:
             return self.reached
+        if depth is not None:
+            self.depth = depth
         now = time.monotonic()
         if now < self._due:
             return None
         return self._due_now(now, states, depth)
 
-    def _due_now(self, now: float, states: int, depth: int) -> str | None:
+    def _due_now(self, now: float, states: int | None, depth: int | None) -> str | None:
         limits = self.limits
         if limits.progress is not None and now >= self.next_report:
+            # the depth given last goes with a state count (a pulse inside a search's
+            # chunk knows its states, not its depth)
+            if depth is None and states is not None:
+                depth = self.depth
             limits.progress(states, depth, now - self.start)
             self.next_report = now + limits.progress_every
         if self.deadline is not None and now >= self.deadline:
@@ -168,11 +174,11 @@ class Budget:
         self._due = min(self.next_report, self.next_sample,
                         float("inf") if self.deadline is None else self.deadline)
 
-    def require(self, states: int = 0, depth: int = 0) -> None:
+    def require(self, states: int | None = None, depth: int | None = None) -> None:
         """:meth:`check`, raising :class:`LimitReached` when a limit is reached."""
         limit = self.check(states, depth)
         if limit is not None:
-            raise LimitReached(limit, self, states, depth)
+            raise LimitReached(limit, self, states or 0, depth or 0)
 
     def stop(self, limit: str, states: int = 0, depth: int = 0) -> LimitReached:
         """Record that ``limit`` ended the work (found by the caller's own test, e.g. an

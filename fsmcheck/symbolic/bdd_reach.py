@@ -96,7 +96,7 @@ class Session:
             if nodes > limits.max_nodes:
                 self.budget.reached = "max-nodes"
                 raise Stopped("max-nodes")
-        limit = self.budget.tick(0, 0)
+        limit = self.budget.tick()
         if limit is not None:
             raise Stopped(limit)
 
@@ -120,7 +120,7 @@ class Session:
         if limits.max_states is not None and self.states >= limits.max_states:
             self.budget.reached = "max-states"
             raise Stopped("max-states")
-        limit = self.budget.tick(0, self.depth)
+        limit = self.budget.tick(None, self.depth)
         if limit is not None:
             raise Stopped(limit)
 

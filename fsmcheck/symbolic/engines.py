@@ -91,7 +91,7 @@ def _bmc(p: _Problem, depth: int, budget: Budget) -> tuple[str, Trace | None, in
     reactions: list[Z.Reaction] = []
     sol.add(enc.init(frames[0]), enc.valid(frames[0]))
     for d in range(depth + 1):
-        limit = budget.tick(0, d)
+        limit = budget.tick(None, d)
         if limit is not None:
             return limit, None, d
         x, t = enc.reaction(f"x{d}"), enc.frame(f"s{d + 1}")
@@ -239,7 +239,7 @@ def check_never_symbolic(subject: Subject, guard: E.Expr, engine: Engine,
     if engine == "induction":
         k = 0
         status = "timeout"
-        while budget.tick(0, k) is None:
+        while budget.tick(None, k) is None:
             status, trace, d = _bmc(p, k, budget)
             if status == "found" and trace is not None:
                 return found(trace, f"k-induction base case, depth {d}")

@@ -158,3 +158,21 @@ def test_progress_scrolls_in_a_log(monkeypatch: pytest.MonkeyPatch) -> None:
     terminal.progress("exploring: 30 states")
     assert log.getvalue().count("\n") == 2
     terminal.configure()
+
+
+def test_progress_lines_leave_out_what_the_work_did_not_say(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    from fsmcheck.cli.limits import print_progress
+
+    log = io.StringIO()
+    monkeypatch.setattr("sys.stderr", terminal.VisibleText(log))
+    terminal.configure()
+    print_progress(2_000_000, 41, 2.0)
+    print_progress(2_000_000, None, 2.0)
+    print_progress(None, 7, 3.0)
+    print_progress(None, None, 12.4)
+    assert log.getvalue().splitlines() == [
+        "fsmcheck: exploring: 2,000,000 states, depth 41, 1,000,000 states/s",
+        "fsmcheck: exploring: 2,000,000 states, 1,000,000 states/s",
+        "fsmcheck: working: depth 7, 3 s",
+        "fsmcheck: working: 12 s"]

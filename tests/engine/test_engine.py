@@ -123,6 +123,23 @@ def test_timeout_stops_the_search_and_progress_is_reported() -> None:
     assert reports and reports[0][0] >= 128  # checked every 128 states expanded
 
 
+def test_progress_says_what_the_work_knows_and_never_a_made_up_zero() -> None:
+    """A pulse inside a search's chunk knows the states, not the depth: the depth the
+    search gave last goes with them. Work that gives no state count (a table being
+    built, a solver's unrolling) reports no states, and a depth only when it gives one;
+    none of them reports 0 states or depth 0 it did not say."""
+    from fsmcheck.engine.limits import Budget
+
+    reports: list[tuple[int | None, int | None]] = []
+    b = Budget(Limits(progress=lambda n, d, _s: reports.append((n, d)), progress_every=0.0))
+    b.tick(10, 3)
+    b.tick(20)  # a pulse while a chunk at depth 3 is expanded
+    b.require()  # a table being built: nothing known
+    b.tick(None, 7)  # a bounded unrolling at depth 7
+    b.check(40)
+    assert reports == [(10, 3), (20, 3), (None, None), (None, 7), (40, 7)]
+
+
 def test_limits_are_set_for_a_block() -> None:
     assert current_limits().max_states is None
     with use_limits(Limits(max_states=5)):
