@@ -479,11 +479,13 @@ class _Arrays:
             src, tgt, care, value, emits = self.split(space, src, tgt, care, value, emits)
         return src, tgt, (value & care & space.input_mask) | (emits & space.visible_mask)
 
-    def _letters(self, codes: Arr, nodes: Arr) -> tuple[Arr, Arr, Arr, bool]:
+    def _letters(self, codes: Arr, nodes: Arr, repeats: bool
+                 ) -> tuple[Arr, Arr, Arr, bool]:
         """Every reaction of ``codes`` (position in ``codes``, target code or -1, mask
-        of the atoms it satisfies), in the per-state order, and whether some code has
-        two reactions to one target. Each distinct code is expanded once (a code comes
-        with as many nodes as the automaton is in there)."""
+        of the atoms it satisfies), in the per-state order, and (asked with
+        ``repeats``: only edges stored need it; else False) whether some code has two
+        reactions to one target. Each distinct code is expanded once (a code comes with
+        as many nodes as the automaton is in there)."""
         np, product = self.np, self.product
         if self.seen is not None:
             first, which = _first_occurrences(np, self.seen, codes)
@@ -497,13 +499,13 @@ class _Arrays:
             if len(self.goals):
                 dead = per_code[which] == 0
                 product.dead_goal |= bool(np.isin(nodes[dead], self.goals).any())
-        several = per_code[src] > 1
-        repeats = False
-        if several.any():
+        twice = False  # some code has two reactions to one target
+        several = per_code[src] > 1 if repeats else None
+        if several is not None and several.any():
             s2, t2 = src[several], tgt[several]
             order = np.lexsort((t2, s2))
-            repeats = bool(((s2[order][1:] == s2[order][:-1])
-                            & (t2[order][1:] == t2[order][:-1])).any())
+            twice = bool(((s2[order][1:] == s2[order][:-1])
+                          & (t2[order][1:] == t2[order][:-1])).any())
         mask = np.zeros(len(src), dtype=np.int64)
         row_codes = distinct[src]
         for k, f in enumerate(self.atoms):
@@ -513,7 +515,7 @@ class _Arrays:
         rep = np.repeat(np.arange(len(codes), dtype=np.int64), cnt)
         rows = np.arange(len(rep), dtype=np.int64) - np.repeat(np.cumsum(cnt) - cnt, cnt) \
             + start[which][rep]
-        return rep, tgt[rows], mask[rows], repeats
+        return rep, tgt[rows], mask[rows], twice
 
     def successors(self, frontier: Arr) -> tuple[Arr, Arr]:
         """Every product reaction of the product states ``frontier`` (keys): its
@@ -523,7 +525,7 @@ class _Arrays:
         For a worker of a partitioned search (:class:`ProductExpansion`)."""
         np, nq = self.np, self.nq
         codes, qs = np.divmod(frontier, nq)
-        src, tgt, mask, _repeats = self._letters(codes, qs)
+        src, tgt, mask, _repeats = self._letters(codes, qs, repeats=False)
         q = qs[src]
         if self.table is not None:
             ok = self.table[0][(q << self.width) | mask]
@@ -558,7 +560,7 @@ class _Arrays:
         frontier = keys[i:stop].copy()
         del keys
         codes, qs = np.divmod(frontier, nq)
-        src, tgt, mask, repeats = self._letters(codes, qs)
+        src, tgt, mask, repeats = self._letters(codes, qs, repeats=g.edges)
         q = qs[src]
         letter = (q << self.width) | mask if self.table is not None else None
         if letter is not None:
