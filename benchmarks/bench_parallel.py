@@ -5,11 +5,15 @@ processes, the exchange volume per level, and a projection to a cluster.
    single search and by the partitioned search on forked worker processes: 2 sharing
    memory (fsmcheck/engine/shared.py), and 1 and 2 owning states by a hash: each search
    once per round, in turn, for ``--repeat`` rounds (default 5), the fastest of each
-   kept, with the load average (``os.getloadavg``) read before each. Each time counts
+   kept, with the load average (``os.getloadavg``) read before each, and what other
+   processes used of the cores while each ran (the machine's busy CPU in ``/proc/stat``,
+   the hypervisor's steal included, less this process's and its workers'; the load
+   average cannot say, as it counts the benchmark's own search before). Each time counts
    the search and the release of the states it stored (the partitioned searches release
    theirs before they return). The speed-up is the fastest against the fastest, and the
-   median of each round's own ratio. The machine is shared: measure when the load is
-   below 1 (the script says when it is not).
+   median of each round's own ratio. The machine is shared: measure when the cores are
+   free (the script says when other processes used more than a tenth of a core during
+   a search).
    Then ``check never`` of a property of reactions on lights N K, and ``check ltl`` of a
    safety property on lights ``--safety`` (default 4 16: 12.4 M product states), both
    holding, on one worker and on 2 worker processes.
@@ -30,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import os
 import re
 import time
@@ -57,6 +62,46 @@ def load() -> float:
     return os.getloadavg()[0]
 
 
+def machine_cpu() -> float:
+    """Seconds of CPU the machine's cores have been busy since boot, time stolen by the
+    hypervisor included (``/proc/stat``; NaN where there is none)."""
+    try:
+        with open("/proc/stat", encoding="ascii") as f:
+            fields = [int(x) for x in f.readline().split()[1:9]]
+    except (OSError, ValueError):
+        return math.nan
+    user, nice, system, _idle, _iowait, irq, softirq, steal = fields
+    return (user + nice + system + irq + softirq + steal) / os.sysconf("SC_CLK_TCK")
+
+
+def own_cpu() -> float:
+    """Seconds of CPU this process and its children (the worker processes, once
+    stopped) have used."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+class Others:
+    """What else used the cores while a search ran: the machine's busy CPU less this
+    process's and its workers', as a share of one core. (The load average cannot say:
+    it counts the benchmark's own processes of the search before.)"""
+
+    def __init__(self) -> None:
+        self.most = 0.0
+
+    def __enter__(self) -> Others:
+        self.start = (machine_cpu(), own_cpu(), time.perf_counter())
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        machine, own, wall = self.start
+        other = (machine_cpu() - machine) - (own_cpu() - own)
+        self.most = max(self.most, other / max(time.perf_counter() - wall, 1e-9))
+
+    def __str__(self) -> str:
+        return "unknown" if math.isnan(self.most) else f"{max(self.most, 0.0):.0%} of a core"
+
+
 def space_of(n: int, k: int) -> StateSpace:
     return StateSpace(load_text(lights_text(n, k), f"<lights {n} {k}>").systems["Lights"])
 
@@ -75,25 +120,28 @@ def speedup(n: int, k: int, rounds: int) -> Search:
          lambda: explore_partitioned(space, parts=2, where="processes", shared=False))]
     times: list[list[float]] = [[] for _ in searches]
     loads: list[float] = []
+    others = Others()
     sizes: set[tuple[int, int, int]] = set()  # states, reactions, depth: one for all
     exchanged: Search | None = None
     for _ in range(rounds):
         for k_, (_label, search) in enumerate(searches):
             loads.append(load())
-            start = time.perf_counter()
-            found = search()
-            sizes.add((found.count, found.transitions, found.depth))
-            if k_ == 3:
-                exchanged = found  # (a partitioned search keeps only its counts)
-            # the single search's states are not held while the next one runs; freeing
-            # them is timed, as the partitioned searches free their states in the call
-            del found
-            times[k_].append(time.perf_counter() - start)
+            with others:
+                start = time.perf_counter()
+                found = search()
+                sizes.add((found.count, found.transitions, found.depth))
+                if k_ == 3:
+                    exchanged = found  # (a partitioned search keeps only its counts)
+                # the single search's states are not held while the next one runs;
+                # freeing them is timed, as the partitioned searches free theirs in the
+                # call
+                del found
+                times[k_].append(time.perf_counter() - start)
     assert len(sizes) == 1 and exchanged is not None, sizes
     count, transitions, depth = sizes.pop()
     print(f"lights {n} {k}: {count:,} states, {transitions:,} reactions, "
           f"depth {depth}; the fastest of {rounds} rounds (load {min(loads):.2f} to "
-          f"{max(loads):.2f})")
+          f"{max(loads):.2f}; other processes used at most {others} during a search)")
     base = min(times[0])
     for (label, _s), t in zip(searches, times, strict=True):
         # the fastest against the fastest; and the median of each round's own ratio
@@ -103,9 +151,8 @@ def speedup(n: int, k: int, rounds: int) -> Search:
             f"{rounds_[len(rounds_) // 2]:.2f}x)"
         print(f"  {label + ':':40} {min(t):6.2f} s  (median {sorted(t)[len(t) // 2]:.2f} s)"
               f"{ratio}")
-    if max(loads) >= 1.0:
-        print("  (the load was 1 or more: others were using the cores; these figures are "
-              "low)")
+    if others.most > 0.1:
+        print("  (other processes were using the cores: these figures are low)")
     return exchanged
 
 
