@@ -119,3 +119,34 @@ def test_a_prefix_into_a_dead_end_is_no_bad_prefix(budget: int, vector: bool) ->
     assert t is not None and t.loop_start is None and [s.state for s in t.steps] == \
         ["s0", "loop"]
     replayed(m, t)
+
+
+@pytest.mark.parametrize("vector", [False, True])
+def test_two_reactions_to_one_target_make_one_edge_with_both_masks(vector: bool) -> None:
+    """``s0`` goes to ``s1`` by two reactions (``x`` with ``a``, ``y`` without): the
+    product graph that liveness reads holds one edge per (source, target), the
+    acceptance masks or-ed, per state as with numpy (where finding such repeats is
+    asked for only when edges are stored)."""
+    from fsmcheck.engine.limits import Budget
+    from fsmcheck.engine.model import StateSpace
+    from fsmcheck.temporal.ltl_tableau import to_buchi
+
+    m = load_text("machine M {\n    input a\n    output x, y\n    initial s0\n"
+                  "    s0 -> s1 when a / x\n    s0 -> s1 when !a / y\n    s1 -> s0\n"
+                  "}\n").machine("M")
+    f = T.parse("G F x && G F y")
+    budget = Budget()
+    buchi = to_buchi(T.Not(f), (), budget)
+    observed = frozenset().union(*(E.signals_of(a) for a in buchi.atoms))
+    with mock.patch.object(ltl_emptiness, "SWITCH_AT", 0):
+        p = ltl_product.Product(m, StateSpace(m, observed), buchi, Fairness(), edges=True,
+                                vector=vector)
+        p.explore(budget)
+    g = p.graph
+    pairs = [(i, g.targets[e]) for i in range(g.expanded) for e in g.edges_of(i)]
+    assert pairs and len(pairs) == len(set(pairs))
+    reference = ltl_product.Product(m, StateSpace(m, observed), buchi, Fairness(),
+                                    edges=True, vector=False)
+    reference.explore(Budget())
+    assert list(g.targets) == list(reference.graph.targets)
+    assert list(g.acc) == list(reference.graph.acc)
