@@ -60,6 +60,7 @@ from .vector import (
     Chunk,
     _Column,
     _Expansion,
+    _Visited,
     continue_search,
     expand_chunk,
 )
@@ -168,10 +169,7 @@ def _serve(task: _Task, visited: I64, slots: list[_Slot], control: Connection) -
     gc.disable()  # numpy arrays make no cycles; the few objects a chunk makes are freed
     budget = Budget(Limits(max_memory=task.max_memory))
     expand = task.expander(budget)
-
-    def fresh(codes: I64) -> I64:
-        mask: I64 = visited[codes] == 0
-        return mask
+    fresh = _Visited(task.size, np.zeros(0, dtype=np.int64), budget, visited).fresh
 
     for method, args in messages(control):
         try:
@@ -221,7 +219,7 @@ class _Pipeline:
     task: _Task
     launch: Callable[[], list[Connection]]  # forks the workers, when first needed
     slots: list[list[_Slot]]
-    visited: I64
+    visited: _Visited  # the driver's search's, in the bytes the workers read
     budget: Budget
     parts: int  # workers, this process among them
     ahead: deque[_Ahead] = field(default_factory=deque)
@@ -235,10 +233,6 @@ class _Pipeline:
     count: int = 0  # states stored when it was given (what progress reports)
     ends: list[int] = field(default_factory=list)  # where each level ends
     traffic: list[int] = field(default_factory=list)  # bytes through slots, per level
-
-    def fresh(self, codes: I64) -> I64:
-        mask: I64 = self.visited[codes] == 0
-        return mask
 
     def take(self, i: int, level_end: int, states: _Column,
              expand: Callable[[I64], Any]) -> tuple[int, Chunk]:
@@ -283,7 +277,7 @@ class _Pipeline:
     def _here(self, expand: Callable[[I64], Any], states: _Column, lo: int,
               hi: int) -> Chunk:
         """States ``lo..hi-1`` expanded by the driver."""
-        c = self.task.expand(expand, self.fresh, states.span(lo, hi))
+        c = self.task.expand(expand, self.visited.fresh, states.span(lo, hi))
         self._adapt(hi - lo, c.reactions)
         return c
 
@@ -426,7 +420,9 @@ def explore_shared(space: StateSpace, budget: Budget, *, parts: int,
         procs.extend(forked)
         return control
 
-    pipeline = _Pipeline(task, launch, slots, visited, budget, parts)
+    pipeline = _Pipeline(task, launch, slots,
+                         _Visited(possible, np.zeros(0, dtype=np.int64), budget, visited),
+                         budget, parts)
     # the driver's own expansion of another graph (else the search makes its own)
     expand = expansion(budget) if expansion is not None else None
     found_path: list[int] = []

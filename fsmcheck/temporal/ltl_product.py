@@ -500,8 +500,8 @@ class _Arrays:
                 dead = per_code[which] == 0
                 product.dead_goal |= bool(np.isin(nodes[dead], self.goals).any())
         twice = False  # some code has two reactions to one target
-        several = per_code[src] > 1 if repeats else None
-        if several is not None and several.any():
+        several = per_code[src] > 1 if repeats else np.zeros(0, dtype=bool)
+        if several.any():
             s2, t2 = src[several], tgt[several]
             order = np.lexsort((t2, s2))
             twice = bool(((s2[order][1:] == s2[order][:-1])
